@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.22)
+project(trackbench VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Testbed for trajectory-tracking controllers of differential-drive robots")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TRACKBENCH_WERROR "Treat compiler warnings as errors" OFF)
+option(TRACKBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TRACKBENCH_BUILD_TESTS "Build the test suite" ON)
+option(TRACKBENCH_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(TRACKBENCH_BUILD_RENDER "Build the OSMesa renderer" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---- dependencies: Debian packages only (scripts/setup installs them) ---------------------------
+find_package(PkgConfig REQUIRED)
+# Double-precision Bullet. Debian's BulletConfig.cmake and CMake's FindBullet both give the
+# single-precision libraries; the pkg-config module gives the -float64 set together with
+# -DBT_USE_DOUBLE_PRECISION. Mixing the two links and then crashes (tests/sim assert the size).
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED CONFIG)  # no version file: do not ask for a version
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+
+function(trackbench_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wno-sign-conversion)
+  if(TRACKBENCH_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+if(TRACKBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- the testbed ----------------------------------------------------------------------------------
+add_subdirectory(core)
+add_subdirectory(controllers)
+add_subdirectory(sim)
+if(TRACKBENCH_BUILD_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
+  add_subdirectory(hil)
+endif()
+add_subdirectory(apps)
+
+if(TRACKBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TRACKBENCH_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and find_package(trackbench) ---------------------------------------------------------
+install(DIRECTORY core controllers sim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+        FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
+install(EXPORT trackbenchTargets NAMESPACE trackbench::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
+configure_package_config_file(cmake/trackbenchConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)

@@ -1,0 +1,48 @@
+// The identified DC-motor model of the paper (section V): one discrete single-input,
+// single-output state-space model per wheel,
+//     x(k+1) = G x(k) + H u(k),   y(k) = C x(k) + D u(k),   sample time Ts.
+// u is the motor input (a normalised voltage expressed in rad/s of commanded wheel speed) and
+// y the wheel speed in rad/s.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+
+namespace trackbench {
+
+struct MotorModelParams {
+  Eigen::MatrixXd G;  // n x n
+  Eigen::MatrixXd H;  // n x 1
+  Eigen::MatrixXd C;  // 1 x n
+  Eigen::MatrixXd D;  // 1 x 1
+  double Ts_s = 0.01;
+
+  // Empty string if the dimensions fit together and every entry is finite, otherwise the name
+  // of the offending matrix and why ("H: expected 2 x 1, got 3 x 1").
+  std::string check() const;
+  int order() const { return static_cast<int>(G.rows()); }
+  // Steady-state output for a unit constant input: C (I - G)^-1 H + D.
+  double dc_gain() const;
+};
+
+// The state of one motor; the model parameters are shared and immutable.
+class MotorModel {
+ public:
+  explicit MotorModel(const MotorModelParams& params);
+
+  void reset() { x_.setZero(); }
+  // Output for input u at the current sample: y(k) = C x(k) + D u.
+  double output(double u) const;
+  // Advances one sample: x(k+1) = G x(k) + H u(k).
+  void advance(double u);
+  // Output of the state alone, C x(k) (what the wheel speed is before the next input).
+  double state_output() const;
+  const Eigen::VectorXd& state() const { return x_; }
+  const MotorModelParams& params() const { return params_; }
+
+ private:
+  MotorModelParams params_;
+  Eigen::VectorXd x_;
+};
+
+}  // namespace trackbench

@@ -1,0 +1,57 @@
+// The scenario's `render:` block: declared once as ParamSpecs (the scenario loader validates
+// the YAML against them and reports file:line:key), then turned into a plain RenderSettings.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/params.h"
+
+namespace trackbench::render {
+
+enum class CameraKind {
+  kTop,    // orthographic, straight down, fitted to the reference and driven paths
+  kChase,  // perspective, behind and above the robot, following its heading
+  kFixed,  // perspective, from camera_position towards camera_target
+};
+
+const char* to_string(CameraKind kind);
+
+struct RenderSettings {
+  bool enabled = false;
+  double every_s = 0.1;  // [s] simulated time between frames
+  int width = 640;       // [px]
+  int height = 480;      // [px]
+  CameraKind camera = CameraKind::kTop;
+  Eigen::Vector3d camera_position{-3.0, -3.0, 2.5};  // [m] world, fixed camera
+  Eigen::Vector3d camera_target{0.0, 0.0, 0.0};      // [m] world, fixed camera
+  double fov_deg = 45.0;                             // vertical field of view, perspective cameras
+  double chase_distance_m = 1.8;                     // chase camera: behind the robot
+  double chase_height_m = 1.0;                       // chase camera: above the ground
+  int msaa_samples = 4;                              // 0 or 1: no anti-aliasing
+  bool legend = true;                                // colour swatches: reference / driven
+  // zlib level 0-9. Level 1 with the SUB filter encodes a 640x480 frame in about 2 ms; the
+  // default level 6 takes several times longer and gives files only ~10-20 % smaller on
+  // rendered images (docs/rendering.md has the measurement).
+  int png_compression = 1;
+  int encode_threads = 1;    // PNG encoder threads (the simulation thread renders)
+  int raster_threads = 1;    // llvmpipe rasteriser threads (LP_NUM_THREADS), 0: in the caller
+  int trajectory_width = 1200;   // [px] trajectory.png
+  int trajectory_height = 900;   // [px]
+  bool video = false;            // run.mp4 from the frames if ffmpeg is on PATH
+};
+
+// Specs of the `render:` block, keys relative to the block.
+std::vector<ParamSpec> render_param_specs();
+
+// Builds the settings from a ParamSet validated against render_param_specs() (every key
+// present). Throws std::invalid_argument for a cross-key problem (a fixed camera whose
+// position equals its target), naming the key.
+RenderSettings render_settings_from(const ParamSet& params);
+
+// Cross-key rules of the block, in the ParamSetCheck form the loader runs after the per-key
+// checks: "camera_target: ..." or an empty string.
+std::string check_render_params(const ParamSet& params);
+
+}  // namespace trackbench::render

@@ -1,0 +1,1 @@
+# sim library: sources added as they are written

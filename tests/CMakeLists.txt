@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Each area keeps its own tests; trackbench_add_test() makes one GoogleTest binary and registers
+# every TEST in it with ctest.
+function(trackbench_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TRACKBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  trackbench_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+foreach(area core controllers sim render hil)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
