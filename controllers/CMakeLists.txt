@@ -1,6 +1,14 @@
 add_library(trackbench_controllers STATIC
+  frame_error.cpp
+  kanayama.cpp
+  lqr_design.cpp
+  lqr_report.cpp
+  lqr_tracking.cpp
   open_loop.cpp
+  polar.cpp
+  pure_pursuit.cpp
   registry.cpp
+  riccati.cpp
   wheel_loops.cpp
 )
 add_library(trackbench::controllers ALIAS trackbench_controllers)

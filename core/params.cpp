@@ -1,5 +1,6 @@
 #include "core/params.h"
 
+#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -112,18 +113,18 @@ ParamSpec&& ParamSpec::with_shape(int rows, int cols) && {
   return std::move(*this);
 }
 
+ParamSpec&& ParamSpec::optional_key() && {
+  optional = true;
+  return std::move(*this);
+}
+
 namespace {
 
+// Shortest text that reads back to the same double ("0.1", "60", "1e-05").
 std::string number_text(double v) {
-  std::ostringstream os;
-  os << std::setprecision(17) << v;
-  // Shortest representation that still round-trips: try fewer digits first.
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::ostringstream trial;
-    trial << std::setprecision(digits) << v;
-    if (std::stod(trial.str()) == v) return trial.str();
-  }
-  return os.str();
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
 }
 
 std::string bound_text(const ParamSpec& s) {
@@ -268,6 +269,7 @@ const NumberMatrix& ParamSet::number_matrix(const std::string& key) const {
 ParamSet defaults_of(const std::vector<ParamSpec>& specs) {
   ParamSet set;
   for (const auto& s : specs) {
+    if (s.optional && !s.default_value) continue;
     if (!s.default_value) throw std::invalid_argument("parameter '" + s.key + "' has no default");
     set.set(s.key, *s.default_value);
   }

@@ -25,7 +25,8 @@ const char* to_string(ParamType type);
 struct ParamSpec {
   std::string key;  // relative to its section, e.g. "k_rho"
   ParamType type = ParamType::kNumber;
-  std::optional<ParamValue> default_value;  // empty: the key is required
+  std::optional<ParamValue> default_value;  // empty: the key is required (unless optional)
+  bool optional = false;                    // may be left out; then it has no value at all
   std::string unit;                         // "m", "rad/s", "" for dimensionless
   std::string doc;                          // what it does and what goes wrong if it is wrong
 
@@ -50,6 +51,7 @@ struct ParamSpec {
   ParamSpec&& one_of(std::vector<std::string> allowed) &&;
   ParamSpec&& with_length(int n) &&;
   ParamSpec&& with_shape(int rows, int cols) &&;
+  ParamSpec&& optional_key() &&;
 
   // "> 0", "in [0, 1]", "one of: a, b", "3 numbers" ... for messages and docs.
   std::string rule_text() const;

@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/params.h"
@@ -51,5 +52,32 @@ struct LineParams {
   double speed_mps = 0.1;
 };
 std::unique_ptr<Trajectory> make_line(const LineParams& p);
+
+// Figure eight on the lemniscate of Gerono, in its own frame
+//     x = a sin(phi),  y = (a / 2) sin(2 phi),  phi = start_phase + dir 2 pi t / period,
+// rotated by `rotation` and moved to `center`. It passes through the centre heading along the
+// +x axis of its frame (for dir = +1, phase 0) and never stops: |d(x, y)/dphi| >= a / 2.
+struct FigureEightParams {
+  double half_width_m = 1.0;  // a: the lobes span [-a, a] along the frame's x, [-a/2, a/2] along y
+  double center_x_m = 0.0;
+  double center_y_m = 0.0;
+  double rotation_rad = 0.0;
+  double period_s = 200.0;
+  int direction = +1;
+  double start_phase_rad = 0.0;
+};
+std::unique_ptr<Trajectory> make_figure_eight(const FigureEightParams& p);
+
+// A smooth closed path through waypoints: a periodic cubic spline (C2) in each coordinate,
+// parameterised by chord length, traversed at a constant rate in that parameter (one lap per
+// period), so the speed is close to, but not exactly, perimeter / period. Heading and yaw rate
+// come from the analytic derivatives. Throws std::invalid_argument for fewer than 3 waypoints or
+// two consecutive (cyclically) coincident ones.
+struct WaypointsParams {
+  std::vector<std::pair<double, double>> points_m;  // (x, y), the path closes from last to first
+  double period_s = 200.0;
+  double size_m = 0.0;  // base of the *_pct metrics; 0: half the larger side of the bounding box
+};
+std::unique_ptr<Trajectory> make_waypoints(const WaypointsParams& p);
 
 }  // namespace trackbench

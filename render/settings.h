@@ -29,12 +29,16 @@ struct RenderSettings {
   double fov_deg = 45.0;                             // vertical field of view, perspective cameras
   double chase_distance_m = 1.8;                     // chase camera: behind the robot
   double chase_height_m = 1.0;                       // chase camera: above the ground
-  int msaa_samples = 4;                              // 0 or 1: no anti-aliasing
+  // Anti-aliasing of the frames (trajectory.png always gets 4x). Off by default: under
+  // llvmpipe 2x and 4x both cost about 3x the render time, which breaks 100 frames/s.
+  int msaa_samples = 0;
   bool legend = true;                                // colour swatches: reference / driven
-  // zlib level 0-9. Level 1 with the SUB filter encodes a 640x480 frame in about 2 ms; the
-  // default level 6 takes several times longer and gives files only ~10-20 % smaller on
-  // rendered images (docs/rendering.md has the measurement).
+  // zlib level 0-9 and PNG row filter, chosen by measurement (bench/render, docs/rendering.md):
+  // level 1 without filtering encodes a 640x480 frame in about 1.5 ms of CPU for 18-26 kB;
+  // level 6 doubles the time, any filter costs more than it saves on these flat-coloured
+  // images, and the adaptive filter is 4-5x slower.
   int png_compression = 1;
+  std::string png_filter = "none";  // none | sub | up | paeth | adaptive
   int encode_threads = 1;    // PNG encoder threads (the simulation thread renders)
   int raster_threads = 1;    // llvmpipe rasteriser threads (LP_NUM_THREADS), 0: in the caller
   int trajectory_width = 1200;   // [px] trajectory.png

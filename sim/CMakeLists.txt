@@ -1,1 +1,18 @@
-# sim library: sources added as they are written
+add_library(trackbench_sim STATIC
+  metrics.cpp
+  robot_model.cpp
+  run.cpp
+  scenario.cpp
+  scenario_schema.cpp
+  simulation.cpp
+  world.cpp
+)
+add_library(trackbench::sim ALIAS trackbench_sim)
+set_target_properties(trackbench_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(trackbench_sim
+  PUBLIC trackbench_controllers
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
+# Where relative model paths in a scenario are looked for after the scenario's own folder.
+target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
+trackbench_warnings(trackbench_sim)
+install(TARGETS trackbench_sim EXPORT trackbenchTargets)

@@ -1,3 +1,13 @@
+# Controller tests: no physics world. kinematic_sim.* is the closed loop the tracking tests share.
 trackbench_add_test(controllers_tests
-  SOURCES open_loop_test.cpp
+  SOURCES
+    kinematic_sim.cpp
+    lqr_design_test.cpp
+    lqr_report_test.cpp
+    open_loop_test.cpp
+    polar_test.cpp
+    riccati_test.cpp
+    tracking_test.cpp
+    trajectories_test.cpp
+    wheel_loops_test.cpp
   LIBS trackbench_controllers)

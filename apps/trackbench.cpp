@@ -1,0 +1,100 @@
+// trackbench: run scenarios of a differential-drive robot in a Bullet world.
+//
+// Exit codes (docs/outputs.md):
+//   0   success
+//   1   internal error (a bug or an I/O failure: the message says which)
+//   2   bad input: a scenario, URDF or model file, or a command-line argument (one line names
+//       the file, line and key); nothing has been written
+//   130 interrupted (Ctrl-C); no output file is left under its real name
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "core/error.h"
+#include "sim/run.h"
+#include "sim/scenario.h"
+
+namespace fs = std::filesystem;
+using namespace trackbench;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_sigint(int) { g_stop.store(true); }
+
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<Override> out;
+  for (const auto& s : sets) out.push_back(parse_override(s));
+  return out;
+}
+
+int run_command(const std::string& scenario_path, std::string out_dir, const std::vector<std::string>& sets,
+                bool quiet) {
+  const Scenario scenario = load_scenario(scenario_path, parse_overrides(sets));
+  if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
+  std::signal(SIGINT, on_sigint);
+  RunOptions options;
+  options.out_dir = out_dir;
+  options.progress = !quiet;
+  options.stop = &g_stop;
+  const RunResult result = run_scenario(scenario, options);
+  if (result.status == "interrupted") {
+    std::cerr << "trackbench: interrupted at t = " << static_cast<double>(result.ticks) * scenario.period_s
+              << " s; no outputs written\n";
+    return 130;
+  }
+  if (!quiet) {
+    double max_err = 0, rtf = 0;
+    for (const auto& [k, v] : result.metrics) {
+      if (k == "max_error_norm_m") max_err = v;
+      if (k == "real_time_factor") rtf = v;
+    }
+    std::printf("%s: %lld ticks, max error %.4f m, %.0fx real time\nresults in %s\n", scenario.name.c_str(),
+                static_cast<long long>(result.ticks), max_err, rtf, out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"trackbench: a testbed for trajectory-tracking controllers of differential-drive robots"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "trackbench 0.1.0");
+
+  std::string scenario_path, out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "run one scenario and write trajectory.csv, metrics.json, "
+                                            "scenario.resolved.yaml");
+  run->add_option("scenario", scenario_path, "scenario file (YAML)")->required();
+  run->add_option("--out", out_dir, "output folder (default runs/<scenario name>)");
+  run->add_option("--set", sets, "override a scenario key: --set controller.k_rho=0.3 (repeatable)");
+  run->add_flag("--quiet,-q", quiet, "no progress line and no summary");
+
+  CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    if (*run) return run_command(scenario_path, out_dir, sets, quiet);
+    if (*keys) {
+      std::cout << scenario_keys_markdown();
+      return 0;
+    }
+  } catch (const ConfigError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "trackbench: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,6 @@
+if(NOT TARGET trackbench_render)
+  return()
+endif()
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE trackbench_render benchmark::benchmark)
+trackbench_warnings(render_bench)

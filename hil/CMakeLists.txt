@@ -1,0 +1,28 @@
+# hil: the UDP bridge to the board (protocol, socket, link supervision, pacing, faults) and the
+# board emulator. Only this folder includes socket headers.
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(trackbench_hil STATIC
+  bridge.cpp
+  faults.cpp
+  link.cpp
+  pacer.cpp
+  protocol.cpp
+  udp_socket.cpp
+)
+add_library(trackbench::hil ALIAS trackbench_hil)
+set_target_properties(trackbench_hil PROPERTIES EXPORT_NAME hil POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(trackbench_hil PUBLIC trackbench_core PRIVATE ZLIB::ZLIB)
+trackbench_warnings(trackbench_hil)
+
+# The emulator needs the controllers; the bridge does not, so it is a library of its own.
+add_library(trackbench_board_emulator STATIC board_emulator.cpp)
+target_link_libraries(trackbench_board_emulator PUBLIC trackbench_hil trackbench_controllers)
+trackbench_warnings(trackbench_board_emulator)
+
+add_executable(trackbench-board-emu ${PROJECT_SOURCE_DIR}/apps/board_emu.cpp)
+target_link_libraries(trackbench-board-emu PRIVATE trackbench_board_emulator CLI11::CLI11
+                      Threads::Threads)
+trackbench_warnings(trackbench-board-emu)
+install(TARGETS trackbench-board-emu)

@@ -1,0 +1,84 @@
+// The board's side of the HIL protocol, over UDP, as the NI myRIO would speak it:
+//  * controller_on_board: receives STATE, runs one of trackbench's controllers (by registry
+//    name) and inverse kinematics, answers WHEEL_COMMAND;
+//  * plant_on_board: receives WHEEL_COMMAND, steps the paper's motor model per wheel and the
+//    unicycle kinematics every period on its own clock, and sends ENCODER readings, with its
+//    own watchdog on the commands (safe stop, latched until the next ARM) as a robot must have.
+// Faults (loss, delay, jitter, duplication, reordering, corruption, stall, stop) are injected on
+// its send path. The class runs in a thread of a test process: bind port 0, read local_endpoint().
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/motor_model.h"
+#include "core/params.h"
+#include "core/types.h"
+#include "hil/faults.h"
+#include "hil/link.h"
+#include "hil/udp_socket.h"
+
+namespace trackbench::hil {
+
+enum class BoardMode { kControllerOnBoard, kPlantOnBoard };
+std::optional<BoardMode> parse_board_mode(const std::string& text);
+const char* to_string(BoardMode mode);
+
+// The paper's identified motor (section V) read with C = [1 0], D = 0 (state 1 is the wheel
+// speed, see /work/shared/paper-notes.md), Ts = 10 ms.
+MotorModelParams paper_motor_params();
+
+struct BoardEmulatorConfig {
+  BoardMode mode = BoardMode::kControllerOnBoard;
+  Endpoint bind{0x7F000001u, 0};
+  // The testbed. Port 0: the sender of the first valid ARM becomes the peer (then fixed).
+  Endpoint peer{0x7F000001u, 0};
+  std::string controller = "polar";              // controller_on_board: registry name
+  std::optional<ParamSet> controller_params;     // empty: the controller's defaults
+  DiffDriveGeometry geometry;
+  double period_s = 0.01;                        // the board's loop (plant_on_board)
+  MotorModelParams motor = paper_motor_params(); // plant_on_board, both wheels
+  std::uint32_t counts_per_rev = 2048;           // simulated encoder resolution
+  bool odometry = true;                          // false: ENCODER carries NaN pose ("none")
+  Pose2 start_pose;
+  FaultConfig faults;
+  std::uint64_t seed = 1;
+  double duration_s = 60.0;                      // run() returns after this long at the latest
+  double heartbeat_period_s = 0.1;
+};
+
+struct BoardSummary {
+  double elapsed_s = 0.0;
+  std::uint64_t states = 0, commands_received = 0, commands_sent = 0, encoders_sent = 0,
+                heartbeats_sent = 0, arms = 0, disarms = 0;
+  LinkStats link;       // what the board saw of the testbed
+  FaultCounts injected; // what the fault injector did to the board's datagrams
+  std::string line(BoardMode mode) const;  // the one-line summary printed by the CLI
+};
+
+class BoardEmulator {
+ public:
+  // Binds and creates the controller. Throws std::runtime_error (socket) or
+  // std::invalid_argument (unknown controller, bad parameters, bad motor model).
+  explicit BoardEmulator(BoardEmulatorConfig config);
+  ~BoardEmulator();
+  BoardEmulator(const BoardEmulator&) = delete;
+  BoardEmulator& operator=(const BoardEmulator&) = delete;
+
+  Endpoint local_endpoint() const;
+  // Serves until duration_s has passed or request_stop() is called; returns the summary.
+  BoardSummary run();
+  // Thread-safe; run() returns within about 20 ms.
+  void request_stop() { stop_.store(true); }
+
+ private:
+  struct Impl;
+  BoardEmulatorConfig config_;
+  std::atomic<bool> stop_{false};
+  std::unique_ptr<Impl> impl_;  // the socket, controller and motor states
+};
+
+}  // namespace trackbench::hil

@@ -1,0 +1,20 @@
+// Triangle meshes of the URDF primitives, built on the CPU (no GL here) and scaled by the
+// shape's size at draw time.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace trackbench::render {
+
+struct Mesh {
+  std::vector<float> vertices;         // interleaved: px py pz nx ny nz
+  std::vector<std::uint32_t> indices;  // triangles, counter-clockwise seen from outside
+  std::size_t vertex_count() const { return vertices.size() / 6; }
+};
+
+Mesh make_box();                         // unit cube centred on the origin: [-0.5, 0.5]^3
+Mesh make_cylinder(int segments = 32);   // radius 1, length 1, axis z, centred (as URDF)
+Mesh make_sphere(int rings = 16, int segments = 32);  // radius 1
+
+}  // namespace trackbench::render

@@ -1,0 +1,611 @@
+// The only translation unit besides nothing else that sees GL: the OSMesa context, GL object
+// wrappers, shaders and the draw calls. Everything is drawn with one tiny shader (diffuse +
+// ambient for the robot, flat colour for the ground layers).
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+// osmesa.h brings GL/gl.h, which includes glext.h: libOSMesa exports every core entry point
+// directly, so no loader is needed (and libGL must never be linked: it would take the calls).
+
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "render/mesh.h"
+
+namespace trackbench::render {
+
+namespace {
+
+// ---- RAII --------------------------------------------------------------------------------------
+
+class OsMesaContext {
+ public:
+  OsMesaContext() {
+    // Core 3.3 (Mesa answers with 4.5 core); 24-bit depth for the robot, no stencil.
+    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
+                           OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    if (!ctx_) throw std::runtime_error("OSMesaCreateContextAttribs failed: no OpenGL 3.3 core context");
+  }
+  ~OsMesaContext() { OSMesaDestroyContext(ctx_); }
+  OsMesaContext(const OsMesaContext&) = delete;
+  OsMesaContext& operator=(const OsMesaContext&) = delete;
+
+  // We draw into our own framebuffer objects; the OSMesa buffer only has to exist.
+  void make_current() {
+    if (!OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4))
+      throw std::runtime_error("OSMesaMakeCurrent failed");
+  }
+
+ private:
+  OSMesaContext ctx_ = nullptr;
+  unsigned char dummy_[4 * 4 * 4] = {};
+};
+
+// A GL name with its delete function: move-only, deleted once.
+template <void (*Delete)(GLuint)>
+class GlName {
+ public:
+  GlName() = default;
+  explicit GlName(GLuint id) : id_(id) {}
+  ~GlName() { reset(); }
+  GlName(GlName&& o) noexcept : id_(std::exchange(o.id_, 0)) {}
+  GlName& operator=(GlName&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, 0);
+    }
+    return *this;
+  }
+  GlName(const GlName&) = delete;
+  GlName& operator=(const GlName&) = delete;
+  GLuint get() const { return id_; }
+  void reset() {
+    if (id_) Delete(id_);
+    id_ = 0;
+  }
+
+ private:
+  GLuint id_ = 0;
+};
+
+void delete_buffer(GLuint id) { glDeleteBuffers(1, &id); }
+void delete_vertex_array(GLuint id) { glDeleteVertexArrays(1, &id); }
+void delete_framebuffer(GLuint id) { glDeleteFramebuffers(1, &id); }
+void delete_renderbuffer(GLuint id) { glDeleteRenderbuffers(1, &id); }
+void delete_shader(GLuint id) { glDeleteShader(id); }
+void delete_program(GLuint id) { glDeleteProgram(id); }
+
+using Buffer = GlName<delete_buffer>;
+using VertexArray = GlName<delete_vertex_array>;
+using Framebuffer = GlName<delete_framebuffer>;
+using Renderbuffer = GlName<delete_renderbuffer>;
+using Shader = GlName<delete_shader>;
+using Program = GlName<delete_program>;
+
+Buffer new_buffer() {
+  GLuint id = 0;
+  glGenBuffers(1, &id);
+  return Buffer(id);
+}
+VertexArray new_vertex_array() {
+  GLuint id = 0;
+  glGenVertexArrays(1, &id);
+  return VertexArray(id);
+}
+Framebuffer new_framebuffer() {
+  GLuint id = 0;
+  glGenFramebuffers(1, &id);
+  return Framebuffer(id);
+}
+Renderbuffer new_renderbuffer(GLenum format, int samples, int w, int h) {
+  GLuint id = 0;
+  glGenRenderbuffers(1, &id);
+  glBindRenderbuffer(GL_RENDERBUFFER, id);
+  if (samples > 1) glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, w, h);
+  else glRenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+  return Renderbuffer(id);
+}
+
+// ---- shaders -----------------------------------------------------------------------------------
+
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_mvp;
+uniform mat3 u_normal_matrix;
+out vec3 v_normal;
+void main() {
+  v_normal = u_normal_matrix * a_normal;
+  gl_Position = u_mvp * vec4(a_position, 1.0);
+}
+)";
+
+// Lambert with a fixed sun, a fill light and ambient; u_lit = 0 gives the flat colour exactly (the
+// ground, grid and paths keep their palette colours in every view).
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 v_normal;
+uniform vec3 u_color;
+uniform float u_lit;
+uniform vec3 u_light_dir;
+out vec4 frag_color;
+void main() {
+  vec3 n = normalize(v_normal);
+  float key = max(dot(n, u_light_dir), 0.0);
+  // A weak fill from the opposite side keeps the faces turned away from the sun readable.
+  float fill = max(dot(n, normalize(vec3(-u_light_dir.xy, 0.4))), 0.0);
+  float k = mix(1.0, 0.32 + 0.60 * key + 0.22 * fill, u_lit);
+  frag_color = vec4(u_color * k, 1.0);
+}
+)";
+
+Shader compile(GLenum type, const char* source) {
+  Shader s(glCreateShader(type));
+  glShaderSource(s.get(), 1, &source, nullptr);
+  glCompileShader(s.get());
+  GLint ok = 0;
+  glGetShaderiv(s.get(), GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[1024] = {0};
+    glGetShaderInfoLog(s.get(), sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader compile failed: ") + log);
+  }
+  return s;
+}
+
+Program link_program() {
+  Shader vs = compile(GL_VERTEX_SHADER, kVertexShader);
+  Shader fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  Program p(glCreateProgram());
+  glAttachShader(p.get(), vs.get());
+  glAttachShader(p.get(), fs.get());
+  glLinkProgram(p.get());
+  GLint ok = 0;
+  glGetProgramiv(p.get(), GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[1024] = {0};
+    glGetProgramInfoLog(p.get(), sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shader link failed: ") + log);
+  }
+  return p;
+}
+
+// ---- geometry ----------------------------------------------------------------------------------
+
+struct GpuMesh {
+  VertexArray vao;
+  Buffer vbo, ebo;
+  GLsizei index_count = 0;
+};
+
+GpuMesh upload(const Mesh& m) {
+  GpuMesh g;
+  g.vao = new_vertex_array();
+  g.vbo = new_buffer();
+  g.ebo = new_buffer();
+  glBindVertexArray(g.vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, g.vbo.get());
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.vertices.size() * sizeof(float)), m.vertices.data(),
+               GL_STATIC_DRAW);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo.get());
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
+               m.indices.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                        reinterpret_cast<const void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+  g.index_count = static_cast<GLsizei>(m.indices.size());
+  return g;
+}
+
+// Flat triangles on (or parallel to) the ground, rebuilt every frame: positions only.
+using Triangles = std::vector<float>;
+
+void push(Triangles& t, const Eigen::Vector2d& p, double z) {
+  t.push_back(static_cast<float>(p.x()));
+  t.push_back(static_cast<float>(p.y()));
+  t.push_back(static_cast<float>(z));
+}
+
+void add_quad(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+              const Eigen::Vector2d& d, double z) {
+  for (const auto* p : {&a, &b, &c, &a, &c, &d}) push(t, *p, z);
+}
+
+// A segment `width_a` wide at a and `width_b` wide at b (a trapezoid when they differ).
+void add_segment(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double width_a,
+                 double width_b, double z) {
+  const Eigen::Vector2d dir = b - a;
+  if (dir.norm() < 1e-12) return;
+  const Eigen::Vector2d n = Eigen::Vector2d(-dir.y(), dir.x()).normalized() / 2.0;
+  add_quad(t, a - n * width_a, b - n * width_b, b + n * width_b, a + n * width_a, z);
+}
+
+// Width of ground lines: `pixels` wide on screen, never thinner than `min_m`. In the top view
+// metres per pixel is constant; in perspective it grows with the distance from the eye, so
+// far grid lines stay a pixel wide instead of breaking up into dots.
+struct LineWidth {
+  double metres_per_pixel_at_1m = 0.0;  // perspective: 2 tan(fov/2) / height
+  double metres_per_pixel = 0.0;        // orthographic
+  Eigen::Vector3d eye = Eigen::Vector3d::Zero();
+  double at(const Eigen::Vector2d& p, double pixels, double min_m) const {
+    if (metres_per_pixel > 0.0) return std::max(pixels * metres_per_pixel, min_m);
+    const double d = (Eigen::Vector3d(p.x(), p.y(), 0.0) - eye).norm();
+    return std::max(pixels * metres_per_pixel_at_1m * d, min_m);
+  }
+};
+
+// A straight line cut into pieces of at most `piece` metres so each piece gets the width of
+// its own distance.
+void add_line(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const LineWidth& lw,
+              double pixels, double min_m, double piece) {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / piece)));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p0 = a + (b - a) * (double(i) / n), p1 = a + (b - a) * (double(i + 1) / n);
+    add_segment(t, p0, p1, lw.at(p0, pixels, min_m), lw.at(p1, pixels, min_m), 0.0);
+  }
+}
+
+void add_disc(Triangles& t, const Eigen::Vector2d& c, double radius, double z, int segments = 24) {
+  constexpr double kTwoPi = 6.28318530717958647692;
+  for (int i = 0; i < segments; ++i) {
+    const double a0 = kTwoPi * i / segments, a1 = kTwoPi * (i + 1) / segments;
+    push(t, c, z);
+    push(t, c + radius * Eigen::Vector2d(std::cos(a0), std::sin(a0)), z);
+    push(t, c + radius * Eigen::Vector2d(std::cos(a1), std::sin(a1)), z);
+  }
+}
+
+// A poly-line as a ribbon of `width` metres: a quad per segment plus a disc at every kept
+// vertex for round joins. Points closer than a quarter width to the last kept one are
+// skipped, which keeps a 1 kHz driven path cheap without a visible change.
+void add_polyline(Triangles& t, const std::vector<Eigen::Vector2d>& points, const LineWidth& lw, double pixels,
+                  double min_m, double z) {
+  if (points.empty()) return;
+  Eigen::Vector2d last = points.front();
+  double last_w = lw.at(last, pixels, min_m);
+  add_disc(t, last, last_w / 2.0, z, 8);
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const bool final_point = i + 1 == points.size();
+    if ((points[i] - last).norm() < last_w / 4.0 && !final_point) continue;
+    const double w = lw.at(points[i], pixels, min_m);
+    add_segment(t, last, points[i], last_w, w, z);
+    add_disc(t, points[i], w / 2.0, z, 8);
+    last = points[i];
+    last_w = w;
+  }
+}
+
+// An arrow on the ground: a disc at the pose with a pointer along the heading, in a dark
+// outline so it reads on top of either path colour.
+void add_arrow(Triangles& t, const PoseMarker& m, double size, double grow, double z) {
+  const Eigen::Vector2d f(std::cos(m.heading_rad), std::sin(m.heading_rad));
+  const Eigen::Vector2d l(-f.y(), f.x());
+  const Eigen::Vector2d c = m.position;
+  add_disc(t, c, size * 0.35 + grow, z);
+  const double s = size + grow;
+  push(t, c + f * (s * 1.1), z);
+  push(t, c + l * (s * 0.35), z);
+  push(t, c - l * (s * 0.35), z);
+}
+
+struct Rect {
+  Eigen::Vector2d lo, hi;
+};
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> scene_points(const SceneFrame& frame) {
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(frame.reference_path.size() + frame.driven_path.size() + frame.link_poses.size());
+  pts.insert(pts.end(), frame.reference_path.begin(), frame.reference_path.end());
+  pts.insert(pts.end(), frame.driven_path.begin(), frame.driven_path.end());
+  for (const auto& p : frame.link_poses) pts.emplace_back(p.translation().head<2>());
+  return pts;
+}
+
+struct Renderer::Impl {
+  RobotVisual robot;
+  OsMesaContext context;
+  std::string renderer_name, version;
+  Program program;
+  GLint u_mvp = -1, u_normal = -1, u_color = -1, u_lit = -1, u_light = -1;
+  GpuMesh box, cylinder, sphere;
+  VertexArray flat_vao;
+  Buffer flat_vbo;
+  int default_samples = 0, max_samples = 0;
+  // Framebuffers for the current image size and sample count: a multisampled one drawn into
+  // and a plain one resolved into and read back.
+  int fb_width = 0, fb_height = 0, samples = -1;
+  Framebuffer ms_fbo, resolve_fbo;
+  Renderbuffer ms_color, ms_depth, resolve_color, resolve_depth;
+  Triangles scratch;
+
+  void ensure_framebuffers(int w, int h, int wanted_samples) {
+    const int n = std::min(wanted_samples < 0 ? default_samples : wanted_samples, max_samples);
+    if (w == fb_width && h == fb_height && n == samples) return;
+    samples = n;
+    ms_fbo.reset();
+    ms_color.reset();
+    ms_depth.reset();
+    resolve_fbo = new_framebuffer();
+    resolve_color = new_renderbuffer(GL_RGBA8, 0, w, h);
+    resolve_depth = new_renderbuffer(GL_DEPTH_COMPONENT24, 0, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, resolve_depth.get());
+    check_complete("resolve");
+    if (samples > 1) {
+      ms_fbo = new_framebuffer();
+      ms_color = new_renderbuffer(GL_RGBA8, samples, w, h);
+      ms_depth = new_renderbuffer(GL_DEPTH_COMPONENT24, samples, w, h);
+      glBindFramebuffer(GL_FRAMEBUFFER, ms_fbo.get());
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_color.get());
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ms_depth.get());
+      check_complete("multisample");
+    }
+    fb_width = w;
+    fb_height = h;
+  }
+
+  static void check_complete(const char* what) {
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error(std::string("the ") + what + " framebuffer is incomplete (status 0x" +
+                               std::to_string(status) + ")");
+  }
+
+  void set_uniforms(const Eigen::Matrix4d& mvp, const Eigen::Matrix3d& normal_matrix,
+                    const Eigen::Vector3f& colour, bool lit) {
+    const Eigen::Matrix4f m = mvp.cast<float>();
+    const Eigen::Matrix3f n = normal_matrix.cast<float>();
+    glUniformMatrix4fv(u_mvp, 1, GL_FALSE, m.data());  // Eigen is column-major, as GL wants
+    glUniformMatrix3fv(u_normal, 1, GL_FALSE, n.data());
+    glUniform3f(u_color, colour.x(), colour.y(), colour.z());
+    glUniform1f(u_lit, lit ? 1.0f : 0.0f);
+  }
+
+  void draw_flat(const Triangles& t, const Eigen::Matrix4d& mvp, const Eigen::Vector3f& colour) {
+    if (t.empty()) return;
+    set_uniforms(mvp, Eigen::Matrix3d::Identity(), colour, false);
+    glBindVertexArray(flat_vao.get());
+    glBindBuffer(GL_ARRAY_BUFFER, flat_vbo.get());
+    // Orphan and refill: the driver can keep drawing the previous contents meanwhile.
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(t.size() * sizeof(float)), t.data(), GL_STREAM_DRAW);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(t.size() / 3));
+  }
+
+  const GpuMesh& mesh_of(VisualShape::Kind kind) const {
+    switch (kind) {
+      case VisualShape::Kind::kBox: return box;
+      case VisualShape::Kind::kCylinder: return cylinder;
+      case VisualShape::Kind::kSphere: return sphere;
+    }
+    return box;
+  }
+};
+
+Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads) {
+  // llvmpipe reads LP_NUM_THREADS when its screen is created (the first context). Its
+  // default, the core count, competes with the physics and encoder threads.
+  if (raster_threads >= 0) setenv("LP_NUM_THREADS", std::to_string(raster_threads).c_str(), /*overwrite=*/0);
+  for (std::size_t i = 0; i < robot.shapes.size(); ++i) {
+    const int link = robot.shapes[i].link;
+    if (link < 0 || (!robot.link_names.empty() && link >= static_cast<int>(robot.link_names.size())))
+      throw std::invalid_argument("RobotVisual shape " + std::to_string(i) + ": link index " +
+                                  std::to_string(link) + " out of range");
+  }
+  impl_ = std::make_unique<Impl>();
+  Impl& r = *impl_;
+  r.robot = std::move(robot);
+  r.context.make_current();
+  const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  if (!name || !version)
+    throw std::runtime_error("OSMesa context has no GL_VERSION: is libGL linked as well as libOSMesa?");
+  r.renderer_name = name;
+  r.version = version;
+  if (r.renderer_name.find("softpipe") != std::string::npos)
+    std::cerr << "trackbench render: warning: GL_RENDERER is '" << r.renderer_name
+              << "', 10-30x slower than llvmpipe; unset GALLIUM_DRIVER or install llvmpipe\n";
+
+  GLint max_samples = 0;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  r.max_samples = static_cast<int>(max_samples);
+  r.default_samples = std::min(msaa_samples, r.max_samples);
+
+  r.program = link_program();
+  r.u_mvp = glGetUniformLocation(r.program.get(), "u_mvp");
+  r.u_normal = glGetUniformLocation(r.program.get(), "u_normal_matrix");
+  r.u_color = glGetUniformLocation(r.program.get(), "u_color");
+  r.u_lit = glGetUniformLocation(r.program.get(), "u_lit");
+  r.u_light = glGetUniformLocation(r.program.get(), "u_light_dir");
+
+  r.box = upload(make_box());
+  r.cylinder = upload(make_cylinder(40));
+  r.sphere = upload(make_sphere(16, 32));
+
+  r.flat_vao = new_vertex_array();
+  r.flat_vbo = new_buffer();
+  glBindVertexArray(r.flat_vao.get());
+  glBindBuffer(GL_ARRAY_BUFFER, r.flat_vbo.get());
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glDisableVertexAttribArray(1);
+  glVertexAttrib3f(1, 0.0f, 0.0f, 1.0f);  // flat geometry faces up
+  glBindVertexArray(0);
+}
+
+Renderer::~Renderer() {
+  // GL objects must go while their context is current; the context itself goes last (it is
+  // the first member of Impl, so it is destroyed after the GL names).
+  if (impl_) impl_->context.make_current();
+}
+
+const std::string& Renderer::gl_renderer() const { return impl_->renderer_name; }
+const std::string& Renderer::gl_version() const { return impl_->version; }
+
+Image Renderer::render(const SceneFrame& frame, const Camera& camera, int width, int height,
+                       const DrawOptions& options) {
+  Image img;
+  render(frame, camera, width, height, options, &img);
+  return img;
+}
+
+void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, int height,
+                      const DrawOptions& options, Image* out) {
+  if (width <= 0 || height <= 0) throw std::invalid_argument("Renderer::render: empty image size");
+  Impl& r = *impl_;
+  r.context.make_current();
+  r.ensure_framebuffers(width, height, options.msaa_samples);
+  glBindFramebuffer(GL_FRAMEBUFFER, r.samples > 1 ? r.ms_fbo.get() : r.resolve_fbo.get());
+  glViewport(0, 0, width, height);
+  glClearColor(palette::kSky.x(), palette::kSky.y(), palette::kSky.z(), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glUseProgram(r.program.get());
+  const Eigen::Vector3f light = Eigen::Vector3f(0.4f, 0.3f, 1.0f).normalized();
+  glUniform3f(r.u_light, light.x(), light.y(), light.z());
+  const Eigen::Matrix4d vp = camera.view_projection();
+
+  const double px = camera.orthographic ? 2.0 * camera.half_height_m / height : 0.0;
+  LineWidth lw;
+  lw.eye = camera.eye;
+  if (camera.orthographic) lw.metres_per_pixel = px;
+  else lw.metres_per_pixel_at_1m = 2.0 / (camera.projection(1, 1) * height);  // P11 = 1 / tan(fov/2)
+
+  // Ground area: what the top view sees, or the scene plus 12 m in perspective (beyond it the
+  // sky, which gives the chase view a horizon).
+  Rect area;
+  if (camera.orthographic) {
+    const double hw = 1.0 / camera.projection(0, 0), hh = camera.half_height_m;
+    area = {camera.eye.head<2>() - Eigen::Vector2d(hw, hh), camera.eye.head<2>() + Eigen::Vector2d(hw, hh)};
+  } else {
+    auto pts = scene_points(frame);
+    pts.emplace_back(camera.eye.head<2>());
+    Eigen::Vector2d lo = pts.front(), hi = pts.front();
+    for (const auto& p : pts) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    area = {lo.array() - 12.0, hi.array() + 12.0};
+  }
+  area.lo = area.lo.array().floor();
+  area.hi = area.hi.array().ceil();
+
+  // Painter's order on the ground plane (depth test off): ground, grid, axes, reference,
+  // driven path, markers. The camera is always above the ground, so everything the robot
+  // covers lies behind it: the robot is drawn after, with the depth test on.
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  Triangles& t = r.scratch;
+  t.clear();
+  add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
+  r.draw_flat(t, vp, palette::kGround);
+
+  t.clear();
+  for (double x = area.lo.x(); x <= area.hi.x() + 1e-9; x += 1.0)
+    add_line(t, {x, area.lo.y()}, {x, area.hi.y()}, lw, 1.2, 0.004, 1.0);
+  for (double y = area.lo.y(); y <= area.hi.y() + 1e-9; y += 1.0)
+    add_line(t, {area.lo.x(), y}, {area.hi.x(), y}, lw, 1.2, 0.004, 1.0);
+  r.draw_flat(t, vp, palette::kGridLine);
+
+  // World axes at the origin, 0.3 m long (REP-103: x red, y green).
+  t.clear();
+  add_line(t, {0.0, 0.0}, {0.3, 0.0}, lw, 3.0, 0.015, 0.1);
+  r.draw_flat(t, vp, palette::kAxisX);
+  t.clear();
+  add_line(t, {0.0, 0.0}, {0.0, 0.3}, lw, 3.0, 0.015, 0.1);
+  r.draw_flat(t, vp, palette::kAxisY);
+
+  // Paths: 3 px wide, and at least 1.5 cm on the ground so they read next to the robot.
+  const double path_min_m = camera.orthographic ? 0.0 : 0.015;
+  t.clear();
+  add_polyline(t, frame.reference_path, lw, 3.0, path_min_m, 0.0);
+  r.draw_flat(t, vp, palette::kReference);
+  t.clear();
+  add_polyline(t, frame.driven_path, lw, 3.0, path_min_m, 0.0);
+  r.draw_flat(t, vp, palette::kDriven);
+
+  const double marker = camera.orthographic ? std::max(22.0 * px, 0.06) : 0.12;
+  for (const auto& m : options.markers) {
+    t.clear();
+    add_arrow(t, m, marker, camera.orthographic ? 2.0 * px : 0.01, 0.0);
+    r.draw_flat(t, vp, Eigen::Vector3f(0.15f, 0.15f, 0.15f));
+    t.clear();
+    add_arrow(t, m, marker, 0.0, 0.0);
+    r.draw_flat(t, vp, m.colour);
+  }
+
+  if (options.draw_robot) {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    for (std::size_t i = 0; i < r.robot.shapes.size(); ++i) {
+      const VisualShape& s = r.robot.shapes[i];
+      if (s.link >= static_cast<int>(frame.link_poses.size()))
+        throw std::invalid_argument("SceneFrame has " + std::to_string(frame.link_poses.size()) +
+                                    " link poses, shape " + std::to_string(i) + " needs link " +
+                                    std::to_string(s.link));
+      const Eigen::Isometry3d pose = frame.link_poses[static_cast<std::size_t>(s.link)] * s.origin;
+      const Eigen::Affine3d model = pose * Eigen::Scaling(s.size);
+      const Eigen::Matrix3d normal = model.linear().inverse().transpose();
+      const GpuMesh& mesh = r.mesh_of(s.kind);
+      r.set_uniforms(vp * model.matrix(), normal, s.rgba.head<3>(), true);
+      glBindVertexArray(mesh.vao.get());
+      glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    glDisable(GL_DEPTH_TEST);
+  }
+
+  if (options.legend) {
+    // Text-free legend in the top-left corner, in pixels mapped to clip space: a pale card
+    // with a blue (reference) bar above an orange (driven) bar.
+    auto ndc = [&](double x_px, double y_px) {
+      return Eigen::Vector2d(2.0 * x_px / width - 1.0, 1.0 - 2.0 * y_px / height);
+    };
+    auto card = [&](double x0, double y0, double x1, double y1, const Eigen::Vector3f& c) {
+      t.clear();
+      add_quad(t, ndc(x0, y1), ndc(x1, y1), ndc(x1, y0), ndc(x0, y0), 0.0);  // counter-clockwise
+      r.draw_flat(t, Eigen::Matrix4d::Identity(), c);
+    };
+    const double u = std::max(1.0, height / 480.0);  // scale with the image
+    card(8 * u, 8 * u, 58 * u, 40 * u, Eigen::Vector3f(0.55f, 0.55f, 0.55f));
+    card(9 * u, 9 * u, 57 * u, 39 * u, Eigen::Vector3f(1.0f, 1.0f, 1.0f));
+    card(15 * u, 15 * u, 51 * u, 20 * u, palette::kReference);
+    card(15 * u, 28 * u, 51 * u, 33 * u, palette::kDriven);
+  }
+
+  if (r.samples > 1) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r.ms_fbo.get());
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.resolve_fbo.get());
+    glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.resolve_fbo.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  out->width = width;
+  out->height = height;
+  const std::size_t row = static_cast<std::size_t>(width) * 3;
+  out->rgb.resize(row * static_cast<std::size_t>(height));
+  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
+  // GL rows come bottom-up; images here are top row first.
+  for (int y = 0; y < height / 2; ++y) {
+    std::swap_ranges(out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)),
+                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y + 1)),
+                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
+  }
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error 0x" + std::to_string(err) + " while rendering");
+}
+
+}  // namespace trackbench::render

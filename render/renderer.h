@@ -1,0 +1,73 @@
+// Off-screen OpenGL renderer (OSMesa, llvmpipe) of a SceneFrame. No GL type leaks out of
+// this header: the context and every GL object live behind the pimpl in renderer.cpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "render/camera.h"
+#include "render/image.h"
+#include "render/scene.h"
+
+namespace trackbench::render {
+
+// Colours of the scene, fixed so every picture of the project reads the same way.
+namespace palette {
+inline const Eigen::Vector3f kSky{0.87f, 0.90f, 0.94f};
+inline const Eigen::Vector3f kGround{0.96f, 0.96f, 0.94f};
+inline const Eigen::Vector3f kGridLine{0.72f, 0.73f, 0.75f};
+inline const Eigen::Vector3f kReference{0.12f, 0.38f, 0.85f};  // blue
+inline const Eigen::Vector3f kDriven{0.95f, 0.50f, 0.05f};     // orange
+inline const Eigen::Vector3f kStart{0.10f, 0.65f, 0.25f};      // green
+inline const Eigen::Vector3f kEnd{0.80f, 0.10f, 0.15f};        // dark red
+inline const Eigen::Vector3f kAxisX{0.85f, 0.15f, 0.15f};      // REP-103 / RViz: x red
+inline const Eigen::Vector3f kAxisY{0.15f, 0.70f, 0.20f};      //                 y green
+}  // namespace palette
+
+// Planar pose markers for the trajectory image: an arrow on the ground at a pose.
+struct PoseMarker {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  // [m] world
+  double heading_rad = 0.0;
+  Eigen::Vector3f colour = palette::kStart;
+};
+
+struct DrawOptions {
+  bool legend = true;                  // colour swatches, top-left corner
+  std::vector<PoseMarker> markers;     // start / end poses
+  bool draw_robot = true;
+  int msaa_samples = -1;               // -1: the renderer's default; 0 or 1: off
+};
+
+class Renderer {
+ public:
+  // Creates the OSMesa context (core profile 3.3) and uploads the robot's meshes.
+  // msaa_samples is the default anti-aliasing (clamped to GL_MAX_SAMPLES). Warns on
+  // stderr when the driver is softpipe. raster_threads sets LP_NUM_THREADS unless the
+  // environment already has it; it only takes effect for the first context of the process.
+  // Throws std::runtime_error if no context can be created.
+  explicit Renderer(RobotVisual robot, int msaa_samples = 4, int raster_threads = 1);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Renders one frame into `out` (resized as needed, buffers reused between calls). One
+  // thread at a time: the context is made current on the calling thread.
+  void render(const SceneFrame& frame, const Camera& camera, int width, int height,
+              const DrawOptions& options, Image* out);
+  Image render(const SceneFrame& frame, const Camera& camera, int width, int height,
+               const DrawOptions& options = {});
+
+  const std::string& gl_renderer() const;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  const std::string& gl_version() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Points the top view must show for a frame: both paths and the robot's links.
+std::vector<Eigen::Vector2d> scene_points(const SceneFrame& frame);
+
+}  // namespace trackbench::render

@@ -1,0 +1,87 @@
+// The robot as described by its URDF, as plain values: links with their inertial, collision and
+// visual elements, joints with origins and axes. Parsed once with urdfdom, immutable afterwards;
+// sim/world.cpp turns it into a Bullet btMultiBody.
+#pragma once
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace trackbench {
+
+struct Geometry {
+  enum class Kind { kBox, kCylinder, kSphere };
+  Kind kind = Kind::kBox;
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // full extents [m], kBox
+  double radius_m = 0.0;                               // kCylinder, kSphere
+  double length_m = 0.0;                               // kCylinder, along its local z (URDF)
+};
+
+struct CollisionElement {
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
+  Geometry geometry;
+};
+
+struct VisualElement {
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
+  Geometry geometry;
+  Eigen::Vector4f rgba{0.7f, 0.7f, 0.7f, 1.0f};
+};
+
+struct LinkModel {
+  std::string name;
+  double mass_kg = 0.0;
+  Eigen::Isometry3d inertial_origin = Eigen::Isometry3d::Identity();  // COM frame in link frame
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // [kg m^2] about the COM, inertial axes
+  std::vector<CollisionElement> collisions;
+  std::vector<VisualElement> visuals;
+  int parent_joint = -1;  // index into RobotModel::joints, -1 for the root
+};
+
+struct JointModel {
+  enum class Kind { kFixed, kRevolute, kContinuous, kPrismatic };
+  std::string name;
+  Kind kind = Kind::kFixed;
+  int parent_link = -1;
+  int child_link = -1;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // child frame in the parent frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();           // in the joint (= child) frame
+  double lower = 0.0, upper = 0.0;                           // [rad] or [m], kRevolute/kPrismatic
+  double effort_limit = 0.0;                                 // [N m] or [N], 0 if not given
+};
+
+// Links in tree order: the root first, every parent before its children.
+struct RobotModel {
+  std::string name;
+  std::string source_path;
+  std::vector<LinkModel> links;
+  std::vector<JointModel> joints;
+
+  int find_link(const std::string& name) const;
+  int find_joint(const std::string& name) const;
+  double total_mass_kg() const;
+};
+
+// Parses a URDF file. Throws ConfigError with a one-line message naming the file (and the XML line
+// where TinyXML can tell it) for: a missing or unreadable file, malformed XML, a URDF urdfdom
+// refuses, a link with no inertial or a mass <= 0, a non-positive-definite inertia, a mesh
+// geometry ("not supported"), a floating or planar joint.
+RobotModel load_urdf(const std::string& path);
+
+// The wheel geometry the kinematics need, from the two wheel joints: the radius of the wheel
+// link's collision cylinder or sphere, and half the distance between the joint origins.
+// Throws ConfigError naming the joint when a joint is missing, is not revolute or continuous, has
+// an axis that is not the lateral (y) axis of the root, or its wheel has no round collision.
+struct WheelJoints {
+  int left_joint = -1, right_joint = -1;
+  // +1 when the joint axis is +y of the root (positive joint speed drives forward), -1 for -y.
+  double left_sign = 1.0, right_sign = 1.0;
+  DiffDriveGeometry geometry;
+};
+WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
+                        const std::string& right_joint);
+
+}  // namespace trackbench

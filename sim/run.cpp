@@ -1,0 +1,156 @@
+#include "sim/run.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace fs = std::filesystem;
+
+namespace trackbench {
+
+namespace {
+
+// A file that appears under its name only when commit() is called.
+class AtomicFile {
+ public:
+  AtomicFile(const std::string& dir, const std::string& name)
+      : final_(fs::path(dir) / name), temp_(fs::path(dir) / ("." + name + ".tmp")) {
+    out_.open(temp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+  }
+  ~AtomicFile() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+  std::ofstream& stream() { return out_; }
+  void commit() {
+    out_.close();
+    if (!out_) throw std::runtime_error("error writing " + temp_.string());
+    fs::rename(temp_, final_);
+    committed_ = true;
+  }
+
+ private:
+  fs::path final_, temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+void append_row(std::string& line, const TickRecord& r) {
+  const double values[] = {r.t,           r.pose.x,          r.pose.y,           r.pose.theta,      r.reference.pose.x,
+                           r.reference.pose.y, r.reference.pose.theta, r.reference.twist.v, r.reference.twist.omega,
+                           r.twist_cmd.v, r.twist_cmd.omega, r.wheels_cmd.left,  r.wheels_cmd.right, r.wheels.left,
+                           r.wheels.right, r.u.left,         r.u.right,          r.error.ex,        r.error.ey,
+                           r.error.norm,  r.error.heading,   r.torque.left,      r.torque.right};
+  line.clear();
+  for (size_t i = 0; i < sizeof values / sizeof values[0]; ++i) {
+    if (i) line += ',';
+    line += number_to_text(values[i]);
+  }
+  line += '\n';
+}
+
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  void update(double t, double duration, double wall_s) {
+    if (!enabled_) return;
+    if (wall_s - last_ < 0.2 && t < duration) return;
+    last_ = wall_s;
+    std::fprintf(stderr, "\r[%3.0f%%] t = %.1f / %.1f s, %.0fx real time   ", 100.0 * t / duration, t, duration,
+                 wall_s > 0 ? t / wall_s : 0.0);
+    std::fflush(stderr);
+  }
+  void finish() {
+    if (enabled_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  double last_ = -1.0;
+};
+
+}  // namespace
+
+const char* trajectory_csv_header() {
+  return "t,x,y,theta,x_ref,y_ref,theta_ref,v_ref,omega_ref,v_cmd,omega_cmd,wl_cmd,wr_cmd,wl,wr,ul,ur,ex,ey,"
+         "e_norm,e_heading,tau_l,tau_r\n";
+}
+
+void write_file_atomically(const std::string& dir, const std::string& name, const std::string& content) {
+  AtomicFile f(dir, name);
+  f.stream() << content;
+  f.commit();
+}
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+  const bool write = !options.out_dir.empty();
+  if (write) fs::create_directories(options.out_dir);
+  std::unique_ptr<AtomicFile> csv;
+  if (write && options.log_trajectory && scenario.write_trajectory) {
+    csv = std::make_unique<AtomicFile>(options.out_dir, "trajectory.csv");
+    csv->stream() << trajectory_csv_header();
+  }
+
+  Simulation sim(scenario);
+  MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s);
+  Progress progress(options.progress);
+  const auto start = std::chrono::steady_clock::now();
+  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  RunResult result;
+  result.status = "completed";
+  std::string line;
+  while (!sim.done()) {
+    if (options.stop && options.stop->load()) {
+      result.status = "interrupted";
+      break;
+    }
+    const TickRecord rec = sim.tick();
+    metrics.add(rec);
+    if (csv) {
+      append_row(line, rec);
+      csv->stream() << line;
+    }
+    if (options.on_tick) options.on_tick(sim, rec);
+    progress.update(sim.time_s(), scenario.duration_s, wall());
+  }
+  progress.finish();
+  result.wall_time_s = wall();
+  result.ticks = sim.ticks_done();
+
+  const Pose2 end = sim.world().pose();
+  result.metrics = metrics.tracking();
+  const double sim_time = sim.time_s();
+  result.metrics.insert(result.metrics.end(),
+                        {{"final_x_m", end.x},
+                         {"final_y_m", end.y},
+                         {"final_theta_rad", end.theta},
+                         {"sim_time_s", sim_time},
+                         {"wall_time_s", result.wall_time_s},
+                         {"real_time_factor", result.wall_time_s > 0 ? sim_time / result.wall_time_s : 0.0},
+                         {"control_ticks", static_cast<double>(result.ticks)},
+                         {"physics_steps", static_cast<double>(sim.physics_steps())}});
+
+  // An interrupted run leaves no outputs under their real names: the temporaries are removed.
+  if (!write || result.status != "completed") return result;
+  if (csv) csv->commit();
+  write_file_atomically(options.out_dir, "metrics.json",
+                        metrics_json({{"scenario", scenario.name},
+                                      {"status", result.status},
+                                      {"reference", scenario.reference.choice},
+                                      {"controller", scenario.controller.choice},
+                                      {"inner_loop", scenario.inner_loop.choice}},
+                                     result.metrics));
+  write_file_atomically(options.out_dir, "scenario.resolved.yaml", scenario.resolved_yaml);
+  return result;
+}
+
+}  // namespace trackbench

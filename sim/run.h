@@ -1,0 +1,43 @@
+// Running a scenario to its end and writing its outputs:
+//   trajectory.csv         one row per control tick (columns in docs/outputs.md)
+//   metrics.json           tracking metrics and run figures
+//   scenario.resolved.yaml every key with its value, to repeat the run exactly
+// Each file is written to a temporary name in the output folder and renamed when complete, so
+// no half-written file is ever left under its real name (a crash leaves only a .tmp file).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "sim/metrics.h"
+#include "sim/scenario.h"
+#include "sim/simulation.h"
+
+namespace trackbench {
+
+struct RunOptions {
+  std::string out_dir;         // empty: write no files (benchmarks, some tests)
+  bool progress = false;       // a progress line on stderr
+  bool log_trajectory = true;  // write trajectory.csv (also needs scenario.write_trajectory)
+  const std::atomic<bool>* stop = nullptr;  // checked every tick; set by the SIGINT handler
+  // Called after every tick (frames, HIL); must not change the simulation.
+  std::function<void(const Simulation&, const TickRecord&)> on_tick;
+};
+
+struct RunResult {
+  std::string status;  // "completed" or "interrupted"
+  MetricList metrics;  // tracking metrics, then final pose and run figures
+  std::int64_t ticks = 0;
+  double wall_time_s = 0.0;
+};
+
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// The header row of trajectory.csv.
+const char* trajectory_csv_header();
+
+// Writes `content` to dir/name through a temporary file and a rename.
+void write_file_atomically(const std::string& dir, const std::string& name, const std::string& content);
+
+}  // namespace trackbench

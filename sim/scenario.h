@@ -1,0 +1,86 @@
+// A scenario: everything one run needs, validated as a whole at load, before any output exists.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/motor_model.h"
+#include "core/params.h"
+#include "core/types.h"
+#include "sim/robot_model.h"
+#include "sim/world.h"
+
+namespace trackbench {
+
+// One section of a scenario file. A fixed section has a fixed list of keys; a selected section
+// (reference, controller, inner_loop) has a selector key whose value picks its other keys from a
+// registry.
+struct SectionSpec {
+  std::string name;  // "" for the top level
+  std::string doc;
+  std::vector<ParamSpec> keys;
+  std::string selector;  // "type" or "name" for a selected section, else empty
+  std::string default_choice;
+  std::vector<std::string> choices;
+  std::function<const std::vector<ParamSpec>*(const std::string&)> keys_for;
+  std::function<ParamSetCheck(const std::string&)> check_for;
+};
+
+// The whole schema, in the order of the documentation and of scenario.resolved.yaml.
+const std::vector<SectionSpec>& scenario_schema();
+
+// docs/scenario-keys.md, generated from the schema (tests check the committed copy is current).
+std::string scenario_keys_markdown();
+
+struct SelectedSection {
+  std::string choice;  // the selector's value, e.g. "polar"
+  ParamSet params;
+};
+
+struct Scenario {
+  std::string source_path;  // the YAML file it came from
+  std::string name;
+  std::string description;
+  std::uint64_t seed = 1;
+  double duration_s = 0.0;
+
+  std::string urdf_path;  // absolute
+  RobotModel robot;
+  WheelJoints wheels;
+  std::string motor_model_path;  // absolute
+  MotorModelParams motor;
+  PhysicsSettings physics;
+  int substeps = 10;
+  double period_s = 0.01;
+  double max_wheel_speed_radps = 30.0;
+  Pose2 initial_pose;
+
+  SelectedSection reference;
+  SelectedSection controller;
+  SelectedSection inner_loop;
+
+  bool write_trajectory = true;
+
+  std::int64_t ticks() const;  // duration / period
+  // Every key with its value, defaults filled in, paths absolute: repeats the run exactly.
+  std::string resolved_yaml;
+};
+
+// One "--set key.path=value" override; value is parsed as YAML (so lists work: "[1, 2]").
+struct Override {
+  std::string path;
+  std::string value;
+};
+// Parses "key.path=value"; throws ConfigError for a malformed one.
+Override parse_override(const std::string& text);
+
+// Loads and validates a scenario. Every error is a ConfigError with one line
+// "FILE:LINE: key.path: what is wrong" (or "--set key=value: key.path: ..." for an override).
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
+
+// Loads a motor model file (models/motor_paper.yaml format).
+MotorModelParams load_motor_model(const std::string& path);
+
+}  // namespace trackbench

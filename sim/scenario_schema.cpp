@@ -1,0 +1,216 @@
+// The one declaration of every scenario key: type, unit, default, rule and what it does. The
+// loader validates against it, scenario.resolved.yaml is written in its order, and
+// docs/scenario-keys.md is generated from it (`trackbench keys`).
+#include <sstream>
+
+#include "controllers/controller.h"
+#include "core/trajectory.h"
+#include "sim/scenario.h"
+
+namespace trackbench {
+
+namespace {
+
+template <typename Entry>
+std::vector<std::string> names_of(const std::vector<Entry>& registry) {
+  std::vector<std::string> out;
+  for (const auto& e : registry) out.push_back(e.name);
+  return out;
+}
+
+std::vector<SectionSpec> build_schema() {
+  std::vector<SectionSpec> s;
+
+  s.push_back({"", "Top-level keys.",
+               {
+                   ParamSpec::string("name", std::nullopt, "run name; defaults to the file name without .yaml")
+                       .optional_key(),
+                   ParamSpec::string("description", std::nullopt, "free text, copied to the outputs").optional_key(),
+                   ParamSpec::integer("seed", 1, "seed of the one random generator of the run (noise, faults)")
+                       .at_least(0),
+                   ParamSpec::number("duration_s", 60.0, "s",
+                                     "simulated time; a whole number of control periods")
+                       .greater_than(0)
+                       .at_most(86400),
+               },
+               "", "", {}, {}, {}});
+
+  s.push_back({"robot", "The robot model.",
+               {
+                   ParamSpec::string("urdf", std::string("models/diffbot.urdf"),
+                                     "URDF file; relative paths are tried against the scenario's folder, "
+                                     "then the trackbench data folder"),
+                   ParamSpec::string("left_wheel_joint", std::string("left_wheel_joint"),
+                                     "continuous joint of the left wheel (axis along the root's y)"),
+                   ParamSpec::string("right_wheel_joint", std::string("right_wheel_joint"),
+                                     "continuous joint of the right wheel"),
+                   ParamSpec::string("caster_link", std::string("caster"),
+                                     "link that gets physics.caster_friction ('none' for no caster)"),
+               },
+               "", "", {}, {}, {}});
+
+  s.push_back({"motor", "The per-wheel discrete motor model x(k+1) = G x + H u, y = C x + D u.",
+               {
+                   ParamSpec::string("model", std::string("models/motor_paper.yaml"),
+                                     "motor model file (G, H, C, D, Ts_s); the keys below override it"),
+                   ParamSpec::number_matrix("G", std::nullopt, "", "state matrix, n x n").optional_key(),
+                   ParamSpec::number_list("H", std::nullopt, "", "input matrix, n numbers").optional_key(),
+                   ParamSpec::number_list("C", std::nullopt, "",
+                                          "output row, n numbers; [1, 0] reads state 1 as the wheel speed")
+                       .optional_key(),
+                   ParamSpec::number("D", std::nullopt, "", "feed-through").optional_key(),
+                   ParamSpec::number("Ts_s", std::nullopt, "s", "sample time; must equal control.period_s")
+                       .greater_than(0)
+                       .optional_key(),
+                   ParamSpec::number("max_torque_Nm", 2.0, "N m",
+                                     "torque limit of each wheel's joint velocity motor. 2 N m gives the "
+                                     "2.95 kg robot about 11 m/s^2 of traction on two wheels, more than the "
+                                     "friction (mu = 1) can pass, so wheels can slip in hard reversals; "
+                                     "5 N m pitches the robot forward by about 9 degrees")
+                       .greater_than(0),
+               },
+               "", "", {}, {}, {}});
+
+  s.push_back({"physics", "Bullet settings. Each default was chosen by measurement (docs/physics.md).",
+               {
+                   ParamSpec::integer("substeps", 10,
+                                      "physics steps per control period: 10 gives 1 ms steps, 11 steps per "
+                                      "oscillation period of the 87.7 rad/s motor mode and stiff enough "
+                                      "wheel contacts; 4 (2.5 ms) already drifts 0.3 % more")
+                       .at_least(1)
+                       .at_most(1000),
+                   ParamSpec::integer("solver_iterations", 50,
+                                      "constraint solver iterations per step; 10 lets the wheels run "
+                                      "0.1-0.2 % fast and unevenly (a slow heading drift), 50 removes it")
+                       .at_least(1)
+                       .at_most(1000),
+                   ParamSpec::number("gravity_mps2", 9.81, "m/s^2", "gravity along -z").greater_than(0),
+                   ParamSpec::number("ground_friction", 1.0, "",
+                                     "Coulomb friction of the ground; Bullet multiplies it by the link's")
+                       .at_least(0),
+                   ParamSpec::number("wheel_friction", 1.0, "", "friction of the wheels (rubber on floor ~ 1)")
+                       .at_least(0),
+                   ParamSpec::number("caster_friction", 0.0, "",
+                                     "friction of the caster; 0 because a free caster barely drags "
+                                     "(0.1 already costs 0.4 % of distance)")
+                       .at_least(0),
+                   ParamSpec::number("body_friction", 0.5, "", "friction of every other link").at_least(0),
+                   ParamSpec::string("wheel_collision", std::string("sphere"),
+                                     "sphere: a sphere of the wheel radius (contact exactly under the wheel "
+                                     "centre); urdf: the URDF's cylinder (contact jumps between rim edges)")
+                       .one_of({"sphere", "urdf"}),
+               },
+               "", "", {}, {}, {}});
+
+  s.push_back({"control", "The lockstep loop.",
+               {
+                   ParamSpec::number("period_s", 0.01, "s", "control period (the paper's myRIO runs at 10 ms)")
+                       .greater_than(0)
+                       .at_most(1),
+                   ParamSpec::number("max_wheel_speed_radps", 30.0, "rad/s",
+                                     "desired wheel speeds are clamped to +-this before the inner loop")
+                       .greater_than(0),
+               },
+               "", "", {}, {}, {}});
+
+  s.push_back({"initial_pose", "Pose of the axle midpoint at t = 0; the robot starts at rest on the ground.",
+               {
+                   ParamSpec::number("x", 0.0, "m", "world x"),
+                   ParamSpec::number("y", 0.0, "m", "world y"),
+                   ParamSpec::number("theta", 0.0, "rad", "heading, counter-clockwise from world x"),
+               },
+               "", "", {}, {}, {}});
+
+  SectionSpec reference{"reference", "The reference trajectory; `type` picks the kind and its keys.",
+                        {}, "type", "circle", names_of(trajectory_registry()), {}, {}};
+  reference.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
+    const auto* e = find_trajectory(choice);
+    return e ? &e->params : nullptr;
+  };
+  reference.check_for = [](const std::string& choice) -> ParamSetCheck {
+    const auto* e = find_trajectory(choice);
+    return e ? e->check : ParamSetCheck{};
+  };
+  s.push_back(reference);
+
+  SectionSpec controller{"controller", "The tracking controller; `name` picks it and its keys.",
+                         {}, "name", "open_loop", names_of(controller_registry()), {}, {}};
+  controller.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
+    const auto* e = find_controller(choice);
+    return e ? &e->params : nullptr;
+  };
+  controller.check_for = [](const std::string& choice) -> ParamSetCheck {
+    const auto* e = find_controller(choice);
+    return e ? e->check : ParamSetCheck{};
+  };
+  s.push_back(controller);
+
+  SectionSpec inner{"inner_loop", "The per-wheel speed loop between inverse kinematics and the motor model.",
+                    {}, "name", "none", names_of(wheel_loop_registry()), {}, {}};
+  inner.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
+    const auto* e = find_wheel_loop(choice);
+    return e ? &e->params : nullptr;
+  };
+  inner.check_for = [](const std::string& choice) -> ParamSetCheck {
+    const auto* e = find_wheel_loop(choice);
+    return e ? e->check : ParamSetCheck{};
+  };
+  s.push_back(inner);
+
+  s.push_back({"output", "What a run writes.",
+               {
+                   ParamSpec::boolean("trajectory", true, "write trajectory.csv (metrics.json is always written)"),
+               },
+               "", "", {}, {}, {}});
+  return s;
+}
+
+std::string markdown_row(const std::string& key, const ParamSpec& p) {
+  std::string def = p.default_value ? "`" + format_value(*p.default_value) + "`" : (p.optional ? "(unset)" : "required");
+  std::string rule = p.rule_text();
+  return "| `" + key + "` | " + to_string(p.type) + " | " + (p.unit.empty() ? "" : p.unit) + " | " + def + " | " +
+         rule + " | " + p.doc + " |\n";
+}
+
+}  // namespace
+
+const std::vector<SectionSpec>& scenario_schema() {
+  static const std::vector<SectionSpec> schema = build_schema();
+  return schema;
+}
+
+std::string scenario_keys_markdown() {
+  std::ostringstream md;
+  md << "# Scenario keys\n\n"
+     << "Generated by `trackbench keys` from the schema the loader uses (sim/scenario_schema.cpp); "
+        "do not edit by hand. Every key is checked at load: an unknown key, a wrong type, a value "
+        "out of range or a missing file stops the run before any output is written, with one line "
+        "`FILE:LINE: key.path: message` and exit code 2. Any key can be overridden from the command "
+        "line with `--set key.path=value` (the value is read as YAML, so `--set reference.center=[1,2]` "
+        "works). Numbers must be finite.\n\n";
+  for (const auto& section : scenario_schema()) {
+    const std::string prefix = section.name.empty() ? "" : section.name + ".";
+    md << "## " << (section.name.empty() ? "top level" : "`" + section.name + "`") << "\n\n" << section.doc << "\n\n";
+    if (section.selector.empty()) {
+      md << "| key | type | unit | default | rule | meaning |\n|---|---|---|---|---|---|\n";
+      for (const auto& k : section.keys) md << markdown_row(prefix + k.key, k);
+      md << "\n";
+      continue;
+    }
+    md << "`" << prefix << section.selector << "` (default `" << section.default_choice << "`) is one of:\n\n";
+    for (const auto& choice : section.choices) {
+      md << "### " << prefix << section.selector << ": " << choice << "\n\n";
+      const auto* keys = section.keys_for(choice);
+      if (!keys || keys->empty()) {
+        md << "No further keys.\n\n";
+        continue;
+      }
+      md << "| key | type | unit | default | rule | meaning |\n|---|---|---|---|---|---|\n";
+      for (const auto& k : *keys) md << markdown_row(prefix + k.key, k);
+      md << "\n";
+    }
+  }
+  return md.str();
+}
+
+}  // namespace trackbench

@@ -1,0 +1,67 @@
+// The Bullet world: a ground plane and the robot as one btMultiBody, owned here and nowhere
+// else. Only sim/world.cpp includes Bullet headers; callers see the project's value types.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "core/types.h"
+#include "sim/robot_model.h"
+
+namespace trackbench {
+
+// Every contact, friction and solver setting that decides whether the robot drives the way its
+// kinematics say. The reason for each default is given in sim/scenario_schema.cpp (the schema
+// the loader and the docs share) and measured in docs/physics.md.
+struct PhysicsSettings {
+  double dt_s = 0.001;  // one physics step (control period / substeps)
+  double gravity_mps2 = 9.81;
+  int solver_iterations = 50;
+  double ground_friction = 1.0;
+  double wheel_friction = 1.0;
+  double caster_friction = 0.0;
+  double body_friction = 0.5;  // every other link (the chassis, should it touch the ground)
+  bool wheel_sphere_collision = true;  // replace the wheel collision by a sphere of its radius
+  double max_wheel_torque_Nm = 2.0;    // the joint velocity motor's torque limit
+  std::string caster_link = "caster";  // gets caster_friction; empty for none
+};
+
+struct WheelTorques {
+  double left = 0.0;   // [N m] applied by the joint motor in the last step
+  double right = 0.0;
+};
+
+class World {
+ public:
+  // Places the robot with its axle midpoint at `start` and its wheels on the ground, at rest.
+  World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSettings& settings,
+        const Pose2& start);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  // Wheel speeds the joint velocity motors drive towards, within the torque limit [rad/s].
+  void set_wheel_targets(const WheelSpeeds& target);
+  // Advances exactly one physics step of settings.dt_s; returns Bullet's count of internal steps
+  // (always 1: no interpolation, no catch-up; tests assert it).
+  int step();
+
+  double time_s() const { return time_s_; }
+  // Planar pose of the root link's frame (the axle midpoint for diffbot).
+  Pose2 pose() const;
+  // Height of the root frame above the ground and its roll and pitch [m, rad], for sanity checks.
+  Eigen::Isometry3d root_transform() const;
+  // Wheel speeds read back from the joints, positive forward [rad/s].
+  WheelSpeeds wheel_speeds() const;
+  WheelTorques wheel_torques() const;
+  // World pose of every link frame (URDF frames, not centres of mass), in model link order.
+  std::vector<Eigen::Isometry3d> link_poses() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double time_s_ = 0.0;
+};
+
+}  // namespace trackbench

@@ -1,0 +1,306 @@
+// The bridge against the board emulator running in a thread, over 127.0.0.1 with ports chosen
+// by the kernel (no fixed ports). Each test is bounded: a fixed number of 10 ms ticks, and the
+// emulator's own duration as a backstop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <thread>
+
+#include "controllers/controller.h"
+#include "core/kinematics.h"
+#include "hil/board_emulator.h"
+#include "hil/bridge.h"
+
+namespace trackbench::hil {
+namespace {
+
+// Runs a BoardEmulator in a thread for the lifetime of the object.
+class BoardThread {
+ public:
+  explicit BoardThread(BoardEmulatorConfig c) : board_(std::move(c)) {
+    thread_ = std::thread([this] { summary_ = board_.run(); });
+  }
+  ~BoardThread() { stop(); }
+  const BoardSummary& stop() {
+    board_.request_stop();
+    if (thread_.joinable()) thread_.join();
+    return summary_;
+  }
+  Endpoint endpoint() const { return board_.local_endpoint(); }
+
+ private:
+  BoardEmulator board_;
+  BoardSummary summary_;
+  std::thread thread_;
+};
+
+// open_loop with a constant twist (0.1 m/s, 0.2 rad/s): every answer is known in advance.
+// Inverse kinematics (eqs 16, 17), r = 0.06, b = 0.275:
+//   left = (0.1 - 0.275 * 0.2) / 0.06 = 0.75 rad/s,  right = (0.1 + 0.055) / 0.06 = 2.5833 rad/s.
+BoardEmulatorConfig controller_board() {
+  BoardEmulatorConfig c;
+  c.mode = BoardMode::kControllerOnBoard;
+  c.controller = "open_loop";
+  ParamSet p = defaults_of(find_controller("open_loop")->params);
+  p.set("schedule", NumberMatrix{{0.0, 0.1, 0.2}});
+  c.controller_params = p;
+  c.duration_s = 20.0;
+  return c;
+}
+
+BridgeConfig bridge_to(const Endpoint& board, HilMode mode) {
+  BridgeConfig c;
+  c.mode = mode;
+  c.board = board;
+  c.pacing = Pacing::kWallClock;
+  return c;
+}
+
+StateMessage state_at(int k) {
+  StateMessage s;
+  s.t_s = 0.01 * k;
+  s.reference = {std::cos(0.01 * k), std::sin(0.01 * k), 0.01 * k};
+  s.reference_twist = {0.031, 0.031};
+  return s;
+}
+
+void print_link(const char* what, const LinkStats& s) {
+  std::cout << what << ": rtt median " << s.rtt_s.median * 1e3 << " ms, p99 " << s.rtt_s.p99 * 1e3
+            << " ms, max " << s.rtt_s.max * 1e3 << " ms; jitter median " << s.jitter_s.median * 1e3
+            << " ms, p99 " << s.jitter_s.p99 * 1e3 << " ms, max " << s.jitter_s.max * 1e3
+            << " ms; lost " << s.lost << "/" << s.lost + s.packets_accepted << ", stale ticks "
+            << s.stale_ticks << ", deadline misses " << s.deadline_misses << ", faults "
+            << s.faults << ", stop latency " << s.max_stop_latency_s * 1e3 << " ms\n";
+}
+
+TEST(HilLoopback, ControllerOnBoardAnswersEveryTickOfAThreeSecondRun) {
+  BoardThread board(controller_board());
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  const auto armed = bridge.arm();
+  ASSERT_TRUE(armed.ok) << armed.message;
+  int fresh = 0;
+  for (int k = 0; k < 300; ++k) {
+    const ControllerTick t = bridge.exchange(state_at(k));
+    ASSERT_FALSE(t.safe_stop) << "tick " << k;
+    if (!t.fresh) continue;
+    ++fresh;
+    EXPECT_NEAR(t.command.left, 0.75, 1e-12);
+    EXPECT_NEAR(t.command.right, 0.155 / 0.06, 1e-12);
+  }
+  bridge.disarm();
+  const LinkStats s = bridge.stats();
+  print_link("loopback, no faults", s);
+  EXPECT_GE(fresh, 297);  // loopback loses nothing; allow a scheduling hiccup or three
+  EXPECT_EQ(s.lost, 0u);
+  EXPECT_EQ(s.malformed, 0u);
+  EXPECT_EQ(s.faults, 0u);
+  EXPECT_GE(s.rtt_s.count, 297u);
+  EXPECT_LT(s.rtt_s.median, 0.002);  // loopback is tens of microseconds; 2 ms is generous
+  const BoardSummary b = board.stop();
+  EXPECT_EQ(b.states, 300u);
+  EXPECT_EQ(b.arms, 1u);
+  EXPECT_EQ(b.disarms, 1u);
+}
+
+TEST(HilLoopback, TenPercentLossAndTwoMsJitterCompleteAndReportTheLoss) {
+  BoardEmulatorConfig c = controller_board();
+  c.faults.loss_fraction = 0.10;
+  c.faults.jitter_s = 0.002;
+  c.seed = 7;
+  BoardThread board(c);
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  ASSERT_TRUE(bridge.arm().ok);  // ARM is resent every 100 ms, so a lost ACK only delays it
+  for (int k = 0; k < 400; ++k) bridge.exchange(state_at(k));
+  const LinkStats s = bridge.stats();
+  print_link("loopback, 10 % loss, 2 ms jitter", s);
+  const double expected = static_cast<double>(s.lost + s.packets_accepted);
+  const double loss = static_cast<double>(s.lost) / expected;
+  // ~440 datagrams (400 commands, 40 heartbeats, the ACK): sd of the loss fraction
+  // sqrt(0.09 / 440) = 1.4 points; 4 points is about 3 sd.
+  EXPECT_NEAR(loss, 0.10, 0.04);
+  // Five lost answers in a row trip the watchdog: probability 1e-5 per tick.
+  EXPECT_EQ(s.faults, 0u);
+  EXPECT_FALSE(bridge.fault_latched());
+  EXPECT_GT(s.jitter_s.max, 0.0005);  // the injected jitter is visible in the measurement
+  EXPECT_LT(s.rtt_s.max, 0.008);      // 2 ms jitter + loopback stays inside the reply window
+}
+
+TEST(HilLoopback, WhenTheBoardStopsTheCommandsAreZeroWithinTheTimeoutAndTheFaultLatches) {
+  BoardEmulatorConfig c = controller_board();
+  c.faults.stop_after_s = 0.6;  // the board goes silent 0.6 s into its run
+  BoardThread board(c);
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  ASSERT_TRUE(bridge.arm().ok);
+  int last_fresh = -1, first_stop = -1;
+  for (int k = 0; k < 150; ++k) {
+    const ControllerTick t = bridge.exchange(state_at(k));
+    if (t.fresh && !t.safe_stop) last_fresh = k;
+    if (t.safe_stop && first_stop < 0) first_stop = k;
+    if (first_stop >= 0) {
+      ASSERT_TRUE(t.safe_stop) << "tick " << k << ": the latch let go";
+      ASSERT_EQ(t.command.left, 0.0);
+      ASSERT_EQ(t.command.right, 0.0);
+    }
+  }
+  const LinkStats s = bridge.stats();
+  print_link("board stops", s);
+  ASSERT_GE(last_fresh, 0);
+  ASSERT_GT(first_stop, last_fresh);
+  // In simulated time: the last command was applied at tick last_fresh; zero from 5 ticks
+  // (50 ms) later at the latest.
+  EXPECT_LE(first_stop - last_fresh, 5);
+  // In wall time: the watchdog trips at last valid + 50 ms; the wait is cut at that instant,
+  // so only the wake-up latency of ppoll (tens of microseconds; a few ms on a loaded box) adds.
+  EXPECT_GE(s.last_stop_latency_s, 0.050);
+  EXPECT_LT(s.last_stop_latency_s, 0.050 + 0.005);
+  EXPECT_EQ(s.faults, 1u);
+  EXPECT_TRUE(s.fault_latched);
+  EXPECT_TRUE(bridge.fault_latched());
+}
+
+TEST(HilLoopback, AStalledBoardThatComesBackStaysStoppedUntilReArmed) {
+  BoardEmulatorConfig c = controller_board();
+  c.faults.stall_after_s = 0.4;
+  c.faults.stall_duration_s = 0.2;
+  BoardThread board(c);
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  ASSERT_TRUE(bridge.arm().ok);
+  int fresh_while_latched = 0;
+  for (int k = 0; k < 100; ++k) {  // 1 s: through the stall and 0.4 s past it
+    const ControllerTick t = bridge.exchange(state_at(k));
+    if (t.safe_stop && t.fresh) ++fresh_while_latched;
+    if (k == 99) {
+      EXPECT_TRUE(t.safe_stop);
+      EXPECT_EQ(t.command.left, 0.0);
+    }
+  }
+  EXPECT_GT(fresh_while_latched, 20);  // the board answered again, and was not obeyed
+  const auto rearm = bridge.arm();
+  ASSERT_TRUE(rearm.ok) << rearm.message;
+  ControllerTick t;
+  for (int k = 100; k < 110; ++k) t = bridge.exchange(state_at(k));
+  EXPECT_FALSE(t.safe_stop);
+  EXPECT_NEAR(t.command.left, 0.75, 1e-12);
+  EXPECT_EQ(bridge.stats().faults, 1u);
+}
+
+TEST(HilLoopback, ARefusesABoardOfAnotherProtocolVersion) {
+  UdpSocket fake(Endpoint{0x7F000001u, 0});
+  std::thread board([&] {
+    std::array<std::uint8_t, 256> buf{};
+    const auto r = fake.receive_until(buf.data(), buf.size(),
+                                      UdpSocket::Clock::now() + std::chrono::seconds(2));
+    if (r.status != UdpSocket::Status::kDatagram) return;
+    // A well-formed ACK, except that it speaks version 2.
+    Datagram d = encode(1, 0.0, AckMessage{MessageType::kArm, 1, 1, AckResult::kAccepted});
+    d.bytes[5] = 2;
+    const std::uint32_t crc = crc32_of(d.data(), d.size - 4);
+    for (std::size_t i = 0; i < 4; ++i) d.bytes[d.size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+    fake.send_to(r.from, d.data(), d.size);
+  });
+  BoardBridge bridge(bridge_to(fake.local_endpoint(), HilMode::kControllerOnBoard));
+  const auto armed = bridge.arm();
+  board.join();
+  EXPECT_FALSE(armed.ok);
+  EXPECT_NE(armed.message.find("protocol version 2"), std::string::npos) << armed.message;
+  EXPECT_EQ(bridge.stats().version_mismatch, 1u);
+  EXPECT_TRUE(bridge.safe_stop());
+}
+
+TEST(HilLoopback, ArmTimesOutCleanlyWhenNoBoardAnswers) {
+  UdpSocket silent(Endpoint{0x7F000001u, 0});  // bound, never answers
+  BridgeConfig c = bridge_to(silent.local_endpoint(), HilMode::kControllerOnBoard);
+  c.arm_timeout_s = 0.3;
+  BoardBridge bridge(c);
+  const auto start = std::chrono::steady_clock::now();
+  const auto armed = bridge.arm();
+  EXPECT_FALSE(armed.ok);
+  EXPECT_NE(armed.message.find("did not acknowledge ARM"), std::string::npos) << armed.message;
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(600));
+  // And the loop that ignores it gets zero commands, not a hang.
+  const ControllerTick t = bridge.exchange(state_at(0));
+  EXPECT_TRUE(t.safe_stop);
+  EXPECT_EQ(t.command.left, 0.0);
+}
+
+TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) {
+  BoardEmulatorConfig c;
+  c.mode = BoardMode::kPlantOnBoard;
+  c.duration_s = 20.0;
+  BoardThread board(c);
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kPlantOnBoard));
+  ASSERT_TRUE(bridge.arm().ok);
+  PlantTick t;
+  int fresh = 0;
+  for (int k = 0; k < 150; ++k) {
+    t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 5.0, 5.0});
+    fresh += t.fresh;
+  }
+  ASSERT_TRUE(t.encoder);
+  EXPECT_GE(fresh, 140);
+  // The paper's motor has unit DC gain and settles in about 0.9 s: after 1.5 s at u = 5 rad/s
+  // the wheels turn at 5 rad/s within 10 %; the robot drove straight at r * 5 = 0.3 m/s for
+  // roughly 1.4 s (the step response overshoots, so allow wide bounds).
+  EXPECT_NEAR(t.encoder->speeds.left, 5.0, 0.5);
+  EXPECT_NEAR(t.encoder->speeds.right, 5.0, 0.5);
+  ASSERT_TRUE(t.encoder->has_odometry());
+  EXPECT_GT(t.encoder->odometry.x, 0.3);
+  EXPECT_LT(t.encoder->odometry.x, 0.6);
+  EXPECT_NEAR(t.encoder->odometry.y, 0.0, 1e-9);
+  EXPECT_GT(t.encoder->left_counts, 0);
+  // The testbed goes quiet for 1.2 s: the board's watchdog stops the motors and latches.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  for (int k = 0; k < 5; ++k)
+    t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 5.0, 5.0});
+  ASSERT_TRUE(t.encoder);
+  EXPECT_NEAR(t.encoder->speeds.left, 0.0, 0.05);  // 1.2 s of zero input: decayed to ~0
+  const BoardSummary b = board.stop();
+  EXPECT_EQ(b.link.faults, 1u);
+  EXPECT_TRUE(b.link.fault_latched);
+}
+
+TEST(HilLoopback, PlantWithoutOdometrySendsNone) {
+  BoardEmulatorConfig c;
+  c.mode = BoardMode::kPlantOnBoard;
+  c.odometry = false;
+  c.duration_s = 10.0;
+  BoardThread board(c);
+  BridgeConfig bc = bridge_to(board.endpoint(), HilMode::kPlantOnBoard);
+  BoardBridge bridge(bc);
+  ASSERT_TRUE(bridge.arm().ok);
+  PlantTick t;
+  for (int k = 0; k < 10; ++k) t = bridge.exchange(WheelCommandMessage{});
+  ASSERT_TRUE(t.encoder);
+  EXPECT_FALSE(t.encoder->has_odometry());
+}
+
+TEST(HilParams, DefaultsGiveALoopbackConfig) {
+  const ParamSet p = defaults_of(hil_param_specs());
+  EXPECT_EQ(p.string("mode"), "off");
+  EXPECT_EQ(hil_param_check()(p), "");
+  const BridgeConfig c = bridge_config(p, 0.01);
+  EXPECT_EQ(to_string(c.bind), "127.0.0.1:0");
+  EXPECT_EQ(c.timeout_s, 0.05);
+  EXPECT_EQ(c.pacing, Pacing::kWallClock);
+}
+
+TEST(HilParams, RejectsAnAddressThatIsNotIpv4) {
+  ParamSet p = defaults_of(hil_param_specs());
+  p.set("board_address", std::string("myrio.local"));
+  EXPECT_EQ(hil_param_check()(p).rfind("board_address:", 0), 0u) << hil_param_check()(p);
+  EXPECT_THROW(bridge_config(p, 0.01), std::invalid_argument);
+  EXPECT_FALSE(parse_endpoint("1.2.3", 1));
+  EXPECT_FALSE(parse_endpoint("1.2.3.256", 1));
+  EXPECT_FALSE(parse_endpoint("1.2.3.4", 70000));
+  EXPECT_EQ(to_string(*parse_endpoint("localhost", 5)), "127.0.0.1:5");
+}
+
+TEST(HilParams, RejectsAReplyTimeoutLongerThanTheWatchdog) {
+  ParamSet p = defaults_of(hil_param_specs());
+  p.set("reply_timeout_s", 0.1);
+  EXPECT_EQ(hil_param_check()(p).rfind("reply_timeout_s:", 0), 0u);
+}
+
+}  // namespace
+}  // namespace trackbench::hil

@@ -1,0 +1,14 @@
+if(NOT TARGET trackbench_render)
+  return()
+endif()
+find_package(PNG REQUIRED)
+trackbench_add_test(render_tests
+  SOURCES settings_test.cpp camera_test.cpp mesh_test.cpp renderer_test.cpp recorder_test.cpp
+  LIBS trackbench_render PNG::PNG)
+
+# The plot script on a synthetic run and comparison (the test writes its own fixtures).
+add_test(NAME render.plot_script
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_script_test.py
+                 ${PROJECT_SOURCE_DIR}/scripts/plot.py ${CMAKE_CURRENT_BINARY_DIR}/plot_test)
+# Exit code 77: matplotlib is absent, reported as skipped with the reason on stdout.
+set_tests_properties(render.plot_script PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,153 @@
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "tests/render/png_decode.h"
+#include "tests/render/test_scene.h"
+
+namespace trackbench::render {
+namespace {
+
+using testing::demo_robot;
+using testing::link_poses;
+
+std::filesystem::path scratch_dir(const std::string& name) {
+  const auto dir = std::filesystem::path(TRACKBENCH_BINARY_DIR) / "tests" / "render" / "scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+Renderer& shared_renderer() {
+  static Renderer r(demo_robot(), 4, 1);
+  return r;
+}
+
+std::array<int, 3> rgb_at(const Image& img, double x, double y) {
+  const auto* p = img.pixel(static_cast<int>(x), static_cast<int>(y));
+  return {p[0], p[1], p[2]};
+}
+
+// The chassis colour under the shader's lighting: k = 0.35 + 0.65 max(n . l, 0) scales the
+// URDF colour, so whatever the face, red stays dominant and green, blue stay small.
+bool looks_like_body(const std::array<int, 3>& c) { return c[0] > 120 && c[1] < 60 && c[2] < 60; }
+
+bool is_ground(const std::array<int, 3>& c) {
+  // palette::kGround = (0.96, 0.96, 0.94), drawn unlit: (245, 245, 240) up to rounding.
+  return std::abs(c[0] - 245) <= 1 && std::abs(c[1] - 245) <= 1 && std::abs(c[2] - 240) <= 1;
+}
+
+TEST(Renderer, UsesLlvmpipeWithACoreContext) {
+  const Renderer& r = shared_renderer();
+  EXPECT_NE(r.gl_renderer().find("llvmpipe"), std::string::npos) << r.gl_renderer();
+  EXPECT_NE(r.gl_version().find("Core"), std::string::npos) << r.gl_version();
+}
+
+TEST(Renderer, TopViewShowsTheChassisWhereTheProjectionPutsIt) {
+  // Robot at (0.7, -0.4) heading 30 deg; top view centred on the origin, 4 m x 3 m in
+  // 640 x 480 px, so 160 px per metre, world (X, Y) -> pixel (320 + 160 X, 240 - 160 Y).
+  SceneFrame f;
+  f.link_poses = link_poses(0.7, -0.4, M_PI / 6);
+  const Camera cam = Camera::top({0.0, 0.0}, 2.0, 1.5);
+  DrawOptions opts;
+  opts.legend = false;
+  const Image img = shared_renderer().render(f, cam, 640, 480, opts);
+  const auto dir = scratch_dir("top_view");
+  write_png(dir / "frame.png", img);
+  const Image png = testing::read_png(dir / "frame.png");
+  ASSERT_EQ(png.width, 640);
+  ASSERT_EQ(png.height, 480);
+  ASSERT_EQ(png.rgb, img.rgb);  // lossless round trip
+
+  // Chassis centre: base (0.7, -0.4) + R(30 deg) (-0.08, 0) = (0.7 - 0.0693, -0.4 - 0.04).
+  const Eigen::Vector2d chassis(0.7 - 0.08 * std::cos(M_PI / 6), -0.4 - 0.08 * std::sin(M_PI / 6));
+  const double px = 320 + 160 * chassis.x(), py = 240 - 160 * chassis.y();
+  EXPECT_TRUE(looks_like_body(rgb_at(png, px, py))) << px << "," << py;
+  // A mid-cell ground point far from the robot, the grid and the axes: (-1.5, 0.5).
+  EXPECT_TRUE(is_ground(rgb_at(png, 320 - 160 * 1.5, 240 - 160 * 0.5)));
+  // The chassis is 0.5 x 0.42 m = 80 x 67 px: some 5000 body pixels, none far from it.
+  int body = 0, far_body = 0;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x)
+      if (looks_like_body(rgb_at(png, x, y))) {
+        ++body;
+        // The red world x axis (0.3 m from the origin along +x: pixels 320..368, row 240)
+        // is the only other red thing in the picture.
+        const bool on_x_axis = x >= 318 && x <= 370 && std::abs(y - 240) <= 3;
+        if (std::hypot(x - px, y - py) > 60 && !on_x_axis) ++far_body;
+      }
+  EXPECT_GT(body, 4000);
+  EXPECT_LT(body, 6000);
+  EXPECT_EQ(far_body, 0);
+}
+
+TEST(Renderer, PerspectiveViewShowsTheChassisWhereAPinholeModelPutsIt) {
+  // Pinhole projection computed here from the documented convention (vertical fov, world z
+  // up): a point at depth zc along the view axis lands (H/2) / tan(fov/2) * (xc, yc) / zc
+  // pixels from the image centre.
+  // Low and looking slightly down, so the horizon (and the sky above it) is in the picture.
+  const Eigen::Vector3d eye(-2.5, -1.5, 0.8), target(0.0, 0.0, 0.3);
+  const double fov = 40.0 * M_PI / 180.0;
+  const int w = 640, h = 480;
+  SceneFrame f;
+  f.link_poses = link_poses(0.2, 0.1, -0.5);
+  f.reference_path = testing::circle();
+  const Image img = shared_renderer().render(f, Camera::look_at(eye, target, 40.0, double(w) / h), w, h);
+  write_png(scratch_dir("perspective") / "frame.png", img);  // for a look by eye
+
+  const Eigen::Vector3d top_of_chassis =
+      f.link_poses[0] * (testing::kChassisCentre + Eigen::Vector3d(0, 0, testing::kChassisSize.z() / 2));
+  const Eigen::Vector3d fwd = (target - eye).normalized();
+  const Eigen::Vector3d right = fwd.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d up = right.cross(fwd);
+  const Eigen::Vector3d d = top_of_chassis - eye;
+  const double focal = (h / 2.0) / std::tan(fov / 2.0);
+  const double px = w / 2.0 + focal * d.dot(right) / d.dot(fwd);
+  const double py = h / 2.0 - focal * d.dot(up) / d.dot(fwd);
+  EXPECT_TRUE(looks_like_body(rgb_at(img, px, py))) << px << "," << py;
+  // The sky above the horizon: top-right corner.
+  const auto sky = rgb_at(img, w - 2, 2);
+  EXPECT_NEAR(sky[0], 222, 1);  // palette::kSky = (0.87, 0.90, 0.94)
+  EXPECT_NEAR(sky[2], 240, 1);
+  std::set<int> colours;
+  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+    colours.insert(img.rgb[i] << 16 | img.rgb[i + 1] << 8 | img.rgb[i + 2]);
+  EXPECT_GT(colours.size(), 50u);  // lit faces and anti-aliased edges: not a blank image
+}
+
+TEST(Renderer, DrawsReferenceAndDrivenPathsInTheirColours) {
+  SceneFrame f;
+  f.reference_path = {{-1.0, 0.5}, {1.0, 0.5}};
+  f.driven_path = {{-1.0, -0.5}, {1.0, -0.5}};
+  f.link_poses = link_poses(0.0, -1.2, 0.0);
+  DrawOptions opts;
+  opts.legend = false;
+  const Image img = shared_renderer().render(f, Camera::top({0, 0}, 2.0, 1.5), 640, 480, opts);
+  // (0.5, 0.5) -> (400, 160); (0.5, -0.5) -> (400, 320). Paths are 3 px wide.
+  const auto ref = rgb_at(img, 400, 160), drv = rgb_at(img, 400, 320);
+  EXPECT_NEAR(ref[2], 0.85 * 255, 2);
+  EXPECT_NEAR(ref[0], 0.12 * 255, 2);
+  EXPECT_NEAR(drv[0], 0.95 * 255, 2);
+  EXPECT_NEAR(drv[2], 0.05 * 255, 2);
+}
+
+TEST(Renderer, RejectsAFrameWithTooFewLinkPoses) {
+  SceneFrame f;
+  f.link_poses = {Eigen::Isometry3d::Identity()};
+  EXPECT_THROW(shared_renderer().render(f, Camera::top({0, 0}, 1, 1), 32, 32), std::invalid_argument);
+}
+
+TEST(Renderer, RendersAnotherSizeAfterTheFirst) {
+  SceneFrame f;
+  f.link_poses = link_poses(0, 0, 0);
+  const Image a = shared_renderer().render(f, Camera::top({0, 0}, 1, 1), 100, 100);
+  const Image b = shared_renderer().render(f, Camera::top({0, 0}, 2, 1), 200, 100);
+  EXPECT_EQ(a.rgb.size(), 100u * 100 * 3);
+  EXPECT_EQ(b.rgb.size(), 200u * 100 * 3);
+}
+
+}  // namespace
+}  // namespace trackbench::render

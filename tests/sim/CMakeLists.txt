@@ -1,0 +1,12 @@
+trackbench_add_test(sim_tests
+  SOURCES
+    bullet_precision_test.cpp
+    urdf_loader_test.cpp
+    physics_kinematics_test.cpp
+    scenario_loader_test.cpp
+    run_outputs_test.cpp
+  LIBS trackbench_sim)
+# The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
+target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
+add_dependencies(sim_tests trackbench)
+target_compile_definitions(sim_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")

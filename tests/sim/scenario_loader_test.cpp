@@ -1,0 +1,142 @@
+// Bad scenarios are refused at load with one line naming the file, the line and the key, exit
+// code 2, and nothing written.
+#include <gtest/gtest.h>
+
+#include "cli_helpers.h"
+#include "core/error.h"
+#include "sim/scenario.h"
+
+namespace trackbench {
+namespace {
+
+using testing::fresh_dir;
+using testing::run_cli;
+using testing::write_text;
+
+// A scenario with a bad line; runs the CLI on it and checks the one-line message, the exit code
+// and that the output folder was never created.
+void expect_refused(const std::string& test_name, const std::string& yaml, const std::string& expected_message,
+                    const std::string& extra_args = "") {
+  const auto dir = fresh_dir(test_name);
+  const std::string path = write_text(dir / "bad.yaml", yaml);
+  const auto out = dir / "out";
+  const auto r = run_cli("run " + path + " --out " + out.string() + " --quiet " + extra_args);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, expected_message + "\n");
+  EXPECT_FALSE(std::filesystem::exists(out)) << "an output folder was created for a refused scenario";
+}
+
+TEST(ScenarioLoader, RejectsAnUnknownKeyNamingFileLineAndKey) {
+  const auto dir = fresh_dir("unknown_key");
+  expect_refused("unknown_key", "duration_s: 5\nphysics:\n  substep: 4\n",
+                 (dir / "bad.yaml").string() +
+                     ":3: physics.substep: unknown key (known: substeps, solver_iterations, gravity_mps2, "
+                     "ground_friction, wheel_friction, caster_friction, body_friction, wheel_collision)");
+}
+
+TEST(ScenarioLoader, RejectsAWrongTypeNamingFileLineAndKey) {
+  const auto dir = fresh_dir("wrong_type");
+  expect_refused("wrong_type", "duration_s: 5\ncontrol:\n  period_s: fast\n",
+                 (dir / "bad.yaml").string() +
+                     ":3: control.period_s: expected a number (in (0, 1]), got 'fast'");
+}
+
+TEST(ScenarioLoader, RejectsAnOutOfRangeValue) {
+  const auto dir = fresh_dir("out_of_range");
+  expect_refused("out_of_range", "duration_s: 5\nreference:\n  type: circle\n  radius_m: -1\n",
+                 (dir / "bad.yaml").string() + ":4: reference.radius_m: expected a number (> 0), got -1");
+}
+
+TEST(ScenarioLoader, RejectsNan) {
+  const auto dir = fresh_dir("nan");
+  expect_refused("nan", "duration_s: 5\ninitial_pose: {x: .nan}\n",
+                 (dir / "bad.yaml").string() + ":2: initial_pose.x: expected a number, got nan");
+}
+
+TEST(ScenarioLoader, RejectsAMissingUrdfFile) {
+  const auto dir = fresh_dir("missing_file");
+  const std::string path = (dir / "bad.yaml").string();
+  expect_refused("missing_file", "duration_s: 5\nrobot:\n  urdf: nowhere.urdf\n",
+                 path + ":3: robot.urdf: no such file 'nowhere.urdf' (looked for " + (dir / "nowhere.urdf").string() +
+                     ", " + std::string(TRACKBENCH_SOURCE_DIR) + "/nowhere.urdf)");
+}
+
+TEST(ScenarioLoader, RejectsAnUnknownControllerListingTheKnownOnes) {
+  const auto dir = fresh_dir("unknown_controller");
+  const auto r = [&] {
+    const std::string path = write_text(dir / "bad.yaml", "controller:\n  name: telepathy\n");
+    return run_cli("run " + path + " --out " + (dir / "out").string());
+  }();
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output.rfind((dir / "bad.yaml").string() + ":2: controller.name: unknown name 'telepathy' (known: ", 0), 0u)
+      << r.output;
+}
+
+TEST(ScenarioLoader, RejectsABadOverrideNamingTheSetArgument) {
+  const auto dir = fresh_dir("bad_override");
+  expect_refused("bad_override", "duration_s: 5\n", "--set physics.substeps=0: physics.substeps: expected a integer (in [1, 1000]), got 0",
+                 "--set physics.substeps=0");
+}
+
+TEST(ScenarioLoader, RejectsMalformedYamlWithItsLine) {
+  const auto dir = fresh_dir("malformed");
+  expect_refused("malformed", "duration_s: 5\ncontroller: {name: open_loop\n",
+                 (dir / "bad.yaml").string() + ":3: malformed YAML: end of map flow not found");
+}
+
+TEST(ScenarioLoader, RejectsADurationThatIsNotAWholeNumberOfPeriods) {
+  const auto dir = fresh_dir("duration");
+  expect_refused("duration", "duration_s: 0.015\n",
+                 (dir / "bad.yaml").string() + ":1: duration_s: must be a whole number (>= 1) of control.period_s (0.01 s)");
+}
+
+TEST(ScenarioLoader, RejectsAMotorMatrixOfTheWrongShape) {
+  const auto dir = fresh_dir("motor_shape");
+  expect_refused("motor_shape", "motor:\n  H: [1, 2, 3]\n",
+                 (dir / "bad.yaml").string() + ":2: motor.H: expected 2 x 1, got 3 x 1 (model " +
+                     std::string(TRACKBENCH_SOURCE_DIR) + "/models/motor_paper.yaml)");
+}
+
+TEST(ScenarioLoader, RejectsAMissingScenarioFile) {
+  const auto r = run_cli("run /nonexistent/scenario.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "/nonexistent/scenario.yaml: no such file\n");
+}
+
+TEST(ScenarioLoader, FillsEveryDefaultAndAppliesOverrides) {
+  const auto dir = fresh_dir("defaults");
+  const std::string path = write_text(dir / "ok.yaml", "duration_s: 2\n");
+  const Scenario sc = load_scenario(path, {{"physics.substeps", "5"}, {"reference.center", "[1, 2]"}});
+  EXPECT_EQ(sc.name, "ok");
+  EXPECT_EQ(sc.substeps, 5);
+  EXPECT_DOUBLE_EQ(sc.physics.dt_s, 0.002);
+  EXPECT_EQ(sc.reference.choice, "circle");
+  EXPECT_EQ(sc.reference.params.number_list("center"), (NumberList{1.0, 2.0}));
+  EXPECT_EQ(sc.controller.choice, "open_loop");
+  EXPECT_EQ(sc.ticks(), 200);
+}
+
+TEST(ScenarioLoader, MotorParametersFromYamlRoundTrip) {
+  // The paper's G and H from models/motor_paper.yaml, and back through scenario.resolved.yaml.
+  const auto dir = fresh_dir("motor_round_trip");
+  const Scenario sc = load_scenario(write_text(dir / "a.yaml", "duration_s: 1\n"));
+  EXPECT_EQ(sc.motor.G(1, 0), -64.6204);
+  EXPECT_EQ(sc.motor.H(1, 0), 64.6204);
+  EXPECT_EQ(sc.motor.C(0, 0), 1.0);
+  EXPECT_EQ(sc.motor.C(0, 1), 0.0);
+  const Scenario again = load_scenario(write_text(dir / "resolved.yaml", sc.resolved_yaml));
+  EXPECT_EQ(again.motor.G, sc.motor.G);
+  EXPECT_EQ(again.motor.H, sc.motor.H);
+  EXPECT_EQ(again.motor.C, sc.motor.C);
+  EXPECT_EQ(again.resolved_yaml, sc.resolved_yaml);
+}
+
+TEST(ScenarioLoader, CommittedKeyReferenceMatchesTheSchema) {
+  // docs/scenario-keys.md is generated from the schema; regenerate with `trackbench keys`.
+  const std::string committed = testing::read_text(std::string(TRACKBENCH_SOURCE_DIR) + "/docs/scenario-keys.md");
+  EXPECT_EQ(committed, scenario_keys_markdown())
+      << "run: build/apps/trackbench keys > docs/scenario-keys.md";
+}
+
+}  // namespace
+}  // namespace trackbench
