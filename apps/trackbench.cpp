@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "apps/bench_command.h"
 #include "core/error.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
@@ -78,6 +79,14 @@ int main(int argc, char** argv) {
 
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
 
+  std::string bench_scenario = "scenarios/default.yaml";
+  int repeats = 3;
+  CLI::App* bench = app.add_subcommand("bench", "measure steps/s and real-time factor of the testbed against a "
+                                                "bare Bullet loop of the same model");
+  bench->add_option("scenario", bench_scenario, "scenario file (default scenarios/default.yaml, the 60 s circle)");
+  bench->add_option("--repeats", repeats, "repetitions of each loop; the best is reported")->check(CLI::Range(1, 100));
+  bench->add_option("--set", sets, "override a scenario key (repeatable)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +94,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(scenario_path, out_dir, sets, quiet);
+    if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
     if (*keys) {
       std::cout << scenario_keys_markdown();
       return 0;
