@@ -13,8 +13,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "apps/bench_command.h"
+#include "apps/compare_command.h"
+#include "controllers/lqr_report.h"
 #include "core/error.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
@@ -77,6 +80,33 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a scenario key: --set controller.k_rho=0.3 (repeatable)");
   run->add_flag("--quiet,-q", quiet, "no progress line and no summary");
 
+  std::vector<std::string> compare_paths;
+  std::string compare_out = "runs/compare";
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  CLI::App* compare = app.add_subcommand("compare", "run several controllers on the same setup and write "
+                                                    "comparison.csv, comparison.md, comparison.json");
+  compare->add_option("scenarios", compare_paths, "scenario files (each its compare: list, or its one run)")
+      ->required();
+  compare->add_option("--out", compare_out, "output folder (default runs/compare)");
+  compare->add_option("--set", sets, "override a key of every scenario (repeatable)");
+  compare->add_option("--jobs,-j", jobs, "runs in parallel (default: the number of cores)")->check(CLI::Range(1, 256));
+  compare->add_flag("--quiet,-q", quiet, "no progress and no table on stdout");
+
+  LqrReportRequest lqr_request;
+  std::string lqr_model = "models/motor_paper.yaml";
+  bool lqr_tracking = false;
+  CLI::App* lqr = app.add_subcommand("lqr", "print the LQR gain and closed-loop poles for a motor model and weights "
+                                            "(the paper's K), or for the tracking form at a reference speed");
+  lqr->add_option("--model", lqr_model, "motor model file (default models/motor_paper.yaml)");
+  lqr->add_flag("--servo", "per-wheel speed servo with integral action (the paper's LQR; the default)");
+  lqr->add_flag("--tracking", lqr_tracking, "the unicycle tracking-error form instead");
+  lqr->add_option("--q", lqr_request.q, "state weight: Q = q I (default 0.98)")->check(CLI::PositiveNumber);
+  lqr->add_option("--r", lqr_request.r, "input weight: R = r (servo) or r I2 (tracking) (default 30.2)")
+      ->check(CLI::PositiveNumber);
+  lqr->add_option("--v-r", lqr_request.v_r_mps, "tracking form: reference speed [m/s]");
+  lqr->add_option("--omega-r", lqr_request.omega_r_radps, "tracking form: reference yaw rate [rad/s]");
+  lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")->check(CLI::PositiveNumber);
+
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
 
   std::string bench_scenario = "scenarios/default.yaml";
@@ -94,6 +124,18 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return run_command(scenario_path, out_dir, sets, quiet);
+    if (*compare) return run_compare(compare_paths, parse_overrides(sets), compare_out, jobs, quiet);
+    if (*lqr) {
+      lqr_request.servo = !lqr_tracking;
+      lqr_request.motor = load_motor_model(resolve_data_path(lqr_model));
+      try {
+        const LqrReport report = make_lqr_report(lqr_request);
+        std::cout << format_lqr_report(lqr_request, report);
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(lqr_model + ": " + e.what());
+      }
+      return 0;
+    }
     if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
     if (*keys) {
       std::cout << scenario_keys_markdown();

@@ -137,6 +137,10 @@ struct BoardEmulator::Impl {
     // A board configured without its peer's port locks onto the first valid ARM's sender.
     if (!learned_peer() && d.ok() && d.message.header.type == MessageType::kArm)
       supervisor.set_peer(r.from);
+    // An ARM from the peer is heard whatever its sequence number: a testbed that restarted
+    // counts from 1 again, and the ARM is what starts a new sequence (docs/hil-protocol.md).
+    if (d.ok() && d.message.header.type == MessageType::kArm && r.from == supervisor.config().peer)
+      supervisor.forget_sequence();
     const double t = now_s();
     if (supervisor.on_datagram(r.from, d, t) != LinkSupervisor::Verdict::kAccepted) return;
     const Message& m = d.message;

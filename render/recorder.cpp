@@ -1,16 +1,19 @@
 #include "render/recorder.h"
 
 #include <fcntl.h>
+#include <cerrno>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <stdexcept>
@@ -24,54 +27,29 @@ namespace trackbench::render {
 
 namespace {
 
-struct EncodeJob {
-  std::filesystem::path path;
-  Image image;
-};
-
-// A bounded multi-consumer queue of encode jobs. Finished images go back to a free list, so
-// after the first few frames no pixel buffer is allocated again.
-class EncodeQueue {
+// A bounded multi-producer multi-consumer queue. push blocks while it is full: when the
+// renderer or the encoders fall behind, the simulation waits instead of frames being dropped
+// or memory growing.
+template <typename T>
+class BoundedQueue {
  public:
-  explicit EncodeQueue(std::size_t capacity) : capacity_(capacity) {}
+  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
 
-  Image take_buffer() {
-    std::lock_guard<std::mutex> lock(m_);
-    if (free_.empty()) return {};
-    Image img = std::move(free_.back());
-    free_.pop_back();
-    return img;
-  }
-  void give_buffer(Image img) {
-    std::lock_guard<std::mutex> lock(m_);
-    if (free_.size() < capacity_ + 4) free_.push_back(std::move(img));
-  }
-
-  void push(EncodeJob job) {
+  void push(T item) {
     std::unique_lock<std::mutex> lock(m_);
-    not_full_.wait(lock, [&] { return jobs_.size() < capacity_; });
-    jobs_.push_back(std::move(job));
+    not_full_.wait(lock, [&] { return items_.size() < capacity_; });
+    items_.push_back(std::move(item));
     not_empty_.notify_one();
   }
-  // Blocks until a job is available or the queue is closed and drained.
-  std::optional<EncodeJob> pop() {
+  // Blocks until an item is available; nothing once the queue is closed and drained.
+  std::optional<T> pop() {
     std::unique_lock<std::mutex> lock(m_);
-    not_empty_.wait(lock, [&] { return !jobs_.empty() || closed_; });
-    if (jobs_.empty()) return std::nullopt;
-    EncodeJob job = std::move(jobs_.front());
-    jobs_.pop_front();
-    ++in_flight_;
+    not_empty_.wait(lock, [&] { return !items_.empty() || closed_; });
+    if (items_.empty()) return std::nullopt;
+    T item = std::move(items_.front());
+    items_.pop_front();
     not_full_.notify_one();
-    return job;
-  }
-  void done() {
-    std::lock_guard<std::mutex> lock(m_);
-    --in_flight_;
-    idle_.notify_all();
-  }
-  void wait_idle() {
-    std::unique_lock<std::mutex> lock(m_);
-    idle_.wait(lock, [&] { return jobs_.empty() && in_flight_ == 0; });
+    return item;
   }
   void close() {
     std::lock_guard<std::mutex> lock(m_);
@@ -79,24 +57,24 @@ class EncodeQueue {
     not_empty_.notify_all();
   }
 
-  void set_error(const std::string& e) {
-    std::lock_guard<std::mutex> lock(m_);
-    if (error_.empty()) error_ = e;
-  }
-  std::string error() const {
-    std::lock_guard<std::mutex> lock(m_);
-    return error_;
-  }
-
  private:
   const std::size_t capacity_;
-  mutable std::mutex m_;
-  std::condition_variable not_full_, not_empty_, idle_;
-  std::deque<EncodeJob> jobs_;
-  std::vector<Image> free_;
-  std::size_t in_flight_ = 0;
+  std::mutex m_;
+  std::condition_variable not_full_, not_empty_;
+  std::deque<T> items_;
   bool closed_ = false;
-  std::string error_;
+};
+
+struct RenderJob {
+  SceneFrame frame;
+  std::size_t index = 0;
+  bool final = false;  // trajectory.png from the last frame
+  std::optional<PoseMarker> start;
+};
+
+struct EncodeJob {
+  std::filesystem::path path;
+  Image image;
 };
 
 double yaw_of(const Eigen::Isometry3d& pose) {
@@ -159,62 +137,157 @@ std::filesystem::path find_on_path(const std::string& program) {
   return {};
 }
 
+// Threads: the caller (the simulation) only copies the frame into the render queue; one
+// render thread owns the OpenGL context (created, used and destroyed there, so the context
+// is never current in two threads) and hands pixels to the encoder threads.
 struct RunRecorder::Impl {
   RenderSettings settings;
+  PngOptions png;
   std::vector<Eigen::Vector2d> reference;
   std::filesystem::path out_dir, frames_dir;
   double margin_m = 0.5;
-  int filter_check = 0;  // png_filter validated before the (slow) context is created
-  Renderer renderer;
-  EncodeQueue queue;
-  std::vector<std::thread> workers;
+  BoundedQueue<RenderJob> render_queue{2};
+  BoundedQueue<EncodeJob> encode_queue;
+  std::thread render_thread;
+  std::vector<std::thread> encoders;
   std::size_t frames = 0;
   std::optional<PoseMarker> start;
   bool finished = false;
+  std::atomic<bool> cancelled{false};
+
+  std::mutex m;  // guards the members below
+  std::string error;
+  std::vector<Image> free_images;  // pixel buffers coming back from the encoders
 
   Impl(const RenderSettings& s, const RobotVisual& robot, std::vector<Eigen::Vector2d> ref,
        std::filesystem::path out)
       : settings(s),
+        png{s.png_compression, png_filter_from(s.png_filter)},
         reference(std::move(ref)),
         out_dir(std::move(out)),
         frames_dir(out_dir / "frames"),
         margin_m(robot_radius(robot) * 1.2),
-        filter_check((png_filter_from(s.png_filter), 0)),
-        renderer(robot, s.msaa_samples, s.raster_threads),
-        // Two jobs per encoder keep them busy while the next frame renders; more would only
-        // hold memory (0.9 MB per 640x480 frame).
-        queue(static_cast<std::size_t>(std::max(1, s.encode_threads)) * 2) {}
+        // Two images per encoder keep them busy while the next frame renders; more would
+        // only hold memory (0.9 MB per 640x480 frame).
+        encode_queue(static_cast<std::size_t>(std::max(1, s.encode_threads)) * 2) {
+    std::promise<void> ready;
+    std::future<void> started = ready.get_future();
+    render_thread = std::thread([this, robot, p = std::move(ready)]() mutable { render_loop(robot, std::move(p)); });
+    try {
+      started.get();  // rethrows a failed context creation here, in the caller
+    } catch (...) {
+      render_thread.join();
+      throw;
+    }
+    if (settings.enabled)
+      for (int i = 0; i < std::max(1, settings.encode_threads); ++i) encoders.emplace_back([this] { encode_loop(); });
+  }
 
-  void encode_loop() {
-    const PngOptions png{settings.png_compression, png_filter_from(settings.png_filter)};
-    while (auto job = queue.pop()) {
-      if (queue.error().empty()) {
-        try {
-          write_png(job->path, job->image, png);
-        } catch (const std::exception& e) {
-          queue.set_error(e.what());
+  ~Impl() {
+    // Without finish() (an exception in the loop): drop the frames not rendered yet.
+    cancelled = true;
+    render_queue.close();
+    if (render_thread.joinable()) render_thread.join();
+    encode_queue.close();
+    for (auto& e : encoders)
+      if (e.joinable()) e.join();
+  }
+
+  void set_error(const std::string& e) {
+    std::lock_guard<std::mutex> lock(m);
+    if (error.empty()) error = e;
+  }
+  bool failed() {
+    std::lock_guard<std::mutex> lock(m);
+    return !error.empty();
+  }
+  void throw_if_failed() {
+    std::lock_guard<std::mutex> lock(m);
+    if (!error.empty()) throw std::runtime_error("render: " + error);
+  }
+  Image take_image() {
+    std::lock_guard<std::mutex> lock(m);
+    if (free_images.empty()) return {};
+    Image img = std::move(free_images.back());
+    free_images.pop_back();
+    return img;
+  }
+  void give_image(Image img) {
+    std::lock_guard<std::mutex> lock(m);
+    if (free_images.size() < 8) free_images.push_back(std::move(img));
+  }
+
+  void render_loop(const RobotVisual& robot, std::promise<void> ready) {
+    std::optional<Renderer> renderer;
+    try {
+      renderer.emplace(robot, settings.msaa_samples, settings.raster_threads);
+      ready.set_value();
+    } catch (...) {
+      ready.set_exception(std::current_exception());
+      return;
+    }
+    while (auto job = render_queue.pop()) {
+      if (cancelled || failed()) continue;  // drain without work
+      // `reference` is immutable after construction: safe to read here.
+      if (job->frame.reference_path.empty()) job->frame.reference_path = reference;
+      try {
+        if (job->final) {
+          write_trajectory(*renderer, job->frame, job->start);
+          continue;
         }
+        EncodeJob out{frames_dir / frame_name(job->index), take_image()};
+        DrawOptions opts;
+        opts.legend = settings.legend;
+        renderer->render(job->frame, camera_for(job->frame, settings.width, settings.height), settings.width,
+                         settings.height, opts, &out.image);
+        encode_queue.push(std::move(out));
+      } catch (const std::exception& e) {
+        set_error(e.what());
       }
-      queue.give_buffer(std::move(job->image));
-      queue.done();
     }
   }
 
-  void stop_workers() {
-    queue.close();
-    for (auto& w : workers)
-      if (w.joinable()) w.join();
-    workers.clear();
+  void encode_loop() {
+    while (auto job = encode_queue.pop()) {
+      if (!failed()) {
+        try {
+          write_png(job->path, job->image, png);
+        } catch (const std::exception& e) {
+          set_error(e.what());
+        }
+      }
+      give_image(std::move(job->image));
+    }
   }
 
-  void throw_if_failed() const {
-    if (std::string e = queue.error(); !e.empty()) throw std::runtime_error("render: " + e);
-  }
-
-  SceneFrame with_reference(const SceneFrame& f) const {
-    SceneFrame copy = f;
-    if (copy.reference_path.empty()) copy.reference_path = reference;
-    return copy;
+  void write_trajectory(Renderer& renderer, const SceneFrame& f, std::optional<PoseMarker> first) {
+    DrawOptions opts;
+    opts.legend = settings.legend;
+    opts.draw_robot = false;  // the poses are the arrows; the robot would hide the path's end
+    // One image for a report: anti-alias it whatever the frames use (4x costs ~3x the render
+    // time under llvmpipe, a few tens of milliseconds once).
+    opts.msaa_samples = std::max(settings.msaa_samples, 4);
+    PoseMarker s;
+    if (first) {
+      s = *first;
+    } else if (!f.driven_path.empty()) {
+      s.position = f.driven_path.front();
+      if (f.driven_path.size() >= 2) {
+        const Eigen::Vector2d d = f.driven_path[1] - f.driven_path[0];
+        s.heading_rad = std::atan2(d.y(), d.x());
+      }
+    } else if (!f.link_poses.empty()) {
+      s.position = f.link_poses.front().translation().head<2>();
+    }
+    s.colour = palette::kStart;
+    opts.markers.push_back(s);
+    if (!f.link_poses.empty())
+      opts.markers.push_back(
+          {f.link_poses.front().translation().head<2>(), yaw_of(f.link_poses.front()), palette::kEnd});
+    const int w = settings.trajectory_width, h = settings.trajectory_height;
+    const Camera cam = fit_top_camera(scene_points(f), static_cast<double>(w) / h, margin_m);
+    // One image, kept: worth the smaller file of level 6 with adaptive filters.
+    write_png(out_dir / "trajectory.png", renderer.render(f, cam, w, h, opts), {6, PngFilter::kAdaptive});
   }
 
   Camera camera_for(const SceneFrame& f, int w, int h) const {
@@ -259,17 +332,12 @@ RunRecorder::RunRecorder(const RenderSettings& settings, const RobotVisual& robo
   if (!(settings.every_s > 0.0)) throw std::invalid_argument("render.every_s: expected a number > 0");
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  if (settings.enabled) std::filesystem::create_directories(out_dir / "frames", ec);
+  if (!ec && settings.enabled) std::filesystem::create_directories(out_dir / "frames", ec);
   if (ec) throw std::runtime_error("cannot create " + (out_dir / "frames").string() + ": " + ec.message());
   impl_ = std::make_unique<Impl>(settings, robot, std::move(reference_path), std::move(out_dir));
-  if (settings.enabled)
-    for (int i = 0; i < std::max(1, settings.encode_threads); ++i)
-      impl_->workers.emplace_back([this] { impl_->encode_loop(); });
 }
 
-RunRecorder::~RunRecorder() {
-  if (impl_) impl_->stop_workers();
-}
+RunRecorder::~RunRecorder() = default;
 
 bool RunRecorder::frame_due(double t_s) const {
   if (!impl_->settings.enabled) return false;
@@ -288,18 +356,9 @@ void RunRecorder::add_frame(const SceneFrame& frame) {
   if (!r.start && !frame.link_poses.empty())
     r.start = PoseMarker{frame.link_poses.front().translation().head<2>(), yaw_of(frame.link_poses.front()),
                          palette::kStart};
-  const SceneFrame* f = &frame;
-  SceneFrame copy;
-  if (frame.reference_path.empty() && !r.reference.empty()) {
-    copy = r.with_reference(frame);
-    f = &copy;
-  }
-  EncodeJob job{r.frames_dir / frame_name(r.frames), r.queue.take_buffer()};
-  DrawOptions opts;
-  opts.legend = r.settings.legend;
-  r.renderer.render(*f, r.camera_for(*f, r.settings.width, r.settings.height), r.settings.width,
-                    r.settings.height, opts, &job.image);
-  r.queue.push(std::move(job));
+  // The copy is the only cost on the simulation thread (a few microseconds for paths of
+  // thousands of points); rendering and encoding happen on the recorder's threads.
+  r.render_queue.push(RenderJob{frame, r.frames, false, std::nullopt});
   ++r.frames;
 }
 
@@ -307,39 +366,17 @@ RecorderSummary RunRecorder::finish(const SceneFrame& last) {
   Impl& r = *impl_;
   if (r.finished) throw std::logic_error("RunRecorder::finish called twice");
   r.finished = true;
-  r.queue.wait_idle();
-  r.stop_workers();
+  r.render_queue.push(RenderJob{last, 0, true, r.start});
+  r.render_queue.close();
+  r.render_thread.join();
+  r.encode_queue.close();
+  for (auto& e : r.encoders) e.join();
+  r.encoders.clear();
   r.throw_if_failed();
 
   RecorderSummary summary;
   summary.frames = r.frames;
-  const SceneFrame f = r.with_reference(last);
-  DrawOptions opts;
-  opts.legend = r.settings.legend;
-  opts.draw_robot = false;  // the poses are the arrows; the robot would hide the path's end
-  // One image for a report: anti-alias it whatever the frames use (4x costs ~3x the render
-  // time under llvmpipe, a few tens of milliseconds once).
-  opts.msaa_samples = std::max(r.settings.msaa_samples, 4);
-  PoseMarker start;
-  if (r.start) start = *r.start;
-  else if (!f.driven_path.empty()) start.position = f.driven_path.front();
-  else if (!f.link_poses.empty()) start.position = f.link_poses.front().translation().head<2>();
-  start.colour = palette::kStart;
-  if (!r.start && f.driven_path.size() >= 2) {
-    const Eigen::Vector2d d = f.driven_path[1] - f.driven_path[0];
-    start.heading_rad = std::atan2(d.y(), d.x());
-  }
-  opts.markers.push_back(start);
-  if (!f.link_poses.empty())
-    opts.markers.push_back(
-        {f.link_poses.front().translation().head<2>(), yaw_of(f.link_poses.front()), palette::kEnd});
-  const int w = r.settings.trajectory_width, h = r.settings.trajectory_height;
-  const Camera cam = fit_top_camera(scene_points(f), static_cast<double>(w) / h, r.margin_m);
-  const Image img = r.renderer.render(f, cam, w, h, opts);
-  // One image, kept: worth the smaller file of level 6 with adaptive filters.
   summary.trajectory_png = r.out_dir / "trajectory.png";
-  write_png(summary.trajectory_png, img, {6, PngFilter::kAdaptive});
-
   if (r.settings.video && r.settings.enabled) {
     if (auto why_not = r.write_video()) {
       summary.video_message = "no run.mp4: " + *why_not;

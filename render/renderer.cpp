@@ -232,29 +232,50 @@ void add_segment(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& 
   add_quad(t, a - n * width_a, b - n * width_b, b + n * width_b, a + n * width_a, z);
 }
 
-// Width of ground lines: `pixels` wide on screen, never thinner than `min_m`. In the top view
-// metres per pixel is constant; in perspective it grows with the distance from the eye, so
-// far grid lines stay a pixel wide instead of breaking up into dots.
+// Width of ground lines so that they are `pixels` wide on screen, never thinner than
+// `min_m`. In the top view metres per pixel is constant. In perspective it depends on the
+// distance and on how obliquely the line is seen (a line across the view near the horizon
+// is foreshortened the most), so the width is measured by projecting a small step along the
+// line's ground normal. Without this, far lines break up into dots.
 struct LineWidth {
-  double metres_per_pixel_at_1m = 0.0;  // perspective: 2 tan(fov/2) / height
-  double metres_per_pixel = 0.0;        // orthographic
+  double metres_per_pixel = 0.0;  // > 0: orthographic
+  Eigen::Matrix4d view_projection = Eigen::Matrix4d::Identity();
+  double half_w_px = 1.0, half_h_px = 1.0;
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
-  double at(const Eigen::Vector2d& p, double pixels, double min_m) const {
+
+  double at(const Eigen::Vector2d& p, const Eigen::Vector2d& normal, double pixels, double min_m) const {
     if (metres_per_pixel > 0.0) return std::max(pixels * metres_per_pixel, min_m);
-    const double d = (Eigen::Vector3d(p.x(), p.y(), 0.0) - eye).norm();
-    return std::max(pixels * metres_per_pixel_at_1m * d, min_m);
+    constexpr double kStep = 0.01, kMaxWidth = 0.5;  // [m]
+    auto screen = [&](const Eigen::Vector2d& q) {
+      const Eigen::Vector4d c = view_projection * Eigen::Vector4d(q.x(), q.y(), 0.0, 1.0);
+      const double w = std::max(c.w(), 1e-6);
+      return Eigen::Vector2d(c.x() / w * half_w_px, c.y() / w * half_h_px);
+    };
+    const double px_per_m = (screen(p + kStep * normal) - screen(p)).norm() / kStep;
+    if (!(px_per_m > pixels / kMaxWidth)) return kMaxWidth;
+    return std::max(pixels / px_per_m, min_m);
   }
 };
 
+Eigen::Vector2d ground_normal(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double n = d.norm();
+  return n > 1e-12 ? Eigen::Vector2d(-d.y() / n, d.x() / n) : Eigen::Vector2d(0.0, 1.0);
+}
+
 // A straight line cut into pieces of at most `piece` metres so each piece gets the width of
-// its own distance.
+// its own distance. Pieces farther than max_range_m from the eye (on the ground) are left
+// out: without anti-aliasing, lines closer together than a pixel near the horizon only give
+// noise.
 void add_line(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const LineWidth& lw,
-              double pixels, double min_m, double piece) {
+              double pixels, double min_m, double piece, double max_range_m = 1e9) {
   const double len = (b - a).norm();
-  const int n = std::max(1, static_cast<int>(std::ceil(len / piece)));
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p0 = a + (b - a) * (double(i) / n), p1 = a + (b - a) * (double(i + 1) / n);
-    add_segment(t, p0, p1, lw.at(p0, pixels, min_m), lw.at(p1, pixels, min_m), 0.0);
+  const int pieces = std::max(1, static_cast<int>(std::ceil(len / piece)));
+  const Eigen::Vector2d normal = ground_normal(a, b);
+  for (int i = 0; i < pieces; ++i) {
+    const Eigen::Vector2d p0 = a + (b - a) * (double(i) / pieces), p1 = a + (b - a) * (double(i + 1) / pieces);
+    if ((0.5 * (p0 + p1) - lw.eye.head<2>()).norm() > max_range_m) continue;
+    add_segment(t, p0, p1, lw.at(p0, normal, pixels, min_m), lw.at(p1, normal, pixels, min_m), 0.0);
   }
 }
 
@@ -275,13 +296,15 @@ void add_polyline(Triangles& t, const std::vector<Eigen::Vector2d>& points, cons
                   double min_m, double z) {
   if (points.empty()) return;
   Eigen::Vector2d last = points.front();
-  double last_w = lw.at(last, pixels, min_m);
+  const Eigen::Vector2d n0 = points.size() > 1 ? ground_normal(points[0], points[1]) : Eigen::Vector2d(0, 1);
+  double last_w = lw.at(last, n0, pixels, min_m);
   add_disc(t, last, last_w / 2.0, z, 8);
   for (std::size_t i = 1; i < points.size(); ++i) {
     const bool final_point = i + 1 == points.size();
     if ((points[i] - last).norm() < last_w / 4.0 && !final_point) continue;
-    const double w = lw.at(points[i], pixels, min_m);
-    add_segment(t, last, points[i], last_w, w, z);
+    const Eigen::Vector2d n = ground_normal(last, points[i]);
+    const double w = lw.at(points[i], n, pixels, min_m);
+    add_segment(t, last, points[i], lw.at(last, n, pixels, min_m), w, z);
     add_disc(t, points[i], w / 2.0, z, 8);
     last = points[i];
     last_w = w;
@@ -482,8 +505,10 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   const double px = camera.orthographic ? 2.0 * camera.half_height_m / height : 0.0;
   LineWidth lw;
   lw.eye = camera.eye;
-  if (camera.orthographic) lw.metres_per_pixel = px;
-  else lw.metres_per_pixel_at_1m = 2.0 / (camera.projection(1, 1) * height);  // P11 = 1 / tan(fov/2)
+  lw.metres_per_pixel = px;
+  lw.view_projection = vp;
+  lw.half_w_px = width / 2.0;
+  lw.half_h_px = height / 2.0;
 
   // Ground area: what the top view sees, or the scene plus 12 m in perspective (beyond it the
   // sky, which gives the chase view a horizon).
@@ -515,10 +540,18 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   r.draw_flat(t, vp, palette::kGround);
 
   t.clear();
+  // Perspective: lines 1 m apart at ground distance d appear focal * height / d^2 pixels
+  // apart; beyond the distance where that drops below 8 px they only alias into dots, so the
+  // grid stops there (the plain ground goes on). Cut in 0.25 m pieces.
+  const double focal_px = camera.projection(1, 1) * height / 2.0;
+  const double grid_range = camera.orthographic
+                                ? 1e9
+                                : std::clamp(std::sqrt(focal_px * std::max(camera.eye.z(), 0.05) / 8.0), 3.0, 60.0);
+  const double piece = camera.orthographic ? 1e9 : 0.25;
   for (double x = area.lo.x(); x <= area.hi.x() + 1e-9; x += 1.0)
-    add_line(t, {x, area.lo.y()}, {x, area.hi.y()}, lw, 1.2, 0.004, 1.0);
+    add_line(t, {x, area.lo.y()}, {x, area.hi.y()}, lw, 1.2, 0.004, piece, grid_range);
   for (double y = area.lo.y(); y <= area.hi.y() + 1e-9; y += 1.0)
-    add_line(t, {area.lo.x(), y}, {area.hi.x(), y}, lw, 1.2, 0.004, 1.0);
+    add_line(t, {area.lo.x(), y}, {area.hi.x(), y}, lw, 1.2, 0.004, piece, grid_range);
   r.draw_flat(t, vp, palette::kGridLine);
 
   // World axes at the origin, 0.3 m long (REP-103: x red, y green).

@@ -47,7 +47,7 @@ class Renderer {
   // stderr when the driver is softpipe. raster_threads sets LP_NUM_THREADS unless the
   // environment already has it; it only takes effect for the first context of the process.
   // Throws std::runtime_error if no context can be created.
-  explicit Renderer(RobotVisual robot, int msaa_samples = 4, int raster_threads = 1);
+  explicit Renderer(RobotVisual robot, int msaa_samples = 4, int raster_threads = 0);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;

@@ -40,7 +40,9 @@ struct RenderSettings {
   int png_compression = 1;
   std::string png_filter = "none";  // none | sub | up | paeth | adaptive
   int encode_threads = 1;    // PNG encoder threads (the simulation thread renders)
-  int raster_threads = 1;    // llvmpipe rasteriser threads (LP_NUM_THREADS), 0: in the caller
+  // llvmpipe rasteriser threads (LP_NUM_THREADS). 0 rasterises in the render thread itself:
+  // measured the least CPU per frame (no hand-off) and one thread fewer against the physics.
+  int raster_threads = 0;
   int trajectory_width = 1200;   // [px] trajectory.png
   int trajectory_height = 900;   // [px]
   bool video = false;            // run.mp4 from the frames if ffmpeg is on PATH

@@ -2,11 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
 
+#include "controllers/controller.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -32,6 +34,15 @@ struct Source {
     throw ConfigError(where(node, key_path) + ": " + key_path + ": " + what);
   }
 };
+
+// n[key] without yaml-cpp's traps: const lookups of a missing key give an invalid node whose
+// type queries throw. Returns an undefined node when n is not a mapping or has no such key.
+YAML::Node child_of(const YAML::Node& n, const std::string& key) {
+  if (n.IsDefined() && n.IsMap())
+    for (const auto& kv : n)
+      if (kv.first.Scalar() == key) return kv.second;
+  return YAML::Node(YAML::NodeType::Undefined);
+}
 
 std::string describe(const YAML::Node& n) {
   if (n.IsNull()) return "nothing (null)";
@@ -131,7 +142,7 @@ ParamSet load_keys(const Source& src, const YAML::Node& node, const std::string&
   }
   ParamSet set;
   for (const auto& spec : specs) {
-    const YAML::Node value = node.IsMap() ? node[spec.key] : YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node value = child_of(node, spec.key);
     const std::string path = prefix + spec.key;
     if (!value.IsDefined()) {
       if (spec.default_value) set.set(spec.key, *spec.default_value);
@@ -157,7 +168,7 @@ void run_check(const Source& src, const YAML::Node& node, const std::string& pre
   const std::string key = colon == std::string::npos ? "" : message.substr(0, colon);
   const std::string what = colon == std::string::npos ? message : message.substr(colon + 2);
   // "schedule: ..." may name a key that is not written (a default): fall back to the section.
-  const YAML::Node at = node.IsMap() && !key.empty() && node[key].IsDefined() ? node[key] : node;
+  const YAML::Node at = !key.empty() && child_of(node, key).IsDefined() ? child_of(node, key) : node;
   src.fail(at, prefix + (key.empty() ? "" : key), what);
 }
 
@@ -274,6 +285,13 @@ void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const Par
 
 std::int64_t Scenario::ticks() const { return std::llround(duration_s / period_s); }
 
+std::string resolve_data_path(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(path, ec) || fs::path(path).is_absolute()) return path;
+  const fs::path in_data = fs::path(TRACKBENCH_DATA_DIR) / path;
+  return fs::exists(in_data, ec) ? in_data.string() : path;
+}
+
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -294,18 +312,103 @@ MotorModelParams load_motor_model(const std::string& path) {
   const std::string bad = m.check();
   if (!bad.empty()) {
     const std::string key = bad.substr(0, bad.find(':'));
-    src.fail(root[key], key, bad.substr(bad.find(": ") + 2));
+    src.fail(child_of(root, key), key, bad.substr(bad.find(": ") + 2));
   }
   return m;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
-  YAML::Node root = load_yaml_file(path);
-  Source src{path, {}};
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of sections at the top level");
-  for (const auto& o : overrides) apply_override(root, o, src);
+namespace {
 
+// The keys that describe a comparison rather than one run.
+bool is_compare_key(const std::string& key) { return key == "compare" || key == "paper_reference"; }
+
+struct LoadedFile {
+  YAML::Node root;
+  Source src;
+};
+
+LoadedFile load_with_overrides(const std::string& path, const std::vector<Override>& overrides) {
+  LoadedFile f{load_yaml_file(path), Source{path, {}}};
+  if (f.root.IsNull()) f.root = YAML::Node(YAML::NodeType::Map);
+  if (!f.root.IsMap()) throw ConfigError(path + ": expected a mapping of sections at the top level");
+  for (const auto& o : overrides) apply_override(f.root, o, f.src);
+  return f;
+}
+
+// A copy of the root without the comparison keys, sharing the value nodes (and so their marks).
+YAML::Node run_part(const YAML::Node& root) {
+  YAML::Node out(YAML::NodeType::Map);
+  for (const auto& kv : root)
+    if (!is_compare_key(kv.first.Scalar())) out[kv.first] = kv.second;
+  return out;
+}
+
+Scenario load_scenario_root(const YAML::Node& root, const Source& src);
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  const LoadedFile f = load_with_overrides(path, overrides);
+  return load_scenario_root(run_part(f.root), f.src);
+}
+
+ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides) {
+  const LoadedFile f = load_with_overrides(path, overrides);
+  const Source& src = f.src;
+  const YAML::Node base = run_part(f.root);
+  ComparePlan plan;
+  const YAML::Node list = child_of(f.root, "compare");
+  if (!list.IsDefined()) {
+    plan.runs.push_back(load_scenario_root(base, src));
+  } else {
+    if (!list.IsSequence() || list.size() == 0)
+      src.fail(list, "compare", "expected a list of runs ({name: ..., controller: {...}, ...}), got " + describe(list));
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node entry = list[i];
+      const std::string where = "compare[" + std::to_string(i) + "]";
+      if (!entry.IsMap()) src.fail(entry, where, "expected a mapping with a name, got " + describe(entry));
+      const YAML::Node name = entry["name"];
+      if (!name.IsDefined() || !name.IsScalar() || name.Scalar().empty())
+        src.fail(entry, where + ".name", "each run needs a name (used as its output folder)");
+      const std::string n = name.Scalar();
+      for (char c : n)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+          src.fail(name, where + ".name", "'" + n + "': use letters, digits, '_', '-' and '.' only");
+      if (!names.insert(n).second) src.fail(name, where + ".name", "'" + n + "' is used twice");
+      // The run is the base scenario with the entry's sections replacing the base's.
+      YAML::Node merged(YAML::NodeType::Map);
+      for (const auto& kv : base) merged[kv.first.Scalar()] = kv.second;
+      for (const auto& kv : entry)
+        if (kv.first.Scalar() != "name") merged[kv.first.Scalar()] = kv.second;
+      merged["name"] = name;
+      plan.runs.push_back(load_scenario_root(merged, src));
+    }
+  }
+  const YAML::Node ref = child_of(f.root, "paper_reference");
+  if (ref.IsDefined()) {
+    if (!ref.IsMap()) src.fail(ref, "paper_reference", "expected {run name: {metric: value}}, got " + describe(ref));
+    for (const auto& run : ref) {
+      const std::string run_name = run.first.Scalar();
+      bool found = false;
+      for (const auto& r : plan.runs) found = found || r.name == run_name;
+      if (!found) src.fail(run.first, "paper_reference." + run_name, "no run of this name in compare");
+      if (!run.second.IsMap()) src.fail(run.second, "paper_reference." + run_name, "expected {metric: value}");
+      for (const auto& m : run.second) {
+        double v;
+        const std::string key = "paper_reference." + run_name + "." + m.first.Scalar();
+        if (!scalar_number(m.second, v) || !std::isfinite(v)) src.fail(m.second, key, "expected a number, got " + describe(m.second));
+        plan.paper_reference[run_name].emplace_back(m.first.Scalar(), v);
+      }
+    }
+  }
+  return plan;
+}
+
+namespace {
+
+Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
+  const std::string& path = src.file;
   const auto& schema = scenario_schema();
   // Unknown sections first, so a typo in a section name is not reported as "missing" elsewhere.
   std::set<std::string> known;
@@ -315,6 +418,8 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
     else
       known.insert(section.name);
   }
+  known.insert("compare");
+  known.insert("paper_reference");
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     if (!known.count(key)) {
@@ -348,12 +453,12 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
       fixed[""] = set;
       continue;
     }
-    const YAML::Node node = root[section.name];
+    const YAML::Node node = child_of(root, section.name);
     if (section.selector.empty()) {
       fixed[section.name] = load_keys(src, node, prefix, section.keys);
     } else {
       std::string choice = section.default_choice;
-      const YAML::Node sel = node.IsMap() ? node[section.selector] : YAML::Node(YAML::NodeType::Undefined);
+      const YAML::Node sel = child_of(node, section.selector);
       if (node.IsDefined() && !node.IsNull() && !node.IsMap())
         src.fail(node, section.name, "expected a mapping of keys, got " + describe(node));
       if (sel.IsDefined()) {
@@ -387,13 +492,13 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
   sc.max_wheel_speed_radps = control.number("max_wheel_speed_radps");
   const double ticks = sc.duration_s / sc.period_s;
   if (std::abs(ticks - std::round(ticks)) > 1e-9 * std::max(1.0, ticks) || std::round(ticks) < 1)
-    src.fail(root["duration_s"], "duration_s", "must be a whole number (>= 1) of control.period_s (" +
+    src.fail(child_of(root, "duration_s"), "duration_s", "must be a whole number (>= 1) of control.period_s (" +
                                                    format_value(sc.period_s) + " s)");
 
   // Robot: the URDF and its wheels.
   const ParamSet& robot = fixed["robot"];
-  const YAML::Node robot_node = root["robot"];
-  const auto robot_key = [&](const char* k) { return robot_node.IsMap() ? robot_node[k] : YAML::Node(YAML::NodeType::Undefined); };
+  const YAML::Node robot_node = child_of(root, "robot");
+  const auto robot_key = [&](const char* k) { return child_of(robot_node, k); };
   sc.urdf_path = resolve_path(src, robot_key("urdf"), "robot.urdf", robot.string("urdf"));
   sc.robot = load_urdf(sc.urdf_path);
   try {
@@ -408,8 +513,8 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 
   // Motor: the model file, then the scenario's overrides, then the whole model checked.
   const ParamSet& motor = fixed["motor"];
-  const YAML::Node motor_node = root["motor"];
-  const auto motor_key = [&](const std::string& k) { return motor_node.IsMap() ? motor_node[k] : YAML::Node(YAML::NodeType::Undefined); };
+  const YAML::Node motor_node = child_of(root, "motor");
+  const auto motor_key = [&](const std::string& k) { return child_of(motor_node, k); };
   sc.motor_model_path = resolve_path(src, motor_key("model"), "motor.model", motor.string("model"));
   sc.motor = load_motor_model(sc.motor_model_path);
   if (motor.has("G")) sc.motor.G = to_matrix(motor.number_matrix("G"));
@@ -423,7 +528,7 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
              bad.substr(bad.find(": ") + 2) + " (model " + sc.motor_model_path + ")");
   }
   if (std::abs(sc.motor.Ts_s - sc.period_s) > 1e-12 * sc.period_s)
-    src.fail(root["control"].IsMap() && root["control"]["period_s"].IsDefined() ? root["control"]["period_s"] : root,
+    src.fail(child_of(child_of(root, "control"), "period_s").IsDefined() ? child_of(child_of(root, "control"), "period_s") : root,
              "control.period_s",
              "must equal the motor model's sample time Ts_s = " + format_value(sc.motor.Ts_s) + " s");
 
@@ -440,6 +545,23 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
   sc.physics.wheel_sphere_collision = physics.string("wheel_collision") == "sphere";
   sc.physics.max_wheel_torque_Nm = motor.number("max_torque_Nm");
   sc.physics.caster_link = caster == "none" ? "" : caster;
+
+  // Model-based designs (the LQR gains) are solved here, once, so that an impossible design is a
+  // load error with the section's line rather than a failure mid-run.
+  const auto try_build = [&](const char* section, const std::function<void()>& build) {
+    try {
+      build();
+    } catch (const std::exception& e) {
+      const YAML::Node at = child_of(root, section).IsDefined() ? child_of(root, section) : root;
+      src.fail(at, section, std::string("cannot be built: ") + e.what());
+    }
+  };
+  try_build("controller", [&] {
+    find_controller(sc.controller.choice)->create(sc.controller.params, ControllerSetup{sc.wheels.geometry, sc.period_s});
+  });
+  try_build("inner_loop", [&] {
+    find_wheel_loop(sc.inner_loop.choice)->create(sc.inner_loop.params, WheelLoopSetup{sc.motor, sc.period_s});
+  });
 
   const ParamSet& pose = fixed["initial_pose"];
   sc.initial_pose = Pose2{pose.number("x"), pose.number("y"), pose.number("theta")};
@@ -484,5 +606,7 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
   sc.resolved_yaml = std::string(out.c_str()) + "\n";
   return sc;
 }
+
+}  // namespace
 
 }  // namespace trackbench

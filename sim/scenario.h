@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -79,6 +80,19 @@ Override parse_override(const std::string& text);
 // Loads and validates a scenario. Every error is a ConfigError with one line
 // "FILE:LINE: key.path: what is wrong" (or "--set key=value: key.path: ..." for an override).
 Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
+
+// A comparison: the runs of one scenario file's `compare:` list (each the base scenario with the
+// entry's sections replacing the base's; the entry's name names the run), or the file's one run
+// when it has no such list; and the paper's values to print beside ours (`paper_reference:`).
+struct ComparePlan {
+  std::vector<Scenario> runs;
+  std::map<std::string, std::vector<std::pair<std::string, double>>> paper_reference;
+};
+ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});
+
+// A file named on the command line: as given if it exists, else under the trackbench data folder
+// (so `--model models/motor_paper.yaml` works from anywhere), else as given (to fail clearly).
+std::string resolve_data_path(const std::string& path);
 
 // Loads a motor model file (models/motor_paper.yaml format).
 MotorModelParams load_motor_model(const std::string& path);

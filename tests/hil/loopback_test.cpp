@@ -57,6 +57,15 @@ BridgeConfig bridge_to(const Endpoint& board, HilMode mode) {
   return c;
 }
 
+// Tests that are not about the 50 ms watchdog run with a 0.5 s one: a CI machine with both
+// cores busy can starve the emulator thread for tens of milliseconds, which would trip the
+// default watchdog and test the machine instead of the code.
+BridgeConfig tolerant_bridge_to(const Endpoint& board, HilMode mode) {
+  BridgeConfig c = bridge_to(board, mode);
+  c.timeout_s = 0.5;
+  return c;
+}
+
 StateMessage state_at(int k) {
   StateMessage s;
   s.t_s = 0.01 * k;
@@ -76,7 +85,7 @@ void print_link(const char* what, const LinkStats& s) {
 
 TEST(HilLoopback, ControllerOnBoardAnswersEveryTickOfAThreeSecondRun) {
   BoardThread board(controller_board());
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  BoardBridge bridge(tolerant_bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
   const auto armed = bridge.arm();
   ASSERT_TRUE(armed.ok) << armed.message;
   int fresh = 0;
@@ -91,16 +100,78 @@ TEST(HilLoopback, ControllerOnBoardAnswersEveryTickOfAThreeSecondRun) {
   bridge.disarm();
   const LinkStats s = bridge.stats();
   print_link("loopback, no faults", s);
-  EXPECT_GE(fresh, 297);  // loopback loses nothing; allow a scheduling hiccup or three
+  // Loopback loses nothing; a tick goes stale only when the scheduler delays an answer past
+  // the 8 ms reply window (seen on a 2-core machine at load average 6: a few in 300).
+  EXPECT_GE(fresh, 285);
   EXPECT_EQ(s.lost, 0u);
   EXPECT_EQ(s.malformed, 0u);
   EXPECT_EQ(s.faults, 0u);
-  EXPECT_GE(s.rtt_s.count, 297u);
+  EXPECT_GE(s.rtt_s.count, 285u);
   EXPECT_LT(s.rtt_s.median, 0.002);  // loopback is tens of microseconds; 2 ms is generous
   const BoardSummary b = board.stop();
   EXPECT_EQ(b.states, 300u);
   EXPECT_EQ(b.arms, 1u);
   EXPECT_EQ(b.disarms, 1u);
+}
+
+// The wire carries every number as an IEEE double, so the board's controller sees exactly the
+// observation the simulation would have given it: without loss, a HIL run is the simulated run
+// to the last bit. This pins that, closed loop, on a kinematic robot and a slow circle.
+TEST(HilLoopback, PolarOnTheBoardDrivesTheRobotExactlyLikePolarInProcess) {
+  const ControllerEntry* polar = find_controller("polar");
+  if (polar == nullptr) GTEST_SKIP() << "controller 'polar' not registered yet";
+  const DiffDriveGeometry geometry;
+  const double w = 2.0 * M_PI / 200.0;  // the paper-like slow circle: r = 1 m, 200 s period
+  const auto reference = [&](int k, StateMessage& s) {
+    const double t = 0.01 * k;
+    s.t_s = t;
+    s.reference = {std::cos(w * t), std::sin(w * t), wrap_angle(w * t + M_PI / 2)};
+    s.reference_twist = {w, w};
+  };
+  const int n = 200;
+
+  // In process.
+  ControllerSetup setup;
+  auto local = polar->create(defaults_of(polar->params), setup);
+  Pose2 pose{1.0, -0.05, M_PI / 2};
+  std::vector<Pose2> expected;
+  for (int k = 0; k < n; ++k) {
+    StateMessage s;
+    reference(k, s);
+    Observation obs;
+    obs.t = s.t_s;
+    obs.pose = pose;
+    obs.reference = {s.t_s, s.reference, s.reference_twist};
+    obs.preview = obs.reference;
+    if (k == 0) local->reset(obs);
+    const Command c = local->step(obs);
+    const WheelSpeeds ws = c.kind == Command::Kind::kTwist ? inverse_kinematics(geometry, c.twist) : c.wheels;
+    pose = integrate_unicycle(pose, forward_kinematics(geometry, ws), 0.01);
+    expected.push_back(pose);
+  }
+
+  // On the board.
+  BoardEmulatorConfig bc;
+  bc.controller = "polar";
+  bc.duration_s = 20.0;
+  BoardThread board(bc);
+  BridgeConfig c = bridge_to(board.endpoint(), HilMode::kControllerOnBoard);
+  c.pacing = Pacing::kNone;  // lockstep is what makes it exact; pacing only changes wall time
+  c.reply_timeout_s = 0.040;  // a loaded machine must not make a tick stale
+  BoardBridge bridge(c);
+  ASSERT_TRUE(bridge.arm().ok);
+  pose = Pose2{1.0, -0.05, M_PI / 2};
+  for (int k = 0; k < n; ++k) {
+    StateMessage s;
+    reference(k, s);
+    s.pose = pose;
+    const ControllerTick t = bridge.exchange(s);
+    ASSERT_TRUE(t.fresh && !t.safe_stop) << "tick " << k;
+    pose = integrate_unicycle(pose, forward_kinematics(geometry, {t.command.left, t.command.right}), 0.01);
+    ASSERT_EQ(pose.x, expected[static_cast<std::size_t>(k)].x) << "tick " << k;
+    ASSERT_EQ(pose.y, expected[static_cast<std::size_t>(k)].y) << "tick " << k;
+    ASSERT_EQ(pose.theta, expected[static_cast<std::size_t>(k)].theta) << "tick " << k;
+  }
 }
 
 TEST(HilLoopback, TenPercentLossAndTwoMsJitterCompleteAndReportTheLoss) {
@@ -109,7 +180,9 @@ TEST(HilLoopback, TenPercentLossAndTwoMsJitterCompleteAndReportTheLoss) {
   c.faults.jitter_s = 0.002;
   c.seed = 7;
   BoardThread board(c);
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  BridgeConfig bc = bridge_to(board.endpoint(), HilMode::kControllerOnBoard);
+  bc.timeout_s = 0.2;  // 20 lost answers in a row: never at 10 % loss, rare even under CPU load
+  BoardBridge bridge(bc);
   ASSERT_TRUE(bridge.arm().ok);  // ARM is resent every 100 ms, so a lost ACK only delays it
   for (int k = 0; k < 400; ++k) bridge.exchange(state_at(k));
   const LinkStats s = bridge.stats();
@@ -119,11 +192,13 @@ TEST(HilLoopback, TenPercentLossAndTwoMsJitterCompleteAndReportTheLoss) {
   // ~440 datagrams (400 commands, 40 heartbeats, the ACK): sd of the loss fraction
   // sqrt(0.09 / 440) = 1.4 points; 4 points is about 3 sd.
   EXPECT_NEAR(loss, 0.10, 0.04);
-  // Five lost answers in a row trip the watchdog: probability 1e-5 per tick.
   EXPECT_EQ(s.faults, 0u);
   EXPECT_FALSE(bridge.fault_latched());
-  EXPECT_GT(s.jitter_s.max, 0.0005);  // the injected jitter is visible in the measurement
-  EXPECT_LT(s.rtt_s.max, 0.008);      // 2 ms jitter + loopback stays inside the reply window
+  // The injected delay is uniform in [0, 2] ms, median 1 ms, on top of ~0.1 ms of loopback:
+  // the measured median shows it. (No bound on the maximum: on a loaded CI machine the
+  // scheduler alone adds several milliseconds now and then.)
+  EXPECT_GT(s.rtt_s.median, 0.0005);
+  EXPECT_LT(s.rtt_s.median, 0.003);
 }
 
 TEST(HilLoopback, WhenTheBoardStopsTheCommandsAreZeroWithinTheTimeoutAndTheFaultLatches) {
@@ -151,9 +226,10 @@ TEST(HilLoopback, WhenTheBoardStopsTheCommandsAreZeroWithinTheTimeoutAndTheFault
   // (50 ms) later at the latest.
   EXPECT_LE(first_stop - last_fresh, 5);
   // In wall time: the watchdog trips at last valid + 50 ms; the wait is cut at that instant,
-  // so only the wake-up latency of ppoll (tens of microseconds; a few ms on a loaded box) adds.
+  // so only the wake-up latency of ppoll adds (0.1-0.2 ms measured here; up to ~10 ms when
+  // both cores are busy with other work).
   EXPECT_GE(s.last_stop_latency_s, 0.050);
-  EXPECT_LT(s.last_stop_latency_s, 0.050 + 0.005);
+  EXPECT_LT(s.last_stop_latency_s, 0.050 + 0.020);
   EXPECT_EQ(s.faults, 1u);
   EXPECT_TRUE(s.fault_latched);
   EXPECT_TRUE(bridge.fault_latched());
@@ -164,7 +240,9 @@ TEST(HilLoopback, AStalledBoardThatComesBackStaysStoppedUntilReArmed) {
   c.faults.stall_after_s = 0.4;
   c.faults.stall_duration_s = 0.2;
   BoardThread board(c);
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+  BridgeConfig bc = bridge_to(board.endpoint(), HilMode::kControllerOnBoard);
+  bc.timeout_s = 0.1;  // shorter than the 0.2 s stall, longer than a scheduling hiccup
+  BoardBridge bridge(bc);
   ASSERT_TRUE(bridge.arm().ok);
   int fresh_while_latched = 0;
   for (int k = 0; k < 100; ++k) {  // 1 s: through the stall and 0.4 s past it
@@ -183,6 +261,27 @@ TEST(HilLoopback, AStalledBoardThatComesBackStaysStoppedUntilReArmed) {
   EXPECT_FALSE(t.safe_stop);
   EXPECT_NEAR(t.command.left, 0.75, 1e-12);
   EXPECT_EQ(bridge.stats().faults, 1u);
+}
+
+TEST(HilLoopback, ARestartedTestbedCanArmTheBoardAgain) {
+  BoardThread board(controller_board());
+  Endpoint testbed;
+  {
+    BoardBridge first(tolerant_bridge_to(board.endpoint(), HilMode::kControllerOnBoard));
+    testbed = first.local_endpoint();
+    ASSERT_TRUE(first.arm().ok);
+    for (int k = 0; k < 20; ++k) first.exchange(state_at(k));
+  }
+  // Same address and port, sequence numbers from 1 again: the ARM starts a new sequence.
+  BridgeConfig c = tolerant_bridge_to(board.endpoint(), HilMode::kControllerOnBoard);
+  c.bind = testbed;
+  BoardBridge second(c);
+  const auto armed = second.arm();
+  ASSERT_TRUE(armed.ok) << armed.message;
+  ControllerTick t;
+  for (int k = 0; k < 5; ++k) t = second.exchange(state_at(k));
+  EXPECT_TRUE(t.fresh);
+  EXPECT_FALSE(t.safe_stop);
 }
 
 TEST(HilLoopback, ARefusesABoardOfAnotherProtocolVersion) {
@@ -229,7 +328,8 @@ TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) 
   c.mode = BoardMode::kPlantOnBoard;
   c.duration_s = 20.0;
   BoardThread board(c);
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kPlantOnBoard));
+  // 0.5 s watchdogs on both sides (the ARM hands the testbed's timeout to the board).
+  BoardBridge bridge(tolerant_bridge_to(board.endpoint(), HilMode::kPlantOnBoard));
   ASSERT_TRUE(bridge.arm().ok);
   PlantTick t;
   int fresh = 0;
@@ -238,7 +338,7 @@ TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) 
     fresh += t.fresh;
   }
   ASSERT_TRUE(t.encoder);
-  EXPECT_GE(fresh, 140);
+  EXPECT_GE(fresh, 130);  // the board runs on its own clock: a tick may fall between readings
   // The paper's motor has unit DC gain and settles in about 0.9 s: after 1.5 s at u = 5 rad/s
   // the wheels turn at 5 rad/s within 10 %; the robot drove straight at r * 5 = 0.3 m/s for
   // roughly 1.4 s (the step response overshoots, so allow wide bounds).
@@ -249,7 +349,7 @@ TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) 
   EXPECT_LT(t.encoder->odometry.x, 0.6);
   EXPECT_NEAR(t.encoder->odometry.y, 0.0, 1e-9);
   EXPECT_GT(t.encoder->left_counts, 0);
-  // The testbed goes quiet for 1.2 s: the board's watchdog stops the motors and latches.
+  // The testbed goes quiet for 1.2 s: the board's 0.5 s watchdog stops the motors and latches.
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
   for (int k = 0; k < 5; ++k)
     t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 5.0, 5.0});
@@ -266,8 +366,7 @@ TEST(HilLoopback, PlantWithoutOdometrySendsNone) {
   c.odometry = false;
   c.duration_s = 10.0;
   BoardThread board(c);
-  BridgeConfig bc = bridge_to(board.endpoint(), HilMode::kPlantOnBoard);
-  BoardBridge bridge(bc);
+  BoardBridge bridge(tolerant_bridge_to(board.endpoint(), HilMode::kPlantOnBoard));
   ASSERT_TRUE(bridge.arm().ok);
   PlantTick t;
   for (int k = 0; k < 10; ++k) t = bridge.exchange(WheelCommandMessage{});

@@ -20,7 +20,8 @@ TEST(HilPacer, TicksOnAnAbsoluteGridWithoutDrift) {
   EXPECT_EQ(last - t0, 20 * 5ms + 5ms * static_cast<int>(pacer.skipped_slots()));
   EXPECT_GE(Pacer::Clock::now(), t0 + 100ms);
   EXPECT_EQ(pacer.ticks(), 21u);
-  EXPECT_LE(pacer.missed_deadlines(), 2u);  // a busy 2-core CI box may steal a slot
+  // Misses happen on a busy machine; what must hold is that each one was counted and logged.
+  EXPECT_EQ(log.size(), pacer.missed_deadlines());
 }
 
 TEST(HilPacer, CountsAndLogsAMissedDeadlineAndSkipsLostSlots) {

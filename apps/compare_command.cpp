@@ -1,0 +1,151 @@
+// `trackbench compare`: the same setup under several controllers, side by side. Runs are
+// independent (each has its own Bullet world), so they may go in parallel; each run's results
+// are bit-identical to running it alone (tests/sim/compare_test.cpp checks it).
+#include "apps/compare_command.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+#include "sim/run.h"
+
+namespace fs = std::filesystem;
+
+namespace trackbench {
+
+namespace {
+
+std::string md_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+const double* find_metric(const MetricList& list, const std::string& key) {
+  for (const auto& [k, v] : list)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+}  // namespace
+
+int run_compare(const std::vector<std::string>& scenario_paths, const std::vector<Override>& overrides,
+                const std::string& out_dir, int jobs, bool quiet) {
+  // Everything is loaded and validated before the first run starts or anything is written.
+  std::vector<Scenario> runs;
+  std::map<std::string, std::vector<std::pair<std::string, double>>> paper;
+  for (const auto& path : scenario_paths) {
+    ComparePlan plan = load_compare(path, overrides);
+    for (auto& r : plan.runs) {
+      for (const auto& existing : runs)
+        if (existing.name == r.name)
+          throw ConfigError(path + ": run name '" + r.name + "' is used by another run of this comparison");
+      runs.push_back(std::move(r));
+    }
+    for (auto& [k, v] : plan.paper_reference) paper[k] = v;
+  }
+
+  std::vector<RunResult> results(runs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print_mutex;
+  std::vector<std::string> errors(runs.size());
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < runs.size(); i = next++) {
+      try {
+        RunOptions options;
+        options.out_dir = (fs::path(out_dir) / runs[i].name).string();
+        results[i] = run_scenario(runs[i], options);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+      if (!quiet) {
+        const std::lock_guard<std::mutex> lock(print_mutex);
+        const double* err = find_metric(results[i].metrics, "max_error_norm_m");
+        std::fprintf(stderr, "[%zu/%zu] %s: %s\n", i + 1, runs.size(), runs[i].name.c_str(),
+                     errors[i].empty() ? ("max error " + md_number(err ? *err : 0.0) + " m").c_str() : errors[i].c_str());
+      }
+    }
+  };
+  const int n_threads = std::max(1, std::min<int>(jobs, static_cast<int>(runs.size())));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < n_threads; ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (!errors[i].empty()) throw std::runtime_error("run '" + runs[i].name + "': " + errors[i]);
+
+  // comparison.csv: one row per run, the metrics under their metrics.json names.
+  const MetricList& first = results.front().metrics;
+  std::string csv = "name";
+  for (const auto& [k, v] : first) csv += "," + k;
+  csv += "\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    csv += runs[i].name;
+    for (const auto& [k, v] : results[i].metrics) csv += "," + number_to_text(v);
+    csv += "\n";
+  }
+  write_file_atomically(out_dir, "comparison.csv", csv);
+
+  // comparison.json: the same, plus the paper's values, for the plot script.
+  std::string json = "{\n  \"runs\": [\n";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    json += "    {\"name\": \"" + runs[i].name + "\", \"dir\": \"" + runs[i].name + "\", \"controller\": \"" +
+            runs[i].controller.choice + "\", \"inner_loop\": \"" + runs[i].inner_loop.choice + "\", \"metrics\": {";
+    for (std::size_t m = 0; m < results[i].metrics.size(); ++m)
+      json += (m ? ", \"" : "\"") + results[i].metrics[m].first + "\": " + number_to_text(results[i].metrics[m].second);
+    json += std::string("}}") + (i + 1 < runs.size() ? "," : "") + "\n";
+  }
+  json += "  ]";
+  if (!paper.empty()) {
+    json += ",\n  \"paper_reference\": {";
+    bool first_run = true;
+    for (const auto& [name, values] : paper) {
+      json += std::string(first_run ? "" : ", ") + "\"" + name + "\": {";
+      for (std::size_t m = 0; m < values.size(); ++m)
+        json += (m ? ", \"" : "\"") + values[m].first + "\": " + number_to_text(values[m].second);
+      json += "}";
+      first_run = false;
+    }
+    json += "}";
+  }
+  json += "\n}\n";
+  write_file_atomically(out_dir, "comparison.json", json);
+
+  // comparison.md: metrics down, runs across, the paper's value beside each run that has one.
+  std::vector<std::string> columns;
+  std::string md = "# Comparison\n\n| metric |";
+  for (const auto& r : runs) {
+    md += " " + r.name + " |";
+    if (paper.count(r.name)) md += " " + r.name + " (paper) |";
+  }
+  md += "\n|---|";
+  for (const auto& r : runs) md += paper.count(r.name) ? "---|---|" : "---|";
+  md += "\n";
+  for (const auto& [key, unused] : first) {
+    (void)unused;
+    md += "| " + key + " |";
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const double* v = find_metric(results[i].metrics, key);
+      md += " " + (v ? md_number(*v) : std::string()) + " |";
+      if (paper.count(runs[i].name)) {
+        const double* p = find_metric(paper.at(runs[i].name), key);
+        md += " " + (p ? md_number(*p) : std::string()) + " |";
+      }
+    }
+    md += "\n";
+  }
+  md += "\nRuns (controller / inner loop): ";
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    md += (i ? ", " : "") + runs[i].name + " = " + runs[i].controller.choice + " / " + runs[i].inner_loop.choice;
+  md += ".\n\naxis_max_norm_m is hypot(max_abs_ex_m, max_abs_ey_m), the reading of the paper's Table I "
+        "\"max norm of error vector\"; max_error_norm_m is the true maximum over time of the error norm.\n";
+  write_file_atomically(out_dir, "comparison.md", md);
+  if (!quiet) std::printf("%s\nresults in %s\n", md.c_str(), out_dir.c_str());
+  return 0;
+}
+
+}  // namespace trackbench
