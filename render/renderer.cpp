@@ -1,4 +1,4 @@
-// The only translation unit besides nothing else that sees GL: the OSMesa context, GL object
+// The only translation unit of trackbench that sees GL: the OSMesa context, GL object
 // wrappers, shaders and the draw calls. Everything is drawn with one tiny shader (diffuse +
 // ambient for the robot, flat colour for the ground layers).
 #define GL_GLEXT_PROTOTYPES 1
@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -41,9 +42,9 @@ class OsMesaContext {
   OsMesaContext& operator=(const OsMesaContext&) = delete;
 
   // We draw into our own framebuffer objects; the OSMesa buffer only has to exist.
+  bool try_make_current() { return OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4) != 0; }
   void make_current() {
-    if (!OSMesaMakeCurrent(ctx_, dummy_, GL_UNSIGNED_BYTE, 4, 4))
-      throw std::runtime_error("OSMesaMakeCurrent failed");
+    if (!try_make_current()) throw std::runtime_error("OSMesaMakeCurrent failed");
   }
 
  private:
@@ -328,6 +329,12 @@ struct Rect {
   Eigen::Vector2d lo, hi;
 };
 
+std::string hex(GLenum v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%04X", static_cast<unsigned>(v));
+  return buf;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector2d> scene_points(const SceneFrame& frame) {
@@ -386,8 +393,8 @@ struct Renderer::Impl {
   static void check_complete(const char* what) {
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
-      throw std::runtime_error(std::string("the ") + what + " framebuffer is incomplete (status 0x" +
-                               std::to_string(status) + ")");
+      throw std::runtime_error(std::string("the ") + what + " framebuffer is incomplete (status " +
+                               hex(status) + ")");
   }
 
   void set_uniforms(const Eigen::Matrix4d& mvp, const Eigen::Matrix3d& normal_matrix,
@@ -473,8 +480,8 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads) {
 
 Renderer::~Renderer() {
   // GL objects must go while their context is current; the context itself goes last (it is
-  // the first member of Impl, so it is destroyed after the GL names).
-  if (impl_) impl_->context.make_current();
+  // declared before the GL names in Impl, so it is destroyed after them).
+  if (impl_) impl_->context.try_make_current();
 }
 
 const std::string& Renderer::gl_renderer() const { return impl_->renderer_name; }
@@ -638,7 +645,7 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
                      out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
   }
   const GLenum err = glGetError();
-  if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error 0x" + std::to_string(err) + " while rendering");
+  if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + hex(err) + " while rendering");
 }
 
 }  // namespace trackbench::render

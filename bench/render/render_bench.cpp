@@ -25,7 +25,7 @@ std::filesystem::path bench_dir(const std::string& name) {
 Renderer& renderer(int msaa = 4) {
   static std::map<int, std::unique_ptr<Renderer>> by_samples;
   auto& r = by_samples[msaa];
-  if (!r) r = std::make_unique<Renderer>(testing::demo_robot(), msaa, 1);
+  if (!r) r = std::make_unique<Renderer>(testing::demo_robot(), msaa, RenderSettings{}.raster_threads);
   return *r;
 }
 

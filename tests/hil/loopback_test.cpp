@@ -354,7 +354,10 @@ TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) 
   for (int k = 0; k < 5; ++k)
     t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 5.0, 5.0});
   ASSERT_TRUE(t.encoder);
-  EXPECT_NEAR(t.encoder->speeds.left, 0.0, 0.05);  // 1.2 s of zero input: decayed to ~0
+  // Tripped 0.5 s into the silence: 0.7 s of zero input, poles at |z| = 0.958 per 10 ms, so
+  // the envelope is 5 * 0.958^70 = 0.25 rad/s. Had the latch let the resumed commands (5 rad/s)
+  // through, the wheels would be back above 4 rad/s within 40 ms (80 % overshoot).
+  EXPECT_LT(std::abs(t.encoder->speeds.left), 0.5);
   const BoardSummary b = board.stop();
   EXPECT_EQ(b.link.faults, 1u);
   EXPECT_TRUE(b.link.fault_latched);

@@ -137,3 +137,29 @@ TEST(RunRecorder, ReportsAnUnwritableFolder) {
 
 }  // namespace
 }  // namespace trackbench::render
+
+namespace trackbench::render {
+namespace {
+
+TEST(RunRecorder, RejectsAnUnknownPngFilterBeforeRendering) {
+  auto s = small_settings();
+  s.png_filter = "fast";
+  EXPECT_THROW(RunRecorder(s, testing::demo_robot(), {}, scratch_dir("bad_filter")), std::invalid_argument);
+}
+
+TEST(RunRecorder, StopsCleanlyWithoutFinish) {
+  // An exception in the simulation loop destroys the recorder mid-run: no hang, no crash,
+  // and every file that exists is complete.
+  const auto dir = scratch_dir("abandoned");
+  {
+    RunRecorder rec(small_settings(), testing::demo_robot(), testing::circle(50), dir);
+    for (int i = 0; i < 20; ++i) rec.add_frame(testing::circle_frame(i / 20.0, {}));
+  }
+  for (const auto& e : std::filesystem::directory_iterator(dir / "frames")) {
+    EXPECT_EQ(e.path().extension(), ".png") << e.path();
+    EXPECT_NO_THROW(testing::read_png(e.path()));
+  }
+}
+
+}  // namespace
+}  // namespace trackbench::render

@@ -151,3 +151,25 @@ TEST(Renderer, RendersAnotherSizeAfterTheFirst) {
 
 }  // namespace
 }  // namespace trackbench::render
+
+namespace trackbench::render {
+namespace {
+
+TEST(Renderer, GivesTheSameBytesForTheSameFrame) {
+  // Frames are a pure function of the SceneFrame and the camera: a re-run renders the same
+  // files.
+  const auto ref = testing::circle();
+  const SceneFrame f = testing::circle_frame(0.4, ref);
+  const Camera cam = fit_top_camera(scene_points(f), 4.0 / 3.0, 0.4);
+  const Image a = shared_renderer().render(f, cam, 320, 240);
+  const Image b = shared_renderer().render(f, cam, 320, 240);
+  EXPECT_EQ(a.rgb, b.rgb);
+}
+
+TEST(PngFilter, RejectsAnUnknownFilterName) {
+  EXPECT_EQ(png_filter_from("sub"), PngFilter::kSub);
+  EXPECT_THROW(png_filter_from("fast"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trackbench::render

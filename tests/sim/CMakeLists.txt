@@ -5,6 +5,9 @@ trackbench_add_test(sim_tests
     physics_kinematics_test.cpp
     scenario_loader_test.cpp
     run_outputs_test.cpp
+    paper_table1_test.cpp
+    controllers_physics_test.cpp
+    compare_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
