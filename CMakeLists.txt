@@ -14,8 +14,6 @@ option(TRACKBENCH_WERROR "Treat compiler warnings as errors" OFF)
 option(TRACKBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TRACKBENCH_BUILD_TESTS "Build the test suite" ON)
 option(TRACKBENCH_BUILD_BENCH "Build the Google Benchmark binaries" ON)
-option(TRACKBENCH_BUILD_RENDER "Build the OSMesa renderer" ON)
-option(TRACKBENCH_BUILD_HIL "Build the hardware-in-the-loop bridge and board emulator" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -48,12 +46,8 @@ endif()
 add_subdirectory(core)
 add_subdirectory(controllers)
 add_subdirectory(sim)
-if(TRACKBENCH_BUILD_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
-  add_subdirectory(render)
-endif()
-if(TRACKBENCH_BUILD_HIL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hil/CMakeLists.txt)
-  add_subdirectory(hil)
-endif()
+add_subdirectory(render)
+add_subdirectory(hil)
 add_subdirectory(apps)
 
 if(TRACKBENCH_BUILD_TESTS)
@@ -65,7 +59,7 @@ if(TRACKBENCH_BUILD_BENCH)
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers sim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+install(DIRECTORY core controllers sim hil DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
 install(EXPORT trackbenchTargets NAMESPACE trackbench::

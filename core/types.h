@@ -29,6 +29,12 @@ struct MotorInputs {
   double right = 0.0;
 };
 
+// Torque a wheel's motor applied [N m].
+struct WheelTorques {
+  double left = 0.0;
+  double right = 0.0;
+};
+
 // What the kinematics need to know about the robot.
 struct DiffDriveGeometry {
   double wheel_radius_m = 0.06;  // r

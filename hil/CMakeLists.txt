@@ -15,6 +15,7 @@ add_library(trackbench::hil ALIAS trackbench_hil)
 set_target_properties(trackbench_hil PROPERTIES EXPORT_NAME hil POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(trackbench_hil PUBLIC trackbench_core PRIVATE ZLIB::ZLIB)
 trackbench_warnings(trackbench_hil)
+install(TARGETS trackbench_hil EXPORT trackbenchTargets)
 
 # The emulator needs the controllers; the bridge does not, so it is a library of its own.
 add_library(trackbench_board_emulator STATIC board_emulator.cpp)

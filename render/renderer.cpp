@@ -37,7 +37,11 @@ class OsMesaContext {
     ctx_ = OSMesaCreateContextAttribs(attribs, nullptr);
     if (!ctx_) throw std::runtime_error("OSMesaCreateContextAttribs failed: no OpenGL 3.3 core context");
   }
-  ~OsMesaContext() { OSMesaDestroyContext(ctx_); }
+  ~OsMesaContext() {
+    // Unbind first: destroying the current context leaves Mesa's buffer wrapper behind.
+    if (OSMesaGetCurrentContext() == ctx_) OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0);
+    OSMesaDestroyContext(ctx_);
+  }
   OsMesaContext(const OsMesaContext&) = delete;
   OsMesaContext& operator=(const OsMesaContext&) = delete;
 
@@ -318,11 +322,10 @@ void add_arrow(Triangles& t, const PoseMarker& m, double size, double grow, doub
   const Eigen::Vector2d f(std::cos(m.heading_rad), std::sin(m.heading_rad));
   const Eigen::Vector2d l(-f.y(), f.x());
   const Eigen::Vector2d c = m.position;
-  add_disc(t, c, size * 0.35 + grow, z);
-  const double s = size + grow;
-  push(t, c + f * (s * 1.1), z);
-  push(t, c + l * (s * 0.35), z);
-  push(t, c - l * (s * 0.35), z);
+  add_disc(t, c, size * 0.3 + grow, z);
+  push(t, c + f * (size * 1.2 + 1.6 * grow), z);
+  push(t, c + l * (size * 0.45 + grow), z);
+  push(t, c - l * (size * 0.45 + grow), z);
 }
 
 struct Rect {
@@ -578,7 +581,7 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   add_polyline(t, frame.driven_path, lw, 3.0, path_min_m, 0.0);
   r.draw_flat(t, vp, palette::kDriven);
 
-  const double marker = camera.orthographic ? std::max(22.0 * px, 0.06) : 0.12;
+  const double marker = camera.orthographic ? std::max(30.0 * px, 0.06) : 0.15;
   for (const auto& m : options.markers) {
     t.clear();
     add_arrow(t, m, marker, camera.orthographic ? 2.0 * px : 0.01, 0.0);

@@ -21,7 +21,7 @@ inline const Eigen::Vector3f kGridLine{0.72f, 0.73f, 0.75f};
 inline const Eigen::Vector3f kReference{0.12f, 0.38f, 0.85f};  // blue
 inline const Eigen::Vector3f kDriven{0.95f, 0.50f, 0.05f};     // orange
 inline const Eigen::Vector3f kStart{0.10f, 0.65f, 0.25f};      // green
-inline const Eigen::Vector3f kEnd{0.80f, 0.10f, 0.15f};        // dark red
+inline const Eigen::Vector3f kEnd{0.50f, 0.20f, 0.70f};        // purple (not the x axis' red)
 inline const Eigen::Vector3f kAxisX{0.85f, 0.15f, 0.15f};      // REP-103 / RViz: x red
 inline const Eigen::Vector3f kAxisY{0.15f, 0.70f, 0.20f};      //                 y green
 }  // namespace palette

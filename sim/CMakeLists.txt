@@ -1,4 +1,5 @@
 add_library(trackbench_sim STATIC
+  bullet_plant.cpp
   metrics.cpp
   robot_model.cpp
   run.cpp
@@ -10,7 +11,7 @@ add_library(trackbench_sim STATIC
 add_library(trackbench::sim ALIAS trackbench_sim)
 set_target_properties(trackbench_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(trackbench_sim
-  PUBLIC trackbench_controllers
+  PUBLIC trackbench_controllers trackbench_render trackbench_hil
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
 # Where relative model paths in a scenario are looked for after the scenario's own folder.
 target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")

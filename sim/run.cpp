@@ -126,7 +126,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   result.wall_time_s = wall();
   result.ticks = sim.ticks_done();
 
-  const Pose2 end = sim.world().pose();
+  const Pose2 end = sim.plant().measure().pose;
   result.metrics = metrics.tracking();
   const double sim_time = sim.time_s();
   result.metrics.insert(result.metrics.end(),
@@ -137,7 +137,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"wall_time_s", result.wall_time_s},
                          {"real_time_factor", result.wall_time_s > 0 ? sim_time / result.wall_time_s : 0.0},
                          {"control_ticks", static_cast<double>(result.ticks)},
-                         {"physics_steps", static_cast<double>(sim.physics_steps())}});
+                         {"physics_steps", static_cast<double>(sim.bullet() ? sim.bullet()->physics_steps() : 0)}});
 
   // An interrupted run leaves no outputs under their real names: the temporaries are removed.
   if (!write || result.status != "completed") return result;

@@ -456,6 +456,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     const YAML::Node node = child_of(root, section.name);
     if (section.selector.empty()) {
       fixed[section.name] = load_keys(src, node, prefix, section.keys);
+      run_check(src, node, prefix, section.check, fixed[section.name]);
     } else {
       std::string choice = section.default_choice;
       const YAML::Node sel = child_of(node, section.selector);
@@ -566,6 +567,8 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   const ParamSet& pose = fixed["initial_pose"];
   sc.initial_pose = Pose2{pose.number("x"), pose.number("y"), pose.number("theta")};
   sc.write_trajectory = fixed["output"].boolean("trajectory");
+  sc.render = fixed["render"];
+  sc.hil = fixed["hil"];
 
   // scenario.resolved.yaml: every key, defaults filled in, file paths absolute and the motor
   // model written out in full, so the run repeats exactly even if a model file changes.

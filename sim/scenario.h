@@ -27,6 +27,7 @@ struct SectionSpec {
   std::vector<std::string> choices;
   std::function<const std::vector<ParamSpec>*(const std::string&)> keys_for;
   std::function<ParamSetCheck(const std::string&)> check_for;
+  ParamSetCheck check;  // cross-key rules of a fixed section; may be empty
 };
 
 // The whole schema, in the order of the documentation and of scenario.resolved.yaml.
@@ -63,6 +64,8 @@ struct Scenario {
   SelectedSection inner_loop;
 
   bool write_trajectory = true;
+  ParamSet render;  // validated against render::render_param_specs()
+  ParamSet hil;     // validated against hil::hil_param_specs()
 
   std::int64_t ticks() const;  // duration / period
   // Every key with its value, defaults filled in, paths absolute: repeats the run exactly.

@@ -5,6 +5,8 @@
 
 #include "controllers/controller.h"
 #include "core/trajectory.h"
+#include "hil/bridge.h"
+#include "render/settings.h"
 #include "sim/scenario.h"
 
 namespace trackbench {
@@ -33,7 +35,7 @@ std::vector<SectionSpec> build_schema() {
                        .greater_than(0)
                        .at_most(86400),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   s.push_back({"robot", "The robot model.",
                {
@@ -47,7 +49,7 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::string("caster_link", std::string("caster"),
                                      "link that gets physics.caster_friction ('none' for no caster)"),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   s.push_back({"motor", "The per-wheel discrete motor model x(k+1) = G x + H u, y = C x + D u.",
                {
@@ -69,7 +71,7 @@ std::vector<SectionSpec> build_schema() {
                                      "5 N m pitches the robot forward by about 9 degrees")
                        .greater_than(0),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   s.push_back({"physics", "Bullet settings. Each default was chosen by measurement (docs/physics.md).",
                {
@@ -100,7 +102,7 @@ std::vector<SectionSpec> build_schema() {
                                      "centre); urdf: the URDF's cylinder (contact jumps between rim edges)")
                        .one_of({"sphere", "urdf"}),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   s.push_back({"control", "The lockstep loop.",
                {
@@ -111,7 +113,7 @@ std::vector<SectionSpec> build_schema() {
                                      "desired wheel speeds are clamped to +-this before the inner loop")
                        .greater_than(0),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   s.push_back({"initial_pose", "Pose of the axle midpoint at t = 0; the robot starts at rest on the ground.",
                {
@@ -119,10 +121,10 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::number("y", 0.0, "m", "world y"),
                    ParamSpec::number("theta", 0.0, "rad", "heading, counter-clockwise from world x"),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
 
   SectionSpec reference{"reference", "The reference trajectory; `type` picks the kind and its keys.",
-                        {}, "type", "circle", names_of(trajectory_registry()), {}, {}};
+                        {}, "type", "circle", names_of(trajectory_registry()), {}, {}, {}};
   reference.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
     const auto* e = find_trajectory(choice);
     return e ? &e->params : nullptr;
@@ -134,7 +136,7 @@ std::vector<SectionSpec> build_schema() {
   s.push_back(reference);
 
   SectionSpec controller{"controller", "The tracking controller; `name` picks it and its keys.",
-                         {}, "name", "open_loop", names_of(controller_registry()), {}, {}};
+                         {}, "name", "open_loop", names_of(controller_registry()), {}, {}, {}};
   controller.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
     const auto* e = find_controller(choice);
     return e ? &e->params : nullptr;
@@ -146,7 +148,7 @@ std::vector<SectionSpec> build_schema() {
   s.push_back(controller);
 
   SectionSpec inner{"inner_loop", "The per-wheel speed loop between inverse kinematics and the motor model.",
-                    {}, "name", "none", names_of(wheel_loop_registry()), {}, {}};
+                    {}, "name", "none", names_of(wheel_loop_registry()), {}, {}, {}};
   inner.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
     const auto* e = find_wheel_loop(choice);
     return e ? &e->params : nullptr;
@@ -161,7 +163,17 @@ std::vector<SectionSpec> build_schema() {
                {
                    ParamSpec::boolean("trajectory", true, "write trajectory.csv (metrics.json is always written)"),
                },
-               "", "", {}, {}, {}});
+               "", "", {}, {}, {}, {}});
+
+  SectionSpec render_section{"render", "PNG frames and trajectory.png from the off-screen renderer (docs/rendering.md).",
+                             render::render_param_specs(), "", "", {}, {}, {}, {}};
+  render_section.check = render::check_render_params;
+  s.push_back(render_section);
+
+  SectionSpec hil_section{"hil", "Hardware in the loop: the UDP bridge to the board (docs/hil-protocol.md).",
+                          hil::hil_param_specs(), "", "", {}, {}, {}, {}};
+  hil_section.check = hil::hil_param_check();
+  s.push_back(hil_section);
   return s;
 }
 

@@ -14,21 +14,28 @@ double clamp_abs(double v, double limit, bool& hit) {
 
 }  // namespace
 
-Simulation::Simulation(const Scenario& scenario)
-    : scenario_(scenario),
-      world_(std::make_unique<World>(scenario.robot, scenario.wheels, scenario.physics, scenario.initial_pose)),
-      left_motor_(scenario.motor),
-      right_motor_(scenario.motor) {
+Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, std::unique_ptr<Controller> controller)
+    : scenario_(scenario), left_model_(scenario.motor), right_model_(scenario.motor) {
+  if (plant) {
+    plant_ = std::move(plant);
+  } else {
+    auto bullet = std::make_unique<BulletPlant>(scenario);
+    bullet_ = bullet.get();
+    plant_ = std::move(bullet);
+  }
   trajectory_ = find_trajectory(scenario.reference.choice)->create(scenario.reference.params);
-  const ControllerSetup setup{scenario.wheels.geometry, scenario.period_s};
-  controller_ = find_controller(scenario.controller.choice)->create(scenario.controller.params, setup);
+  controller_ = controller ? std::move(controller)
+                           : find_controller(scenario.controller.choice)
+                                 ->create(scenario.controller.params, ControllerSetup{scenario.wheels.geometry, scenario.period_s});
   const WheelLoopSetup loop_setup{scenario.motor, scenario.period_s};
   const WheelLoopEntry* loop = find_wheel_loop(scenario.inner_loop.choice);
   left_loop_ = loop->create(scenario.inner_loop.params, loop_setup);
   right_loop_ = loop->create(scenario.inner_loop.params, loop_setup);
 
   Observation first;
-  first.pose = world_->pose();
+  const PlantMeasurement m = plant_->measure();
+  first.pose = m.pose;
+  first.wheel_speeds = m.wheel_speeds;
   first.reference = trajectory_->sample(0.0);
   first.preview = trajectory_->sample(controller_->preview_horizon_s());
   controller_->reset(first);
@@ -50,9 +57,10 @@ TickRecord Simulation::tick() {
   const double horizon = controller_->preview_horizon_s();
   obs.preview = horizon > 0.0 ? trajectory_->sample(rec.t + horizon) : obs.reference;
 
-  // 2. Measurement, read back from the physics: a slipping or blocked wheel shows up here.
-  obs.pose = world_->pose();
-  obs.wheel_speeds = world_->wheel_speeds();
+  // 2. Measurement.
+  const PlantMeasurement m = plant_->measure();
+  obs.pose = m.pose;
+  obs.wheel_speeds = m.wheel_speeds;
 
   // 3. Controller.
   const Command cmd = controller_->step(obs);
@@ -64,40 +72,30 @@ TickRecord Simulation::tick() {
   rec.twist_cmd = forward_kinematics(geometry, desired);
 
   // 5. Inner wheel-speed loops: desired and measured speed -> motor input.
-  const double u_left = left_loop_->step({desired.left, obs.wheel_speeds.left, left_motor_.state()});
-  const double u_right = right_loop_->step({desired.right, obs.wheel_speeds.right, right_motor_.state()});
-
-  // 6. Motor models: the speed each motor makes over this period, from y(k) to y(k+1).
-  const double left_from = left_motor_.output(u_left), right_from = right_motor_.output(u_right);
-  left_motor_.advance(u_left);
-  right_motor_.advance(u_right);
-  const double left_to = left_motor_.output(u_left), right_to = right_motor_.output(u_right);
-
-  // 7. Physics substeps. The joint velocity motors follow the motor model's speed, interpolated
-  // linearly across the period (the model's output is known only at the samples), within the
-  // torque limit: the motor model says how fast the motor would turn, Bullet says what the
-  // wheel really does against the robot's inertia and the ground.
-  const int n = scenario_.substeps;
-  double max_torque = 0.0;
-  for (int j = 1; j <= n; ++j) {
-    const double blend = static_cast<double>(j) / n;
-    world_->set_wheel_targets({left_from + blend * (left_to - left_from), right_from + blend * (right_to - right_from)});
-    world_->step();
-    const WheelTorques tq = world_->wheel_torques();
-    max_torque = std::max({max_torque, std::abs(tq.left), std::abs(tq.right)});
+  const MotorModel& left_model = bullet_ ? bullet_->left_motor() : left_model_;
+  const MotorModel& right_model = bullet_ ? bullet_->right_motor() : right_model_;
+  const MotorInputs u{left_loop_->step({desired.left, obs.wheel_speeds.left, left_model.state()}),
+                      right_loop_->step({desired.right, obs.wheel_speeds.right, right_model.state()})};
+  if (!bullet_) {
+    left_model_.advance(u.left);
+    right_model_.advance(u.right);
   }
-  physics_steps_ += n;
+
+  // 6. Plant: the motors and the robot run one control period.
+  const PlantReport report = plant_->advance(u, desired);
   ++k_;
 
-  // 8. Record.
+  // 7. Record.
   rec.pose = obs.pose;
+  rec.has_pose = m.has_pose;
   rec.reference = obs.reference;
   rec.wheels_cmd = desired;
   rec.wheels = obs.wheel_speeds;
-  rec.u = {u_left, u_right};
+  rec.u = u;
   rec.error = tracking_error(obs.reference.pose, obs.pose);
-  rec.torque = world_->wheel_torques();
-  rec.torque_limited = max_torque >= 0.999 * scenario_.physics.max_wheel_torque_Nm;
+  rec.torque = report.torque;
+  rec.torque_limited = report.torque_limited;
+  rec.link_fault = report.link_fault;
   return rec;
 }
 

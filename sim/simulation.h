@@ -1,6 +1,6 @@
 // The lockstep loop. One control tick reads top to bottom:
 //   reference -> measurement -> controller -> inverse kinematics -> inner wheel loops ->
-//   motor models -> physics substeps -> record.
+//   plant (motor models -> physics substeps) -> record.
 // Nothing in the loop reads the wall clock or a global: the same scenario gives the same bits.
 #pragma once
 
@@ -8,10 +8,10 @@
 
 #include "controllers/controller.h"
 #include "core/kinematics.h"
-#include "core/motor_model.h"
+#include "core/plant.h"
 #include "core/trajectory.h"
+#include "sim/bullet_plant.h"
 #include "sim/scenario.h"
-#include "sim/world.h"
 
 namespace trackbench {
 
@@ -21,20 +21,25 @@ struct TickRecord {
   std::int64_t k = 0;
   double t = 0.0;  // [s]
   Pose2 pose;
+  bool has_pose = true;  // false for a real robot without odometry (pose columns left blank)
   ReferenceSample reference;
   Twist2 twist_cmd;        // (v, omega) behind the wheel commands
   WheelSpeeds wheels_cmd;  // desired wheel speeds after the clamp [rad/s]
   WheelSpeeds wheels;      // measured wheel speeds [rad/s]
   MotorInputs u;           // motor inputs from the inner loops
   TrackingError error;     // reference - measured pose
-  WheelTorques torque;     // joint motor torque in the tick's last physics step [N m]
+  WheelTorques torque;     // wheel motor torque at the end of the tick [N m]
   bool speed_limited = false;   // a desired wheel speed hit control.max_wheel_speed_radps
   bool torque_limited = false;  // a wheel motor ran at its torque limit
+  bool link_fault = false;      // hardware in the loop: the watchdog stopped the wheels
 };
 
 class Simulation {
  public:
-  explicit Simulation(const Scenario& scenario);
+  // The simulated robot (BulletPlant) and the scenario's controller, unless a plant or a
+  // controller is handed in (the hardware-in-the-loop bridge does both).
+  explicit Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant = nullptr,
+                      std::unique_ptr<Controller> controller = nullptr);
 
   // Runs one control tick and returns what happened in it.
   TickRecord tick();
@@ -42,20 +47,23 @@ class Simulation {
   std::int64_t ticks_done() const { return k_; }
   double time_s() const { return static_cast<double>(k_) * scenario_.period_s; }
 
-  const World& world() const { return *world_; }
+  // The simulated robot, or nullptr when the plant is real.
+  const BulletPlant* bullet() const { return bullet_; }
+  Plant& plant() { return *plant_; }
   const Trajectory& trajectory() const { return *trajectory_; }
   const Scenario& scenario() const { return scenario_; }
-  std::int64_t physics_steps() const { return physics_steps_; }
 
  private:
   const Scenario& scenario_;
-  std::unique_ptr<World> world_;
+  std::unique_ptr<Plant> plant_;
+  const BulletPlant* bullet_ = nullptr;
   std::unique_ptr<Trajectory> trajectory_;
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<WheelSpeedLoop> left_loop_, right_loop_;
-  MotorModel left_motor_, right_motor_;
+  // The inner loops' model of each motor: the plant's own in simulation; on real hardware a
+  // copy run open loop on the same inputs (an observer of the unmeasured second state).
+  MotorModel left_model_, right_model_;
   std::int64_t k_ = 0;
-  std::int64_t physics_steps_ = 0;
 };
 
 }  // namespace trackbench

@@ -27,11 +27,6 @@ struct PhysicsSettings {
   std::string caster_link = "caster";  // gets caster_friction; empty for none
 };
 
-struct WheelTorques {
-  double left = 0.0;   // [N m] applied by the joint motor in the last step
-  double right = 0.0;
-};
-
 class World {
  public:
   // Places the robot with its axle midpoint at `start` and its wheels on the ground, at rest.

@@ -19,7 +19,7 @@ std::vector<TickRecord> run_all(const Scenario& sc, Pose2* end = nullptr) {
   Simulation sim(sc);
   std::vector<TickRecord> out;
   while (!sim.done()) out.push_back(sim.tick());
-  if (end) *end = sim.world().pose();
+  if (end) *end = sim.bullet()->world().pose();
   return out;
 }
 

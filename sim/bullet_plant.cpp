@@ -1,0 +1,46 @@
+#include "sim/bullet_plant.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace trackbench {
+
+BulletPlant::BulletPlant(const Scenario& scenario)
+    : world_(scenario.robot, scenario.wheels, scenario.physics, scenario.initial_pose),
+      left_motor_(scenario.motor),
+      right_motor_(scenario.motor),
+      substeps_(scenario.substeps),
+      max_torque_Nm_(scenario.physics.max_wheel_torque_Nm) {}
+
+PlantMeasurement BulletPlant::measure() {
+  // Read back from the physics: a slipping or blocked wheel shows up here.
+  return PlantMeasurement{world_.pose(), true, world_.wheel_speeds()};
+}
+
+PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds&) {
+  // The motor models: the speed each motor makes over this period, from y(k) to y(k+1).
+  const double left_from = left_motor_.output(u.left), right_from = right_motor_.output(u.right);
+  left_motor_.advance(u.left);
+  right_motor_.advance(u.right);
+  const double left_to = left_motor_.output(u.left), right_to = right_motor_.output(u.right);
+
+  // The joint velocity motors follow the motor model's speed, interpolated linearly across the
+  // period (the model's output is known only at the samples), within the torque limit: the motor
+  // model says how fast the motor would turn, Bullet what the wheel really does against the
+  // robot's inertia and the ground.
+  double max_torque = 0.0;
+  for (int j = 1; j <= substeps_; ++j) {
+    const double blend = static_cast<double>(j) / substeps_;
+    world_.set_wheel_targets({left_from + blend * (left_to - left_from), right_from + blend * (right_to - right_from)});
+    world_.step();
+    const WheelTorques tq = world_.wheel_torques();
+    max_torque = std::max({max_torque, std::abs(tq.left), std::abs(tq.right)});
+  }
+  physics_steps_ += substeps_;
+  PlantReport report;
+  report.torque = world_.wheel_torques();
+  report.torque_limited = max_torque >= 0.999 * max_torque_Nm_;
+  return report;
+}
+
+}  // namespace trackbench
