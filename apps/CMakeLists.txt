@@ -1,4 +1,4 @@
-add_executable(trackbench trackbench.cpp bench_command.cpp compare_command.cpp)
+add_executable(trackbench trackbench.cpp bench_command.cpp compare_command.cpp plot_command.cpp)
 target_include_directories(trackbench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(trackbench PRIVATE trackbench_sim CLI11::CLI11)
 trackbench_warnings(trackbench)

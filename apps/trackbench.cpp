@@ -17,6 +17,7 @@
 
 #include "apps/bench_command.h"
 #include "apps/compare_command.h"
+#include "apps/plot_command.h"
 #include "controllers/lqr_report.h"
 #include "core/error.h"
 #include "sim/run.h"
@@ -36,9 +37,17 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
   return out;
 }
 
-int run_command(const std::string& scenario_path, std::string out_dir, const std::vector<std::string>& sets,
+// --frames and --video are shorthands for the render block's keys.
+std::vector<Override> overrides_with_flags(const std::vector<std::string>& sets, bool frames, bool video) {
+  std::vector<Override> out = parse_overrides(sets);
+  if (frames || video) out.push_back({"render.enabled", "true"});
+  if (video) out.push_back({"render.video", "true"});
+  return out;
+}
+
+int run_command(const std::string& scenario_path, std::string out_dir, const std::vector<Override>& overrides,
                 bool quiet) {
-  const Scenario scenario = load_scenario(scenario_path, parse_overrides(sets));
+  const Scenario scenario = load_scenario(scenario_path, overrides);
   if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
   std::signal(SIGINT, on_sigint);
   RunOptions options;
@@ -72,13 +81,15 @@ int main(int argc, char** argv) {
 
   std::string scenario_path, out_dir;
   std::vector<std::string> sets;
-  bool quiet = false;
+  bool quiet = false, frames = false, video = false, no_plots = false;
   CLI::App* run = app.add_subcommand("run", "run one scenario and write trajectory.csv, metrics.json, "
                                             "scenario.resolved.yaml");
   run->add_option("scenario", scenario_path, "scenario file (YAML)")->required();
   run->add_option("--out", out_dir, "output folder (default runs/<scenario name>)");
   run->add_option("--set", sets, "override a scenario key: --set controller.k_rho=0.3 (repeatable)");
   run->add_flag("--quiet,-q", quiet, "no progress line and no summary");
+  run->add_flag("--frames", frames, "write PNG frames and trajectory.png (render.enabled=true)");
+  run->add_flag("--video", video, "also write run.mp4 from the frames, if ffmpeg is installed");
 
   std::vector<std::string> compare_paths;
   std::string compare_out = "runs/compare";
@@ -91,6 +102,15 @@ int main(int argc, char** argv) {
   compare->add_option("--set", sets, "override a key of every scenario (repeatable)");
   compare->add_option("--jobs,-j", jobs, "runs in parallel (default: the number of cores)")->check(CLI::Range(1, 256));
   compare->add_flag("--quiet,-q", quiet, "no progress and no table on stdout");
+  compare->add_flag("--frames", frames, "write PNG frames and trajectory.png of every run");
+  compare->add_flag("--video", video, "also write run.mp4 of every run, if ffmpeg is installed");
+  compare->add_flag("--no-plots", no_plots, "do not run scripts/plot.py on the comparison");
+
+  std::vector<std::string> plot_dirs;
+  std::string plot_out;
+  CLI::App* plot = app.add_subcommand("plot", "plot runs or a comparison (PNG and SVG, with matplotlib)");
+  plot->add_option("dirs", plot_dirs, "run folders, or one comparison folder")->required();
+  plot->add_option("--out", plot_out, "output folder (default DIR/plots)");
 
   LqrReportRequest lqr_request;
   std::string lqr_model = "models/motor_paper.yaml";
@@ -123,8 +143,16 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run) return run_command(scenario_path, out_dir, sets, quiet);
-    if (*compare) return run_compare(compare_paths, parse_overrides(sets), compare_out, jobs, quiet);
+    if (*run) return run_command(scenario_path, out_dir, overrides_with_flags(sets, frames, video), quiet);
+    if (*plot) return run_plot(plot_dirs, plot_out);
+    if (*compare) {
+      const int rc = run_compare(compare_paths, overrides_with_flags(sets, frames, video), compare_out, jobs, quiet);
+      if (rc != 0 || no_plots) return rc;
+      // The plots are part of a comparison, but a machine without matplotlib still gets its tables.
+      if (run_plot({compare_out}, "") != 0)
+        std::cerr << "trackbench compare: the comparison is complete; plotting failed (see above)\n";
+      return 0;
+    }
     if (*lqr) {
       lqr_request.servo = !lqr_tracking;
       lqr_request.motor = load_motor_model(resolve_data_path(lqr_model));

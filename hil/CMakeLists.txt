@@ -9,15 +9,19 @@ add_library(trackbench_hil STATIC
   link.cpp
   pacer.cpp
   protocol.cpp
+  remote_controller.cpp
+  remote_plant.cpp
   udp_socket.cpp
 )
 add_library(trackbench::hil ALIAS trackbench_hil)
 set_target_properties(trackbench_hil PROPERTIES EXPORT_NAME hil POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(trackbench_hil PUBLIC trackbench_core PRIVATE ZLIB::ZLIB)
+# The controllers' interface: RemoteController is a trackbench::Controller (the loop's side).
+target_link_libraries(trackbench_hil PUBLIC trackbench_core trackbench_controllers PRIVATE ZLIB::ZLIB)
 trackbench_warnings(trackbench_hil)
 install(TARGETS trackbench_hil EXPORT trackbenchTargets)
 
-# The emulator needs the controllers; the bridge does not, so it is a library of its own.
+# The emulator runs the controllers and the motor model as the board would: the testbed (sim)
+# never needs it, so it is a library of its own.
 add_library(trackbench_board_emulator STATIC board_emulator.cpp)
 target_link_libraries(trackbench_board_emulator PUBLIC trackbench_hil trackbench_controllers)
 trackbench_warnings(trackbench_board_emulator)

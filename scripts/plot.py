@@ -52,6 +52,14 @@ def load_matplotlib():
     return plt, np
 
 
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except json.JSONDecodeError as e:
+        raise SystemExit(f"plot.py: {path}:{e.lineno}: not valid JSON: {e.msg}")
+
+
 class Run:
     def __init__(self, name, path, np, metrics=None):
         self.name, self.path = name, path
@@ -65,12 +73,17 @@ class Run:
         missing = [c for c in REQUIRED_COLUMNS if c not in header]
         if missing:
             raise SystemExit(f"plot.py: {csv_path}: missing column(s) {', '.join(missing)}")
-        data = np.array([[float(v) for v in r] for r in rows], dtype=float).reshape(-1, len(header))
+        try:
+            data = np.array([[float(v) for v in r] for r in rows], dtype=float).reshape(-1, len(header))
+        except ValueError as e:
+            raise SystemExit(f"plot.py: {csv_path}: {e}")
+        if len(data) == 0:
+            raise SystemExit(f"plot.py: {csv_path}: no rows")
         self.col = {h: data[:, i] for i, h in enumerate(header)}
         self.metrics = metrics
         if self.metrics is None:
             mpath = os.path.join(path, "metrics.json")
-            self.metrics = json.load(open(mpath)) if os.path.isfile(mpath) else {}
+            self.metrics = read_json(mpath) if os.path.isfile(mpath) else {}
 
     def has(self, *names):
         return all(n in self.col for n in names)
@@ -90,7 +103,7 @@ def load_inputs(dirs, np):
     for d in dirs:
         cjson = os.path.join(d, "comparison.json")
         if os.path.isfile(cjson):
-            comp = json.load(open(cjson))
+            comp = read_json(cjson)
             paper = comp.get("paper_reference") or paper
             for r in comp.get("runs", []):
                 runs.append(Run(r["name"], os.path.join(d, r.get("dir", r["name"])), np, r.get("metrics")))

@@ -3,6 +3,7 @@ add_library(trackbench_sim STATIC
   metrics.cpp
   robot_model.cpp
   run.cpp
+  run_render.cpp
   scenario.cpp
   scenario_schema.cpp
   simulation.cpp

@@ -1,11 +1,17 @@
 #include "sim/run.h"
 
+#include "hil/bridge.h"
+#include "hil/remote_controller.h"
+#include "hil/remote_plant.h"
+#include "sim/run_render.h"
+
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -49,9 +55,13 @@ void append_row(std::string& line, const TickRecord& r) {
                            r.twist_cmd.v, r.twist_cmd.omega, r.wheels_cmd.left,  r.wheels_cmd.right, r.wheels.left,
                            r.wheels.right, r.u.left,         r.u.right,          r.error.ex,        r.error.ey,
                            r.error.norm,  r.error.heading,   r.torque.left,      r.torque.right};
+  // A real robot without odometry has no measured pose: its columns (x, y, theta) and the
+  // errors computed from it (ex, ey, e_norm, e_heading) are left empty, not made up.
+  const auto measured_pose_column = [](size_t i) { return (i >= 1 && i <= 3) || (i >= 17 && i <= 20); };
   line.clear();
   for (size_t i = 0; i < sizeof values / sizeof values[0]; ++i) {
     if (i) line += ',';
+    if (!r.has_pose && measured_pose_column(i)) continue;
     line += number_to_text(values[i]);
   }
   line += '\n';
@@ -77,6 +87,96 @@ class Progress {
   double last_ = -1.0;
 };
 
+// The hardware-in-the-loop side of a run (hil.mode not off). It owns the bridge the remote
+// controller or remote plant talk through, so it is declared before the Simulation that holds
+// them and outlives it. It arms the board before the first tick and disarms it after the last;
+// the bridge's exchange paces every tick, so nothing here sleeps.
+class HilLink {
+ public:
+  explicit HilLink(const Scenario& scenario)
+      : scenario_(scenario), mode_(*hil::parse_hil_mode(scenario.hil.string("mode"))) {}
+  bool on() const { return mode_ != hil::HilMode::kOff; }
+
+  // Binds, arms and (plant_on_board) reads the robot's first measurement. "" or why not.
+  std::string start() {
+    if (!on()) return "";
+    try {
+      bridge_ = std::make_unique<hil::BoardBridge>(hil::bridge_config(scenario_.hil, scenario_.period_s));
+    } catch (const std::exception& e) {
+      return std::string("hil: ") + e.what();
+    }
+    if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
+    if (mode_ == hil::HilMode::kControllerOnBoard) {
+      controller_ = std::make_unique<hil::RemoteController>(*bridge_);
+      remote_controller_ = controller_.get();
+    } else {
+      plant_ = std::make_unique<hil::RemotePlant>(*bridge_, scenario_.wheels.geometry, scenario_.period_s,
+                                                  scenario_.initial_pose);
+      remote_plant_ = plant_.get();
+      if (!remote_plant_->wait_first_reading())
+        return "hil: no ENCODER reading from board " + hil::to_string(bridge_->config().board) + " within " +
+               number_to_text(bridge_->config().timeout_s) + " s of the ARM; wheels held at zero";
+    }
+    return "";
+  }
+  std::unique_ptr<Controller> take_controller() { return std::move(controller_); }
+  std::unique_ptr<Plant> take_plant() { return std::move(plant_); }
+
+  // The link's view of the tick just run. In plant_on_board a safe stop means the board was sent
+  // zero, whatever the loop computed: the record shows what the robot got.
+  void annotate(TickRecord& rec) const {
+    if (remote_controller_ && remote_controller_->last_tick().safe_stop) rec.link_fault = true;
+    if (remote_plant_ && remote_plant_->last_tick().safe_stop) {
+      rec.link_fault = true;
+      rec.wheels_cmd = {};
+      rec.twist_cmd = {};
+      rec.u = {};
+    }
+    if (!rec.has_pose) ++ticks_without_pose_;
+  }
+  bool fault_latched() const { return bridge_ && bridge_->fault_latched(); }
+  std::string fault_message(double t_s) const {
+    const hil::LinkStats s = bridge_->stats();
+    std::ostringstream o;
+    o << "hil: watchdog: no valid "
+      << (mode_ == hil::HilMode::kControllerOnBoard ? "WHEEL_COMMAND" : "ENCODER") << " from board "
+      << hil::to_string(bridge_->config().board) << " for " << bridge_->config().timeout_s << " s; wheels stopped at t = "
+      << t_s << " s, " << s.last_stop_latency_s * 1e3 << " ms after the last valid packet (latched until re-armed)";
+    if (!bridge_->last_problem().empty()) o << "; last problem: " << bridge_->last_problem();
+    return o.str();
+  }
+  void finish() {
+    if (bridge_) bridge_->disarm();
+  }
+
+  std::vector<std::pair<std::string, std::string>> strings() const {
+    if (!on()) return {};
+    return {{"hil_mode", hil::to_string(mode_)}};
+  }
+  MetricList metrics() const {
+    if (!bridge_) return {};
+    const hil::LinkStats s = bridge_->stats();
+    MetricList m = hil::flat_metrics(s);
+    // Loss as a share of what the board sent us (gaps in its sequence numbers).
+    const double expected = static_cast<double>(s.packets_accepted + s.lost);
+    m.emplace_back("hil_loss_pct", expected > 0 ? 100.0 * static_cast<double>(s.lost) / expected : 0.0);
+    m.emplace_back("hil_ticks_without_pose", static_cast<double>(ticks_without_pose_));
+    if (remote_controller_)
+      m.emplace_back("hil_wrong_kind_commands", static_cast<double>(remote_controller_->wrong_kind_commands()));
+    return m;
+  }
+
+ private:
+  const Scenario& scenario_;
+  hil::HilMode mode_;
+  std::unique_ptr<hil::BoardBridge> bridge_;
+  std::unique_ptr<hil::RemoteController> controller_;  // until the Simulation takes it
+  std::unique_ptr<hil::RemotePlant> plant_;
+  const hil::RemoteController* remote_controller_ = nullptr;  // owned by the Simulation
+  const hil::RemotePlant* remote_plant_ = nullptr;
+  mutable std::int64_t ticks_without_pose_ = 0;
+};
+
 }  // namespace
 
 const char* trajectory_csv_header() {
@@ -99,7 +199,23 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     csv->stream() << trajectory_csv_header();
   }
 
-  Simulation sim(scenario);
+  // Hardware in the loop: the board is armed before the simulation exists, so a board that does
+  // not answer ends the run here (bounded by hil.arm_timeout_s) with nothing written.
+  HilLink hil(scenario);
+  if (std::string why = hil.start(); !why.empty()) {
+    hil.finish();
+    RunResult failed;
+    failed.status = "fault";
+    failed.message = std::move(why);
+    return failed;
+  }
+  Simulation sim(scenario, hil.take_plant(), hil.take_controller());
+  // Frames only read the simulation: trajectory.csv is the same with and without them.
+  std::unique_ptr<RunFrames> frames;
+  if (write && scenario.render.boolean("enabled")) {
+    frames = std::make_unique<RunFrames>(scenario, sim.trajectory(), options.out_dir);
+    frames->start(sim);
+  }
   MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s);
   Progress progress(options.progress);
   const auto start = std::chrono::steady_clock::now();
@@ -113,16 +229,27 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       result.status = "interrupted";
       break;
     }
-    const TickRecord rec = sim.tick();
+    TickRecord rec = sim.tick();
+    hil.annotate(rec);
     metrics.add(rec);
     if (csv) {
       append_row(line, rec);
       csv->stream() << line;
     }
+    if (frames) frames->after_tick(sim, rec);
     if (options.on_tick) options.on_tick(sim, rec);
     progress.update(sim.time_s(), scenario.duration_s, wall());
+    // A latched watchdog ends the run at the tick it latched (recorded above, with zero
+    // commands): only a re-arm clears it and a run never re-arms itself, so the ticks after it
+    // would say nothing about the controller and, paced to the wall clock, only cost time.
+    if (hil.fault_latched()) {
+      result.status = "fault";
+      result.message = hil.fault_message(rec.t);
+      break;
+    }
   }
   progress.finish();
+  hil.finish();  // DISARM: the board's motors go to zero whatever happens next
   result.wall_time_s = wall();
   result.ticks = sim.ticks_done();
 
@@ -138,17 +265,25 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"real_time_factor", result.wall_time_s > 0 ? sim_time / result.wall_time_s : 0.0},
                          {"control_ticks", static_cast<double>(result.ticks)},
                          {"physics_steps", static_cast<double>(sim.bullet() ? sim.bullet()->physics_steps() : 0)}});
+  const MetricList link = hil.metrics();  // empty unless hil.mode is not off
+  result.metrics.insert(result.metrics.end(), link.begin(), link.end());
 
   // An interrupted run leaves no outputs under their real names: the temporaries are removed.
-  if (!write || result.status != "completed") return result;
+  // A faulted one is a result (how the link failed and what the robot did), so it is written.
+  if (!write || result.status == "interrupted") return result;
+  if (frames) {
+    const render::RecorderSummary summary = frames->finish(sim);
+    result.metrics.emplace_back("frames_written", static_cast<double>(summary.frames));
+  }
   if (csv) csv->commit();
-  write_file_atomically(options.out_dir, "metrics.json",
-                        metrics_json({{"scenario", scenario.name},
-                                      {"status", result.status},
-                                      {"reference", scenario.reference.choice},
-                                      {"controller", scenario.controller.choice},
-                                      {"inner_loop", scenario.inner_loop.choice}},
-                                     result.metrics));
+  std::vector<std::pair<std::string, std::string>> strings{{"scenario", scenario.name},
+                                                           {"status", result.status},
+                                                           {"reference", scenario.reference.choice},
+                                                           {"controller", scenario.controller.choice},
+                                                           {"inner_loop", scenario.inner_loop.choice}};
+  for (auto& s : hil.strings()) strings.push_back(std::move(s));
+  if (!result.message.empty()) strings.emplace_back("message", result.message);
+  write_file_atomically(options.out_dir, "metrics.json", metrics_json(strings, result.metrics));
   write_file_atomically(options.out_dir, "scenario.resolved.yaml", scenario.resolved_yaml);
   return result;
 }

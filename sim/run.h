@@ -26,7 +26,11 @@ struct RunOptions {
 };
 
 struct RunResult {
-  std::string status;  // "completed" or "interrupted"
+  // "completed"; "interrupted" (stop flag: no outputs are left); "fault" (hardware in the loop:
+  // the board could not be armed, or the watchdog latched and the run stopped at that tick; the
+  // outputs up to that tick are written, with this status).
+  std::string status;
+  std::string message;  // one line when status is "fault": what failed, and when
   MetricList metrics;  // tracking metrics, then final pose and run figures
   std::int64_t ticks = 0;
   double wall_time_s = 0.0;

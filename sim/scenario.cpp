@@ -285,6 +285,8 @@ void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const Par
 
 std::int64_t Scenario::ticks() const { return std::llround(duration_s / period_s); }
 
+std::string data_dir() { return TRACKBENCH_DATA_DIR; }
+
 std::string resolve_data_path(const std::string& path) {
   std::error_code ec;
   if (fs::exists(path, ec) || fs::path(path).is_absolute()) return path;

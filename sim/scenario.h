@@ -93,6 +93,9 @@ struct ComparePlan {
 };
 ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});
 
+// Where the models, scenarios and scripts are (the source tree).
+std::string data_dir();
+
 // A file named on the command line: as given if it exists, else under the trackbench data folder
 // (so `--model models/motor_paper.yaml` works from anywhere), else as given (to fail clearly).
 std::string resolve_data_path(const std::string& path);

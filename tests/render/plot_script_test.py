@@ -67,8 +67,10 @@ def expect_files(out, stems):
             path = os.path.join(out, f"{s}.{ext}")
             if not os.path.isfile(path) or os.path.getsize(path) < 1000:
                 bad.append(path + " (missing or tiny)")
-            elif open(path, "rb").read(5)[: len(magic)] != magic:
-                bad.append(path + " (not a " + ext + ")")
+            else:
+                with open(path, "rb") as f:
+                    if f.read(len(magic)) != magic:
+                        bad.append(path + " (not a " + ext + ")")
     return bad
 
 

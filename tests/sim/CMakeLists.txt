@@ -8,6 +8,7 @@ trackbench_add_test(sim_tests
     paper_table1_test.cpp
     controllers_physics_test.cpp
     compare_test.cpp
+    render_run_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)

@@ -1,0 +1,63 @@
+// Frames of a real run: their number, and that rendering never changes the simulation.
+#include <gtest/gtest.h>
+
+#include "cli_helpers.h"
+
+namespace trackbench {
+namespace {
+
+using testing::fresh_dir;
+using testing::read_text;
+using testing::run_cli;
+
+const std::string kCircle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+
+std::size_t count_frames(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "frames"))
+    if (e.path().extension() == ".png") ++n;
+  return n;
+}
+
+TEST(RenderRun, WritesDurationOverEveryFramesPlusTheFirstAndATrajectoryImage) {
+  // 3 s at one frame every 0.25 s: frames at t = 0, 0.25, ..., 3.0 -> 3 / 0.25 + 1 = 13.
+  const auto dir = fresh_dir("render_count");
+  const auto r = run_cli("run " + kCircle + " --out " + dir.string() +
+                         " --quiet --frames --set duration_s=3 --set render.every_s=0.25 --set render.width=160 "
+                         "--set render.height=120");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(count_frames(dir), 13u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_000012.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "trajectory.png"));
+  EXPECT_NE(read_text(dir / "metrics.json").find("\"frames_written\": 13"), std::string::npos);
+}
+
+TEST(RenderRun, FramesOnOrOffGiveByteIdenticalTrajectoryCsv) {
+  const auto with = fresh_dir("render_with"), without = fresh_dir("render_without");
+  const std::string common = " --quiet --set duration_s=4";
+  ASSERT_EQ(run_cli("run " + kCircle + " --out " + with.string() + common +
+                    " --frames --set render.every_s=0.1 --set render.camera=chase")
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("run " + kCircle + " --out " + without.string() + common).exit_code, 0);
+  EXPECT_GE(count_frames(with), 41u);
+  EXPECT_FALSE(std::filesystem::exists(without / "frames"));
+  EXPECT_EQ(read_text(with / "trajectory.csv"), read_text(without / "trajectory.csv"));
+}
+
+TEST(RenderRun, RejectsABadRenderBlockAtLoadNamingFileLineAndKey) {
+  const auto dir = fresh_dir("render_bad");
+  const std::string zero = testing::write_text(dir / "zero.yaml", "duration_s: 1\nrender:\n  enabled: true\n  width: 0\n");
+  auto r = run_cli("run " + zero + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output.rfind(zero + ":4: render.width: expected a integer", 0), 0u) << r.output;
+  const std::string cam = testing::write_text(dir / "cam.yaml", "duration_s: 1\nrender:\n  camera: sideways\n");
+  r = run_cli("run " + cam + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output.rfind(cam + ":3: render.camera: expected a string (one of: top, chase, fixed), got 'sideways'", 0), 0u)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace trackbench
