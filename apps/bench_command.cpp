@@ -39,16 +39,37 @@ double testbed_seconds(const Scenario& sc, const std::string& out_dir) {
   return seconds_since(t0);
 }
 
+// The same run with a 640x480 frame every 0.1 s of simulated time written to disk.
+double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64_t* frames) {
+  Scenario framed = sc;
+  framed.render.set("enabled", true);
+  framed.render.set("every_s", 0.1);
+  framed.render.set("width", std::int64_t{640});
+  framed.render.set("height", std::int64_t{480});
+  RunOptions options;
+  options.out_dir = out_dir;
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunResult r = run_scenario(framed, options);
+  const double s = seconds_since(t0);
+  for (const auto& [k, v] : r.metrics)
+    if (k == "frames_written") *frames = static_cast<std::int64_t>(v);
+  return s;
+}
+
 }  // namespace
 
 int run_bench(const Scenario& sc, int repeats) {
   const auto log_dir = std::filesystem::temp_directory_path() / "trackbench_bench_log";
-  double bare = 1e300, quiet = 1e300, logged = 1e300;
+  const auto frames_dir = std::filesystem::temp_directory_path() / "trackbench_bench_frames";
+  double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300;
+  std::int64_t frames = 0;
   // Interleaved repetitions, best of each: the least disturbed by whatever else runs.
   for (int r = 0; r < repeats; ++r) {
     bare = std::min(bare, bare_loop_seconds(sc));
     quiet = std::min(quiet, testbed_seconds(sc, ""));
     logged = std::min(logged, testbed_seconds(sc, log_dir.string()));
+    framed = std::min(framed, framed_seconds(sc, frames_dir.string(), &frames));
+    std::filesystem::remove_all(frames_dir);
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rrepetition %d / %d", r + 1, repeats);
   }
   if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");
@@ -67,7 +88,11 @@ int run_bench(const Scenario& sc, int repeats) {
   row("bare Bullet loop", bare);
   row("testbed, no logging", quiet);
   row("testbed, with logging", logged);
+  row("testbed, logging + frames", framed);
   std::printf("ratio testbed/bare (speed): no logging %.3f, with logging %.3f\n", bare / quiet, bare / logged);
+  std::printf("frames: %lld PNG files of 640x480 (one per 0.1 s); the run with them takes %.2fx the time of the "
+              "run without (%.0f frames/s written)\n",
+              static_cast<long long>(frames), framed / logged, static_cast<double>(frames) / framed);
   return 0;
 }
 

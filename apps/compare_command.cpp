@@ -77,6 +77,14 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   for (auto& t : pool) t.join();
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (!errors[i].empty()) throw std::runtime_error("run '" + runs[i].name + "': " + errors[i]);
+  // A run the HIL watchdog stopped is still compared (its figures are what happened), but said.
+  bool any_fault = false;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (results[i].status == "completed") continue;
+    any_fault = true;
+    std::fprintf(stderr, "trackbench compare: run '%s' ended with status %s: %s\n", runs[i].name.c_str(),
+                 results[i].status.c_str(), results[i].message.c_str());
+  }
 
   // comparison.csv: one row per run, the metrics under their metrics.json names.
   const MetricList& first = results.front().metrics;
@@ -138,6 +146,9 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     }
     md += "\n";
   }
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (results[i].status != "completed")
+      md += "\n**Run " + runs[i].name + " ended with status " + results[i].status + "**: " + results[i].message + "\n";
   md += "\nRuns (controller / inner loop): ";
   for (std::size_t i = 0; i < runs.size(); ++i)
     md += (i ? ", " : "") + runs[i].name + " = " + runs[i].controller.choice + " / " + runs[i].inner_loop.choice;
@@ -145,7 +156,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
         "\"max norm of error vector\"; max_error_norm_m is the true maximum over time of the error norm.\n";
   write_file_atomically(out_dir, "comparison.md", md);
   if (!quiet) std::printf("%s\nresults in %s\n", md.c_str(), out_dir.c_str());
-  return 0;
+  return any_fault ? 3 : 0;
 }
 
 }  // namespace trackbench

@@ -5,6 +5,8 @@
 //   1   internal error (a bug or an I/O failure: the message says which)
 //   2   bad input: a scenario, URDF or model file, or a command-line argument (one line names
 //       the file, line and key); nothing has been written
+//   3   hardware in the loop: the board could not be armed, or the link watchdog stopped the
+//       run (the message says which; outputs are written unless the arm failed)
 //   130 interrupted (Ctrl-C); no output file is left under its real name
 #include <CLI/CLI.hpp>
 
@@ -59,6 +61,10 @@ int run_command(const std::string& scenario_path, std::string out_dir, const std
     std::cerr << "trackbench: interrupted at t = " << static_cast<double>(result.ticks) * scenario.period_s
               << " s; no outputs written\n";
     return 130;
+  }
+  if (result.status == "fault") {
+    std::cerr << "trackbench: " << result.message << "\n";
+    return 3;
   }
   if (!quiet) {
     double max_err = 0, rtf = 0;

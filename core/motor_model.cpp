@@ -32,6 +32,19 @@ double MotorModelParams::dc_gain() const {
   return (C * (I - G).partialPivLu().solve(H) + D)(0, 0);
 }
 
+MotorModelParams paper_motor_model() {
+  MotorModelParams p;
+  p.G.resize(2, 2);
+  p.G << 0.6494, 0.0084, -64.6204, 0.5769;
+  p.H.resize(2, 1);
+  p.H << 0.3506, 64.6204;
+  p.C.resize(1, 2);
+  p.C << 1.0, 0.0;
+  p.D = Eigen::MatrixXd::Zero(1, 1);
+  p.Ts_s = 0.01;
+  return p;
+}
+
 MotorModel::MotorModel(const MotorModelParams& params)
     : params_(params), x_(Eigen::VectorXd::Zero(params.G.rows())) {}
 

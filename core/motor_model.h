@@ -25,6 +25,11 @@ struct MotorModelParams {
   double dc_gain() const;
 };
 
+// The paper's identified model (section V) with C = [1 0], D = 0, Ts = 10 ms: the numbers of
+// models/motor_paper.yaml, for code that runs without files (tests, the board emulator). A test
+// checks that the two agree.
+MotorModelParams paper_motor_model();
+
 // The state of one motor; the model parameters are shared and immutable.
 class MotorModel {
  public:

@@ -24,18 +24,7 @@ const char* to_string(BoardMode mode) {
   return mode == BoardMode::kControllerOnBoard ? "controller_on_board" : "plant_on_board";
 }
 
-MotorModelParams paper_motor_params() {
-  MotorModelParams p;
-  p.G = Eigen::MatrixXd(2, 2);
-  p.G << 0.6494, 0.0084, -64.6204, 0.5769;
-  p.H = Eigen::MatrixXd(2, 1);
-  p.H << 0.3506, 64.6204;
-  p.C = Eigen::MatrixXd(1, 2);
-  p.C << 1.0, 0.0;
-  p.D = Eigen::MatrixXd::Zero(1, 1);
-  p.Ts_s = 0.01;
-  return p;
-}
+MotorModelParams paper_motor_params() { return paper_motor_model(); }
 
 std::string BoardSummary::line(BoardMode mode) const {
   std::ostringstream o;

@@ -24,12 +24,14 @@ FORMATS = ("png", "svg")
 
 # Table I of the paper: the metrics with the paper's values, in the order of its columns.
 TABLE1 = [
-    ("axis_max_norm_m", "max error norm", "m"),
+    # Table I's "max norm of error vector" reads as hypot(max |e_x|, max |e_y|) (docs/outputs.md).
+    ("axis_max_norm_m", "norm of axis maxima (Table I)", "m"),
     ("max_abs_ex_pct", "max |e_x|", "%"),
     ("max_abs_ey_pct", "max |e_y|", "%"),
 ]
 # Shown as well when present (no paper value).
 EXTRA_METRICS = [
+    ("max_error_norm_m", "max over time of |e|", "m"),
     ("rms_error_m", "RMS position error", "m"),
     ("max_heading_error_rad", "max heading error", "rad"),
 ]
@@ -74,7 +76,9 @@ class Run:
         if missing:
             raise SystemExit(f"plot.py: {csv_path}: missing column(s) {', '.join(missing)}")
         try:
-            data = np.array([[float(v) for v in r] for r in rows], dtype=float).reshape(-1, len(header))
+            # An empty cell is a value the run did not have (a real robot without odometry).
+            data = np.array([[float(v) if v != "" else math.nan for v in r] for r in rows],
+                            dtype=float).reshape(-1, len(header))
         except ValueError as e:
             raise SystemExit(f"plot.py: {csv_path}: {e}")
         if len(data) == 0:

@@ -124,7 +124,7 @@ class HilLink {
 
   // The link's view of the tick just run. In plant_on_board a safe stop means the board was sent
   // zero, whatever the loop computed: the record shows what the robot got.
-  void annotate(TickRecord& rec) const {
+  void annotate(TickRecord& rec) {
     if (remote_controller_ && remote_controller_->last_tick().safe_stop) rec.link_fault = true;
     if (remote_plant_ && remote_plant_->last_tick().safe_stop) {
       rec.link_fault = true;
@@ -173,8 +173,8 @@ class HilLink {
   std::unique_ptr<hil::RemoteController> controller_;  // until the Simulation takes it
   std::unique_ptr<hil::RemotePlant> plant_;
   const hil::RemoteController* remote_controller_ = nullptr;  // owned by the Simulation
-  const hil::RemotePlant* remote_plant_ = nullptr;
-  mutable std::int64_t ticks_without_pose_ = 0;
+  hil::RemotePlant* remote_plant_ = nullptr;
+  std::int64_t ticks_without_pose_ = 0;
 };
 
 }  // namespace
@@ -249,8 +249,8 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     }
   }
   progress.finish();
-  hil.finish();  // DISARM: the board's motors go to zero whatever happens next
   result.wall_time_s = wall();
+  hil.finish();  // DISARM (up to 0.2 s for its ACK, not counted as loop time): motors to zero
   result.ticks = sim.ticks_done();
 
   const Pose2 end = sim.plant().measure().pose;

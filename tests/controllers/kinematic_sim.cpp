@@ -8,18 +8,7 @@
 
 namespace trackbench::testing {
 
-MotorModelParams paper_motor() {
-  MotorModelParams m;
-  m.G.resize(2, 2);
-  m.G << 0.6494, 0.0084, -64.6204, 0.5769;
-  m.H.resize(2, 1);
-  m.H << 0.3506, 64.6204;
-  m.C.resize(1, 2);
-  m.C << 1.0, 0.0;
-  m.D = Eigen::MatrixXd::Zero(1, 1);
-  m.Ts_s = 0.01;
-  return m;
-}
+MotorModelParams paper_motor() { return paper_motor_model(); }
 
 std::unique_ptr<Controller> make_default_controller(const std::string& name, double period_s) {
   const ControllerEntry* entry = find_controller(name);

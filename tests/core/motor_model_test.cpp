@@ -8,18 +8,7 @@ namespace trackbench {
 namespace {
 
 // The paper's G and H (section V) with C = [1 0]: state 1 is the wheel speed (paper-notes).
-MotorModelParams paper_motor() {
-  MotorModelParams p;
-  p.G.resize(2, 2);
-  p.G << 0.6494, 0.0084, -64.6204, 0.5769;
-  p.H.resize(2, 1);
-  p.H << 0.3506, 64.6204;
-  p.C.resize(1, 2);
-  p.C << 1.0, 0.0;
-  p.D = Eigen::MatrixXd::Zero(1, 1);
-  p.Ts_s = 0.01;
-  return p;
-}
+MotorModelParams paper_motor() { return paper_motor_model(); }
 
 TEST(MotorModel, StepResponseEqualsTheScalarRecursionFor200Steps) {
   MotorModel motor(paper_motor());

@@ -1,8 +1,9 @@
 find_package(Threads REQUIRED)
 trackbench_add_test(hil_tests
   SOURCES protocol_test.cpp link_test.cpp faults_test.cpp pacer_test.cpp decoder_random_test.cpp
-          loopback_test.cpp
-  LIBS trackbench_board_emulator Threads::Threads)
+          loopback_test.cpp hil_run_test.cpp
+  # hil_run_test.cpp runs whole scenarios through run_scenario: it needs the testbed (sim).
+  LIBS trackbench_sim trackbench_board_emulator Threads::Threads)
 
 # libFuzzer target for the decoder: clang only, opt-in. The decoder is compiled into the fuzzer
 # itself so it carries the coverage instrumentation. ctest runs it for a bounded time.

@@ -131,6 +131,16 @@ TEST(ScenarioLoader, MotorParametersFromYamlRoundTrip) {
   EXPECT_EQ(again.resolved_yaml, sc.resolved_yaml);
 }
 
+TEST(ScenarioLoader, PaperMotorFileAndBuiltInModelAgree) {
+  const MotorModelParams file = load_motor_model(std::string(TRACKBENCH_SOURCE_DIR) + "/models/motor_paper.yaml");
+  const MotorModelParams built_in = paper_motor_model();
+  EXPECT_EQ(file.G, built_in.G);
+  EXPECT_EQ(file.H, built_in.H);
+  EXPECT_EQ(file.C, built_in.C);
+  EXPECT_EQ(file.D, built_in.D);
+  EXPECT_EQ(file.Ts_s, built_in.Ts_s);
+}
+
 TEST(ScenarioLoader, CommittedKeyReferenceMatchesTheSchema) {
   // docs/scenario-keys.md is generated from the schema; regenerate with `trackbench keys`.
   const std::string committed = testing::read_text(std::string(TRACKBENCH_SOURCE_DIR) + "/docs/scenario-keys.md");
