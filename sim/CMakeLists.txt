@@ -1,5 +1,6 @@
 add_library(trackbench_sim STATIC
   bullet_plant.cpp
+  hil_link.cpp
   metrics.cpp
   robot_model.cpp
   run.cpp

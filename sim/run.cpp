@@ -1,8 +1,6 @@
 #include "sim/run.h"
 
-#include "hil/bridge.h"
-#include "hil/remote_controller.h"
-#include "hil/remote_plant.h"
+#include "sim/hil_link.h"
 #include "sim/run_render.h"
 
 #include <unistd.h>
@@ -87,95 +85,6 @@ class Progress {
   double last_ = -1.0;
 };
 
-// The hardware-in-the-loop side of a run (hil.mode not off). It owns the bridge the remote
-// controller or remote plant talk through, so it is declared before the Simulation that holds
-// them and outlives it. It arms the board before the first tick and disarms it after the last;
-// the bridge's exchange paces every tick, so nothing here sleeps.
-class HilLink {
- public:
-  explicit HilLink(const Scenario& scenario)
-      : scenario_(scenario), mode_(*hil::parse_hil_mode(scenario.hil.string("mode"))) {}
-  bool on() const { return mode_ != hil::HilMode::kOff; }
-
-  // Binds, arms and (plant_on_board) reads the robot's first measurement. "" or why not.
-  std::string start() {
-    if (!on()) return "";
-    try {
-      bridge_ = std::make_unique<hil::BoardBridge>(hil::bridge_config(scenario_.hil, scenario_.period_s));
-    } catch (const std::exception& e) {
-      return std::string("hil: ") + e.what();
-    }
-    if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
-    if (mode_ == hil::HilMode::kControllerOnBoard) {
-      controller_ = std::make_unique<hil::RemoteController>(*bridge_);
-      remote_controller_ = controller_.get();
-    } else {
-      plant_ = std::make_unique<hil::RemotePlant>(*bridge_, scenario_.wheels.geometry, scenario_.period_s,
-                                                  scenario_.initial_pose);
-      remote_plant_ = plant_.get();
-      if (!remote_plant_->wait_first_reading())
-        return "hil: no ENCODER reading from board " + hil::to_string(bridge_->config().board) + " within " +
-               number_to_text(bridge_->config().timeout_s) + " s of the ARM; wheels held at zero";
-    }
-    return "";
-  }
-  std::unique_ptr<Controller> take_controller() { return std::move(controller_); }
-  std::unique_ptr<Plant> take_plant() { return std::move(plant_); }
-
-  // The link's view of the tick just run. In plant_on_board a safe stop means the board was sent
-  // zero, whatever the loop computed: the record shows what the robot got.
-  void annotate(TickRecord& rec) {
-    if (remote_controller_ && remote_controller_->last_tick().safe_stop) rec.link_fault = true;
-    if (remote_plant_ && remote_plant_->last_tick().safe_stop) {
-      rec.link_fault = true;
-      rec.wheels_cmd = {};
-      rec.twist_cmd = {};
-      rec.u = {};
-    }
-    if (!rec.has_pose) ++ticks_without_pose_;
-  }
-  bool fault_latched() const { return bridge_ && bridge_->fault_latched(); }
-  std::string fault_message(double t_s) const {
-    const hil::LinkStats s = bridge_->stats();
-    std::ostringstream o;
-    o << "hil: watchdog: no valid "
-      << (mode_ == hil::HilMode::kControllerOnBoard ? "WHEEL_COMMAND" : "ENCODER") << " from board "
-      << hil::to_string(bridge_->config().board) << " for " << bridge_->config().timeout_s << " s; wheels stopped at t = "
-      << t_s << " s, " << s.last_stop_latency_s * 1e3 << " ms after the last valid packet (latched until re-armed)";
-    if (!bridge_->last_problem().empty()) o << "; last problem: " << bridge_->last_problem();
-    return o.str();
-  }
-  void finish() {
-    if (bridge_) bridge_->disarm();
-  }
-
-  std::vector<std::pair<std::string, std::string>> strings() const {
-    if (!on()) return {};
-    return {{"hil_mode", hil::to_string(mode_)}};
-  }
-  MetricList metrics() const {
-    if (!bridge_) return {};
-    const hil::LinkStats s = bridge_->stats();
-    MetricList m = hil::flat_metrics(s);
-    // Loss as a share of what the board sent us (gaps in its sequence numbers).
-    const double expected = static_cast<double>(s.packets_accepted + s.lost);
-    m.emplace_back("hil_loss_pct", expected > 0 ? 100.0 * static_cast<double>(s.lost) / expected : 0.0);
-    m.emplace_back("hil_ticks_without_pose", static_cast<double>(ticks_without_pose_));
-    if (remote_controller_)
-      m.emplace_back("hil_wrong_kind_commands", static_cast<double>(remote_controller_->wrong_kind_commands()));
-    return m;
-  }
-
- private:
-  const Scenario& scenario_;
-  hil::HilMode mode_;
-  std::unique_ptr<hil::BoardBridge> bridge_;
-  std::unique_ptr<hil::RemoteController> controller_;  // until the Simulation takes it
-  std::unique_ptr<hil::RemotePlant> plant_;
-  const hil::RemoteController* remote_controller_ = nullptr;  // owned by the Simulation
-  hil::RemotePlant* remote_plant_ = nullptr;
-  std::int64_t ticks_without_pose_ = 0;
-};
 
 }  // namespace
 
