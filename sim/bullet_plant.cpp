@@ -9,6 +9,7 @@ BulletPlant::BulletPlant(const Scenario& scenario)
     : world_(scenario.robot, scenario.wheels, scenario.physics, scenario.initial_pose),
       left_motor_(scenario.motor),
       right_motor_(scenario.motor),
+      push_(scenario.push),
       substeps_(scenario.substeps),
       max_torque_Nm_(scenario.physics.max_wheel_torque_Nm) {}
 
@@ -31,6 +32,9 @@ PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds&) {
   double max_torque = 0.0;
   for (int j = 1; j <= substeps_; ++j) {
     const double blend = static_cast<double>(j) / substeps_;
+    const double t = world_.time_s();
+    const bool pushed = push_.duration_s > 0.0 && t >= push_.start_s && t < push_.start_s + push_.duration_s;
+    world_.set_base_force(pushed ? push_.fx_N : 0.0, pushed ? push_.fy_N : 0.0);
     world_.set_wheel_targets({left_from + blend * (left_to - left_from), right_from + blend * (right_to - right_from)});
     world_.step();
     const WheelTorques tq = world_.wheel_torques();

@@ -26,6 +26,7 @@ class BulletPlant final : public Plant {
  private:
   World world_;
   MotorModel left_motor_, right_motor_;
+  Scenario::Push push_;
   int substeps_;
   double max_torque_Nm_;
   std::int64_t physics_steps_ = 0;

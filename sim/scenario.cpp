@@ -568,6 +568,14 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
 
   const ParamSet& pose = fixed["initial_pose"];
   sc.initial_pose = Pose2{pose.number("x"), pose.number("y"), pose.number("theta")};
+  const ParamSet& noise = fixed["noise"];
+  sc.noise = SensorNoise{noise.number("pose_xy_std_m"), noise.number("pose_theta_std_rad"),
+                         noise.number("wheel_speed_std_radps")};
+  const ParamSet& disturbance = fixed["disturbance"];
+  sc.push.start_s = disturbance.number("push_start_s");
+  sc.push.duration_s = disturbance.number("push_duration_s");
+  sc.push.fx_N = disturbance.number_list("push_force_N")[0];
+  sc.push.fy_N = disturbance.number_list("push_force_N")[1];
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/motor_model.h"
+#include "core/noise.h"
 #include "core/params.h"
 #include "core/types.h"
 #include "sim/robot_model.h"
@@ -62,6 +63,13 @@ struct Scenario {
   SelectedSection reference;
   SelectedSection controller;
   SelectedSection inner_loop;
+
+  SensorNoise noise;
+  // A push on the chassis: force_N (world x, y) from push_start_s for push_duration_s.
+  struct Push {
+    double start_s = 0.0, duration_s = 0.0;
+    double fx_N = 0.0, fy_N = 0.0;
+  } push;
 
   bool write_trajectory = true;
   ParamSet render;  // validated against render::render_param_specs()

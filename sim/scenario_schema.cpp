@@ -159,6 +159,29 @@ std::vector<SectionSpec> build_schema() {
   };
   s.push_back(inner);
 
+  s.push_back({"noise", "Gaussian noise on what the controller measures (the log keeps the true pose), drawn from "
+                        "one generator seeded with `seed`.",
+               {
+                   ParamSpec::number("pose_xy_std_m", 0.0, "m", "standard deviation on x and y of the measured pose")
+                       .at_least(0),
+                   ParamSpec::number("pose_theta_std_rad", 0.0, "rad", "standard deviation on the measured heading")
+                       .at_least(0),
+                   ParamSpec::number("wheel_speed_std_radps", 0.0, "rad/s",
+                                     "standard deviation on each measured wheel speed")
+                       .at_least(0),
+               },
+               "", "", {}, {}, {}, {}});
+
+  s.push_back({"disturbance", "A push on the chassis, to see how a controller recovers.",
+               {
+                   ParamSpec::number("push_start_s", 0.0, "s", "when the push starts").at_least(0),
+                   ParamSpec::number("push_duration_s", 0.0, "s", "how long it lasts; 0: no push").at_least(0),
+                   ParamSpec::number_list("push_force_N", NumberList{0.0, 0.0}, "N",
+                                          "horizontal force (x, y) in the world frame, at the chassis' centre of mass")
+                       .with_length(2),
+               },
+               "", "", {}, {}, {}, {}});
+
   s.push_back({"output", "What a run writes.",
                {
                    ParamSpec::boolean("trajectory", true, "write trajectory.csv (metrics.json is always written)"),

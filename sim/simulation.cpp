@@ -15,7 +15,7 @@ double clamp_abs(double v, double limit, bool& hit) {
 }  // namespace
 
 Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, std::unique_ptr<Controller> controller)
-    : scenario_(scenario), left_model_(scenario.motor), right_model_(scenario.motor) {
+    : scenario_(scenario), left_model_(scenario.motor), right_model_(scenario.motor), noise_(scenario.seed) {
   if (plant) {
     plant_ = std::move(plant);
   } else {
@@ -43,6 +43,17 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   right_loop_->reset();
 }
 
+void Simulation::add_noise(Observation& obs) {
+  // Always six draws per tick in the same order, so one std = 0 does not shift the others.
+  const SensorNoise& n = scenario_.noise;
+  obs.pose.x += n.pose_xy_std_m * noise_.normal();
+  obs.pose.y += n.pose_xy_std_m * noise_.normal();
+  obs.pose.theta = wrap_angle(obs.pose.theta + n.pose_theta_std_rad * noise_.normal());
+  obs.wheel_speeds.left += n.wheel_speed_std_radps * noise_.normal();
+  obs.wheel_speeds.right += n.wheel_speed_std_radps * noise_.normal();
+  (void)noise_.normal();  // keep the pairs of Box-Muller aligned to the tick
+}
+
 TickRecord Simulation::tick() {
   if (done()) throw std::logic_error("Simulation::tick called after the last tick");
   TickRecord rec;
@@ -57,10 +68,11 @@ TickRecord Simulation::tick() {
   const double horizon = controller_->preview_horizon_s();
   obs.preview = horizon > 0.0 ? trajectory_->sample(rec.t + horizon) : obs.reference;
 
-  // 2. Measurement.
+  // 2. Measurement, and the sensor noise the controller sees on it.
   const PlantMeasurement m = plant_->measure();
   obs.pose = m.pose;
   obs.wheel_speeds = m.wheel_speeds;
+  if (scenario_.noise.any()) add_noise(obs);
 
   // 3. Controller.
   const Command cmd = controller_->step(obs);
@@ -86,13 +98,13 @@ TickRecord Simulation::tick() {
   ++k_;
 
   // 7. Record.
-  rec.pose = obs.pose;
+  rec.pose = m.pose;  // the truth, so the error columns say how well the robot really tracked
   rec.has_pose = m.has_pose;
   rec.reference = obs.reference;
   rec.wheels_cmd = desired;
-  rec.wheels = obs.wheel_speeds;
+  rec.wheels = m.wheel_speeds;
   rec.u = u;
-  rec.error = tracking_error(obs.reference.pose, obs.pose);
+  rec.error = tracking_error(obs.reference.pose, m.pose);
   rec.torque = report.torque;
   rec.torque_limited = report.torque_limited;
   rec.link_fault = report.link_fault;

@@ -20,7 +20,7 @@ namespace trackbench {
 struct TickRecord {
   std::int64_t k = 0;
   double t = 0.0;  // [s]
-  Pose2 pose;
+  Pose2 pose;            // the true measured pose (before sensor noise)
   bool has_pose = true;  // false for a real robot without odometry (pose columns left blank)
   ReferenceSample reference;
   Twist2 twist_cmd;        // (v, omega) behind the wheel commands
@@ -55,6 +55,8 @@ class Simulation {
 
  private:
   const Scenario& scenario_;
+  void add_noise(Observation& obs);
+
   std::unique_ptr<Plant> plant_;
   const BulletPlant* bullet_ = nullptr;
   std::unique_ptr<Trajectory> trajectory_;
@@ -63,6 +65,7 @@ class Simulation {
   // The inner loops' model of each motor: the plant's own in simulation; on real hardware a
   // copy run open loop on the same inputs (an observer of the unmeasured second state).
   MotorModel left_model_, right_model_;
+  NoiseSource noise_;  // seeded with the scenario's seed
   std::int64_t k_ = 0;
 };
 

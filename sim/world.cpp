@@ -231,7 +231,15 @@ void World::set_wheel_targets(const WheelSpeeds& target) {
   impl_->right_motor->setVelocityTarget(impl_->wheels.right_sign * target.right);
 }
 
+void World::set_base_force(double fx_N, double fy_N) {
+  base_force_x_N_ = fx_N;
+  base_force_y_N_ = fy_N;
+}
+
 int World::step() {
+  // Bullet clears external forces after every step, so a standing force is applied anew.
+  if (base_force_x_N_ != 0.0 || base_force_y_N_ != 0.0)
+    impl_->body->addBaseForce(btVector3(base_force_x_N_, base_force_y_N_, 0.0));
   // maxSubSteps = 0: exactly one internal step of dt, no fixed-step interpolation or catch-up.
   const int internal = impl_->world->stepSimulation(impl_->settings.dt_s, 0);
   time_s_ += impl_->settings.dt_s;

@@ -36,6 +36,9 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
+  // A horizontal force on the chassis at its centre of mass, in the world frame [N], applied in
+  // every following step until changed (a push, a tow, a slope's pull).
+  void set_base_force(double fx_N, double fy_N);
   // Wheel speeds the joint velocity motors drive towards, within the torque limit [rad/s].
   void set_wheel_targets(const WheelSpeeds& target);
   // Advances exactly one physics step of settings.dt_s; returns Bullet's count of internal steps
@@ -57,6 +60,7 @@ class World {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   double time_s_ = 0.0;
+  double base_force_x_N_ = 0.0, base_force_y_N_ = 0.0;
 };
 
 }  // namespace trackbench

@@ -9,6 +9,7 @@ trackbench_add_test(sim_tests
     controllers_physics_test.cpp
     compare_test.cpp
     render_run_test.cpp
+    noise_disturbance_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
