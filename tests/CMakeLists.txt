@@ -20,3 +20,8 @@ foreach(area ${areas})
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# The installed package works from another project (slow-ish: a configure and build).
+add_test(NAME package.find_package_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
