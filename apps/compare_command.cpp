@@ -34,20 +34,49 @@ const double* find_metric(const MetricList& list, const std::string& key) {
 
 }  // namespace
 
+Sweep parse_sweep(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw ConfigError("--sweep " + text + ": expected key.path=value1,value2,...");
+  Sweep sweep;
+  sweep.key = text.substr(0, eq);
+  std::string rest = text.substr(eq + 1);
+  for (std::size_t start = 0;;) {
+    const auto comma = rest.find(',', start);
+    const std::string value = rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (value.empty()) throw ConfigError("--sweep " + text + ": empty value");
+    sweep.values.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return sweep;
+}
+
 int run_compare(const std::vector<std::string>& scenario_paths, const std::vector<Override>& overrides,
-                const std::string& out_dir, int jobs, bool quiet) {
+                const std::string& out_dir, int jobs, bool quiet, const Sweep& sweep) {
   // Everything is loaded and validated before the first run starts or anything is written.
   std::vector<Scenario> runs;
+  std::vector<std::string> base_names, sweep_values;  // per run, for sweep.csv
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper;
+  const std::vector<std::string> sweep_list = sweep.key.empty() ? std::vector<std::string>{""} : sweep.values;
   for (const auto& path : scenario_paths) {
-    ComparePlan plan = load_compare(path, overrides);
-    for (auto& r : plan.runs) {
-      for (const auto& existing : runs)
-        if (existing.name == r.name)
-          throw ConfigError(path + ": run name '" + r.name + "' is used by another run of this comparison");
-      runs.push_back(std::move(r));
+    for (const auto& value : sweep_list) {
+      std::vector<Override> with_value = overrides;
+      if (!sweep.key.empty()) with_value.push_back({sweep.key, value});
+      ComparePlan plan = load_compare(path, with_value);
+      for (auto& r : plan.runs) {
+        base_names.push_back(r.name);
+        sweep_values.push_back(value);
+        if (!sweep.key.empty()) r.name += "@" + value;
+        for (const auto& existing : runs)
+          if (existing.name == r.name)
+            throw ConfigError(path + ": run name '" + r.name + "' is used by another run of this comparison");
+        runs.push_back(std::move(r));
+      }
+      // The paper's figures belong to the paper's setup, not to every value of a sweep.
+      if (sweep.key.empty())
+        for (auto& [k, v] : plan.paper_reference) paper[k] = v;
     }
-    for (auto& [k, v] : plan.paper_reference) paper[k] = v;
   }
 
   std::vector<RunResult> results(runs.size());
@@ -97,6 +126,19 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     csv += "\n";
   }
   write_file_atomically(out_dir, "comparison.csv", csv);
+
+  // sweep.csv: the same metrics against the swept value, one row per run and value.
+  if (!sweep.key.empty()) {
+    std::string table = "name," + sweep.key;
+    for (const auto& [k, v] : first) table += "," + k;
+    table += "\n";
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      table += base_names[i] + "," + sweep_values[i];
+      for (const auto& [k, v] : results[i].metrics) table += "," + number_to_text(v);
+      table += "\n";
+    }
+    write_file_atomically(out_dir, "sweep.csv", table);
+  }
 
   // comparison.json: the same, plus the paper's values, for the plot script.
   std::string json = "{\n  \"runs\": [\n";

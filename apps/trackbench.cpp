@@ -111,6 +111,10 @@ int main(int argc, char** argv) {
   compare->add_flag("--frames", frames, "write PNG frames and trajectory.png of every run");
   compare->add_flag("--video", video, "also write run.mp4 of every run, if ffmpeg is installed");
   compare->add_flag("--no-plots", no_plots, "do not run scripts/plot.py on the comparison");
+  std::string sweep_text;
+  compare->add_option("--sweep", sweep_text,
+                      "repeat every run for each value of one key: --sweep reference.period_s=50,100,200,400 "
+                      "(runs named <run>@<value>; sweep.csv lists the metrics against the value)");
 
   std::vector<std::string> plot_dirs;
   std::string plot_out;
@@ -152,7 +156,9 @@ int main(int argc, char** argv) {
     if (*run) return run_command(scenario_path, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
     if (*compare) {
-      const int rc = run_compare(compare_paths, overrides_with_flags(sets, frames, video), compare_out, jobs, quiet);
+      const Sweep sweep = sweep_text.empty() ? Sweep{} : parse_sweep(sweep_text);
+      const int rc =
+          run_compare(compare_paths, overrides_with_flags(sets, frames, video), compare_out, jobs, quiet, sweep);
       if (rc != 0 || no_plots) return rc;
       // The plots are part of a comparison, but a machine without matplotlib still gets its tables.
       if (run_plot({compare_out}, "") != 0)

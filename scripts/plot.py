@@ -7,7 +7,8 @@
 Writes, as PNG and SVG: xy (paths over the reference, start and end marked, equal aspect),
 position_error (ex, ey, |e| over time), heading_error, wheels (measured and commanded wheel
 speeds and motor inputs per run) and metrics (the Table I metrics, the paper's values beside
-ours when comparison.json has them). Default output: DIR/plots for one folder, else plots/
+ours when comparison.json has them), and sweep (each metric against the swept value, when the
+folder has the sweep.csv of `trackbench compare --sweep`). Default output: DIR/plots for one folder, else plots/
 next to the first folder.
 
 Needs matplotlib and numpy for /usr/bin/python3: apt-get install python3-matplotlib
@@ -238,6 +239,45 @@ def plot_metrics(plt, np, runs, paper, out_dir, written):
     return True
 
 
+SWEEP_METRICS = [
+    ("axis_max_norm_m", "norm of axis maxima (Table I)", "m"),
+    ("max_error_norm_m", "max over time of |e|", "m"),
+    ("rms_error_m", "RMS position error", "m"),
+]
+
+
+def plot_sweep(plt, dirs, out_dir, written):
+    """sweep.csv of `trackbench compare --sweep`: each metric against the swept value, a line
+    per run. Returns False when no folder has one."""
+    path = next((os.path.join(d, "sweep.csv") for d in dirs if os.path.isfile(os.path.join(d, "sweep.csv"))), None)
+    if path is None:
+        return False
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = [r for r in reader if r]
+    key = header[1]
+    lines = {}
+    for r in rows:
+        lines.setdefault(r[0], []).append(r)
+    metrics = [m for m in SWEEP_METRICS if m[0] in header]
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5.0 * len(metrics), 4.0), squeeze=False)
+    for ax, (name, label, unit) in zip(axes[0], metrics):
+        col = header.index(name)
+        for run, rs in lines.items():
+            pts = sorted((float(r[1]), float(r[col])) for r in rs)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=run)
+        ax.set_title(label)
+        ax.set_xlabel(key)
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.suptitle(f"Tracking error against {key}")
+    save(fig, out_dir, "sweep", written)
+    plt.close(fig)
+    return True
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("dirs", nargs="+", metavar="DIR", help="run folders, or one comparison folder")
@@ -253,6 +293,7 @@ def main(argv=None):
     plot_position_error(plt, np, runs, out, written)
     plot_heading_error(plt, np, runs, out, written)
     plot_wheels(plt, runs, out, written)
+    plot_sweep(plt, args.dirs, out, written)
     if not plot_metrics(plt, np, runs, paper, out, written):
         print("plot.py: no metrics.json values, no metrics chart", file=sys.stderr)
     for w in written:

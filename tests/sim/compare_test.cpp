@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "cli_helpers.h"
 
 namespace trackbench {
@@ -58,6 +60,33 @@ TEST(Compare, RefusesAnImpossibleGainNamingTheKey) {
   const auto r = run_cli("compare " + path + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output.rfind(path + ":4: controller.k_alpha: ", 0), 0u) << r.output;
+}
+
+TEST(Compare, SweepRepeatsEveryRunForEachValueAndTabulatesThem) {
+  const auto dir = fresh_dir("compare_sweep");
+  const auto r = run_cli("compare " + kTable1 + " --out " + dir.string() +
+                         " --quiet --no-plots --set duration_s=20 --sweep reference.period_s=50,200");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* run : {"polar@50", "polar@200", "lqr@50", "lqr@200"})
+    EXPECT_TRUE(std::filesystem::exists(dir / run / "trajectory.csv")) << run;
+  const std::string csv = read_text(dir / "sweep.csv");
+  EXPECT_EQ(csv.rfind("name,reference.period_s,max_error_norm_m,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\npolar,50,"), std::string::npos);
+  EXPECT_NE(csv.find("\nlqr,200,"), std::string::npos);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+  // The polar law lags by about v_r / k_rho: four times the speed, several times the error.
+  auto metric = [&](const std::string& prefix) {
+    const auto at = csv.find("\n" + prefix);
+    const auto start = csv.find(',', csv.find(',', at + 1) + 1) + 1;
+    return std::stod(csv.substr(start, csv.find(',', start) - start));
+  };
+  EXPECT_GT(metric("polar,50,"), 2.0 * metric("polar,200,"));
+}
+
+TEST(Compare, RefusesAMalformedSweep) {
+  const auto r = run_cli("compare " + kTable1 + " --sweep reference.period_s");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "--sweep reference.period_s: expected key.path=value1,value2,...\n");
 }
 
 TEST(LqrCommand, PrintsTheServoGainBesideThePapersK) {
