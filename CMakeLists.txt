@@ -62,6 +62,7 @@ endif()
 install(DIRECTORY core controllers sim hil DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
+install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)
 install(EXPORT trackbenchTargets NAMESPACE trackbench::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
 configure_package_config_file(cmake/trackbenchConfig.cmake.in

@@ -16,6 +16,8 @@ target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_render trackbench_hil
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
 # Where relative model paths in a scenario are looked for after the scenario's own folder.
-target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
+# The source tree while it exists, else the installed copy (share/trackbench).
+target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}"
+                           TRACKBENCH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/trackbench")
 trackbench_warnings(trackbench_sim)
 install(TARGETS trackbench_sim EXPORT trackbenchTargets)

@@ -180,7 +180,7 @@ std::string resolve_path(const Source& src, const YAML::Node& node, const std::s
     candidates.push_back(p);
   } else {
     candidates.push_back(fs::absolute(fs::path(src.file).parent_path() / p));
-    candidates.push_back(fs::path(TRACKBENCH_DATA_DIR) / p);
+    candidates.push_back(fs::path(data_dir()) / p);
   }
   std::error_code ec;
   for (const auto& c : candidates)
@@ -285,12 +285,16 @@ void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const Par
 
 std::int64_t Scenario::ticks() const { return std::llround(duration_s / period_s); }
 
-std::string data_dir() { return TRACKBENCH_DATA_DIR; }
+std::string data_dir() {
+  std::error_code ec;
+  return fs::is_directory(fs::path(TRACKBENCH_DATA_DIR) / "models", ec) ? TRACKBENCH_DATA_DIR
+                                                                         : TRACKBENCH_INSTALLED_DATA_DIR;
+}
 
 std::string resolve_data_path(const std::string& path) {
   std::error_code ec;
   if (fs::exists(path, ec) || fs::path(path).is_absolute()) return path;
-  const fs::path in_data = fs::path(TRACKBENCH_DATA_DIR) / path;
+  const fs::path in_data = fs::path(data_dir()) / path;
   return fs::exists(in_data, ec) ? in_data.string() : path;
 }
 
