@@ -83,6 +83,13 @@ TEST(UrdfLoader, RejectsALinkWithNoInertial) {
   EXPECT_EQ(load_error(path), path + ": link 'base_link': no <inertial>; every link needs a mass > 0 and an inertia");
 }
 
+TEST(UrdfLoader, RejectsAnInertiaThatIsNotPositiveDefinite) {
+  const auto path = temp_urdf("bad_inertia.urdf",
+                              robot_xml(R"(<inertial><mass value="2"/><inertia ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>)",
+                                        R"(<sphere radius="0.05"/>)"));
+  EXPECT_EQ(load_error(path), path + ": link 'base_link': inertia must be positive definite");
+}
+
 TEST(UrdfLoader, RejectsAMeshAsNotSupported) {
   const auto path = temp_urdf("mesh.urdf", robot_xml(kGoodInertial, R"(<mesh filename="wheel.stl"/>)"));
   EXPECT_EQ(load_error(path),
