@@ -377,7 +377,7 @@ ComparePlan load_compare(const std::string& path, const std::vector<Override>& o
       const YAML::Node name = entry["name"];
       if (!name.IsDefined() || !name.IsScalar() || name.Scalar().empty())
         src.fail(entry, where + ".name", "each run needs a name (used as its output folder)");
-      const std::string n = name.Scalar();
+      const std::string& n = name.Scalar();
       for (char c : n)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
           src.fail(name, where + ".name", "'" + n + "': use letters, digits, '_', '-' and '.' only");
