@@ -20,6 +20,24 @@ std::vector<std::string> names_of(const std::vector<Entry>& registry) {
   return out;
 }
 
+// A section whose selector key picks an entry of a registry (trajectories, controllers, inner
+// loops); the entry's own specs and cross-key check are the section's other keys.
+template <typename Entry>
+SectionSpec selected_section(std::string name, std::string doc, std::string selector, std::string default_choice,
+                             const std::vector<Entry>& registry, const Entry* (*find)(const std::string&)) {
+  SectionSpec section{std::move(name), std::move(doc), {}, std::move(selector), std::move(default_choice),
+                      names_of(registry), {}, {}, {}};
+  section.keys_for = [find](const std::string& choice) -> const std::vector<ParamSpec>* {
+    const Entry* e = find(choice);
+    return e ? &e->params : nullptr;
+  };
+  section.check_for = [find](const std::string& choice) -> ParamSetCheck {
+    const Entry* e = find(choice);
+    return e ? e->check : ParamSetCheck{};
+  };
+  return section;
+}
+
 std::vector<SectionSpec> build_schema() {
   std::vector<SectionSpec> s;
 
@@ -123,41 +141,13 @@ std::vector<SectionSpec> build_schema() {
                },
                "", "", {}, {}, {}, {}});
 
-  SectionSpec reference{"reference", "The reference trajectory; `type` picks the kind and its keys.",
-                        {}, "type", "circle", names_of(trajectory_registry()), {}, {}, {}};
-  reference.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
-    const auto* e = find_trajectory(choice);
-    return e ? &e->params : nullptr;
-  };
-  reference.check_for = [](const std::string& choice) -> ParamSetCheck {
-    const auto* e = find_trajectory(choice);
-    return e ? e->check : ParamSetCheck{};
-  };
-  s.push_back(reference);
-
-  SectionSpec controller{"controller", "The tracking controller; `name` picks it and its keys.",
-                         {}, "name", "open_loop", names_of(controller_registry()), {}, {}, {}};
-  controller.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
-    const auto* e = find_controller(choice);
-    return e ? &e->params : nullptr;
-  };
-  controller.check_for = [](const std::string& choice) -> ParamSetCheck {
-    const auto* e = find_controller(choice);
-    return e ? e->check : ParamSetCheck{};
-  };
-  s.push_back(controller);
-
-  SectionSpec inner{"inner_loop", "The per-wheel speed loop between inverse kinematics and the motor model.",
-                    {}, "name", "none", names_of(wheel_loop_registry()), {}, {}, {}};
-  inner.keys_for = [](const std::string& choice) -> const std::vector<ParamSpec>* {
-    const auto* e = find_wheel_loop(choice);
-    return e ? &e->params : nullptr;
-  };
-  inner.check_for = [](const std::string& choice) -> ParamSetCheck {
-    const auto* e = find_wheel_loop(choice);
-    return e ? e->check : ParamSetCheck{};
-  };
-  s.push_back(inner);
+  s.push_back(selected_section("reference", "The reference trajectory; `type` picks the kind and its keys.", "type",
+                                "circle", trajectory_registry(), find_trajectory));
+  s.push_back(selected_section("controller", "The tracking controller; `name` picks it and its keys.", "name",
+                                "open_loop", controller_registry(), find_controller));
+  s.push_back(selected_section("inner_loop",
+                                "The per-wheel speed loop between inverse kinematics and the motor model.", "name",
+                                "none", wheel_loop_registry(), find_wheel_loop));
 
   s.push_back({"noise", "Gaussian noise on what the controller measures (the log keeps the true pose), drawn from "
                         "one generator seeded with `seed`.",
