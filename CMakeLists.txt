@@ -37,6 +37,19 @@ function(trackbench_warnings target)
   endif()
 endfunction()
 
+# One of trackbench's libraries: static, exported as trackbench::<export_name>, with the repository
+# root as its include root (headers are included as "core/types.h", "sim/world.h", ...).
+function(trackbench_library target export_name)
+  add_library(${target} STATIC ${ARGN})
+  add_library(trackbench::${export_name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/trackbench>)
+  trackbench_warnings(${target})
+  install(TARGETS ${target} EXPORT trackbenchTargets)
+endfunction()
+
 if(TRACKBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -59,7 +72,7 @@ if(TRACKBENCH_BUILD_BENCH)
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers sim hil DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+install(DIRECTORY core controllers sim hil render DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)

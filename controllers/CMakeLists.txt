@@ -1,4 +1,4 @@
-add_library(trackbench_controllers STATIC
+trackbench_library(trackbench_controllers controllers
   frame_error.cpp
   kanayama.cpp
   lqr_design.cpp
@@ -11,8 +11,4 @@ add_library(trackbench_controllers STATIC
   riccati.cpp
   wheel_loops.cpp
 )
-add_library(trackbench::controllers ALIAS trackbench_controllers)
-set_target_properties(trackbench_controllers PROPERTIES EXPORT_NAME controllers POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(trackbench_controllers PUBLIC trackbench_core)
-trackbench_warnings(trackbench_controllers)
-install(TARGETS trackbench_controllers EXPORT trackbenchTargets)

@@ -3,7 +3,7 @@
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(trackbench_hil STATIC
+trackbench_library(trackbench_hil hil
   bridge.cpp
   faults.cpp
   link.cpp
@@ -13,12 +13,8 @@ add_library(trackbench_hil STATIC
   remote_plant.cpp
   udp_socket.cpp
 )
-add_library(trackbench::hil ALIAS trackbench_hil)
-set_target_properties(trackbench_hil PROPERTIES EXPORT_NAME hil POSITION_INDEPENDENT_CODE ON)
 # The controllers' interface: RemoteController is a trackbench::Controller (the loop's side).
 target_link_libraries(trackbench_hil PUBLIC trackbench_core trackbench_controllers PRIVATE ZLIB::ZLIB)
-trackbench_warnings(trackbench_hil)
-install(TARGETS trackbench_hil EXPORT trackbenchTargets)
 
 # The emulator runs the controllers and the motor model as the board would: the testbed (sim)
 # never needs it, so it is a library of its own.

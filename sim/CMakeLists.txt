@@ -1,4 +1,4 @@
-add_library(trackbench_sim STATIC
+trackbench_library(trackbench_sim sim
   bullet_plant.cpp
   hil_link.cpp
   metrics.cpp
@@ -10,8 +10,6 @@ add_library(trackbench_sim STATIC
   simulation.cpp
   world.cpp
 )
-add_library(trackbench::sim ALIAS trackbench_sim)
-set_target_properties(trackbench_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_render trackbench_hil
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
@@ -19,5 +17,3 @@ target_link_libraries(trackbench_sim
 # The source tree while it exists, else the installed copy (share/trackbench).
 target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}"
                            TRACKBENCH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/trackbench")
-trackbench_warnings(trackbench_sim)
-install(TARGETS trackbench_sim EXPORT trackbenchTargets)
