@@ -58,6 +58,7 @@ endif()
 # ---- the testbed ----------------------------------------------------------------------------------
 add_subdirectory(core)
 add_subdirectory(controllers)
+add_subdirectory(plugins)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(hil)
@@ -72,7 +73,7 @@ if(TRACKBENCH_BUILD_BENCH)
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers sim hil render DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+install(DIRECTORY core controllers plugins sim hil render DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)

@@ -57,17 +57,27 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   // Everything is loaded and validated before the first run starts or anything is written.
   std::vector<Scenario> runs;
   std::vector<std::string> base_names, sweep_values;  // per run, for sweep.csv
+  std::vector<bool> in_sweep;                          // per run: the swept value reached it
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper;
   const std::vector<std::string> sweep_list = sweep.key.empty() ? std::vector<std::string>{""} : sweep.values;
   for (const auto& path : scenario_paths) {
-    for (const auto& value : sweep_list) {
+    for (std::size_t v = 0; v < sweep_list.size(); ++v) {
+      const std::string& value = sweep_list[v];
       std::vector<Override> with_value = overrides;
       if (!sweep.key.empty()) with_value.push_back({sweep.key, value});
       ComparePlan plan = load_compare(path, with_value);
-      for (auto& r : plan.runs) {
+      for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+        Scenario& r = plan.runs[i];
+        const auto& applied = plan.applied_overrides[i];
+        // A sweep addressed to one run (`--sweep polar.controller.k_rho=...`) leaves the others
+        // alone: they run once, under their own name, and are not rows of sweep.csv.
+        const bool swept = !sweep.key.empty() &&
+                           std::find(applied.begin(), applied.end(), with_value.size() - 1) != applied.end();
+        if (!sweep.key.empty() && !swept && v > 0) continue;
+        in_sweep.push_back(swept);
         base_names.push_back(r.name);
-        sweep_values.push_back(value);
-        if (!sweep.key.empty()) r.name += "@" + value;
+        sweep_values.push_back(swept ? value : "");
+        if (swept) r.name += "@" + value;
         for (const auto& existing : runs)
           if (existing.name == r.name)
             throw ConfigError(path + ": run name '" + r.name + "' is used by another run of this comparison");
@@ -75,9 +85,11 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
       }
       // The paper's figures belong to the paper's setup, not to every value of a sweep.
       if (sweep.key.empty())
-        for (auto& [k, v] : plan.paper_reference) paper[k] = v;
+        for (auto& [k, val] : plan.paper_reference) paper[k] = val;
     }
   }
+  if (!sweep.key.empty() && std::find(in_sweep.begin(), in_sweep.end(), true) == in_sweep.end())
+    throw ConfigError("--sweep " + sweep.key + ": reaches no run");
 
   std::vector<RunResult> results(runs.size());
   std::atomic<std::size_t> next{0};
@@ -133,6 +145,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     for (const auto& [k, v] : first) table += "," + k;
     table += "\n";
     for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (!in_sweep[i]) continue;
       table += base_names[i] + "," + sweep_values[i];
       for (const auto& [k, v] : results[i].metrics) table += "," + number_to_text(v);
       table += "\n";

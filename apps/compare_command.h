@@ -10,8 +10,9 @@ namespace trackbench {
 // a time, into out_dir/<name>/, and writes comparison.csv, comparison.md and comparison.json.
 // Returns the exit code.
 //
-// With a sweep (`--sweep reference.period_s=100,200,400`) every run is repeated for each value of
-// the key, named <run>@<value>, and sweep.csv lists the metrics against the value.
+// With a sweep (`--sweep reference.period_s=100,200,400`) every run the key reaches is repeated for
+// each value, named <run>@<value>, and sweep.csv lists the metrics against the value. A key
+// addressed to one run (`--sweep polar.controller.k_rho=0.1,0.4`) repeats that run only.
 struct Sweep {
   std::string key;                  // empty: no sweep
   std::vector<std::string> values;  // YAML scalars

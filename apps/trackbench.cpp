@@ -7,7 +7,10 @@
 //       the file, line and key); nothing has been written
 //   3   hardware in the loop: the board could not be armed, or the link watchdog stopped the
 //       run (the message says which; outputs are written unless the arm failed)
-//   130 interrupted (Ctrl-C); no output file is left under its real name
+//   129 stopped by SIGHUP (the terminal closed), 130 by SIGINT (Ctrl-C), 143 by SIGTERM (kill):
+//       128 + the signal's number, as a shell reports a signal. The run stops at the next tick
+//       the same way for all three: a HIL board is sent DISARM, the temporaries are removed and
+//       no output file is left under its real name
 #include <CLI/CLI.hpp>
 
 #include <atomic>
@@ -31,7 +34,19 @@ using namespace trackbench;
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) { g_stop.store(true); }
+std::atomic<int> g_stop_signal{0};  // lock-free, so a handler may store it
+extern "C" void on_stop_signal(int signal_number) {
+  g_stop_signal.store(signal_number);
+  g_stop.store(true);
+}
+
+const char* signal_name(int signal_number) {
+  switch (signal_number) {
+    case SIGHUP: return "SIGHUP";
+    case SIGTERM: return "SIGTERM";
+    default: return "SIGINT";
+  }
+}
 
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
   std::vector<Override> out;
@@ -47,20 +62,21 @@ std::vector<Override> overrides_with_flags(const std::vector<std::string>& sets,
   return out;
 }
 
-int run_command(const std::string& scenario_path, std::string out_dir, const std::vector<Override>& overrides,
-                bool quiet) {
-  const Scenario scenario = load_scenario(scenario_path, overrides);
+int run_command(const std::string& scenario_path, const std::string& entry, std::string out_dir,
+                const std::vector<Override>& overrides, bool quiet) {
+  const Scenario scenario = load_scenario(scenario_path, overrides, entry);
   if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
-  std::signal(SIGINT, on_sigint);
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, on_stop_signal);
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
   options.stop = &g_stop;
   const RunResult result = run_scenario(scenario, options);
   if (result.status == "interrupted") {
-    std::cerr << "trackbench: interrupted at t = " << static_cast<double>(result.ticks) * scenario.period_s
-              << " s; no outputs written\n";
-    return 130;
+    const int signal_number = g_stop_signal.load();
+    std::cerr << "trackbench: interrupted (" << signal_name(signal_number) << ") at t = "
+              << static_cast<double>(result.ticks) * scenario.period_s << " s; no outputs written\n";
+    return 128 + signal_number;
   }
   if (result.status == "fault") {
     std::cerr << "trackbench: " << result.message << "\n";
@@ -91,7 +107,9 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run one scenario and write trajectory.csv, metrics.json, "
                                             "scenario.resolved.yaml");
   run->add_option("scenario", scenario_path, "scenario file (YAML)")->required();
+  std::string entry;
   run->add_option("--out", out_dir, "output folder (default runs/<scenario name>)");
+  run->add_option("--entry", entry, "in a file with a compare: list, the one run of the list to run");
   run->add_option("--set", sets, "override a scenario key: --set controller.k_rho=0.3 (repeatable)");
   run->add_flag("--quiet,-q", quiet, "no progress line and no summary");
   run->add_flag("--frames", frames, "write PNG frames and trajectory.png (render.enabled=true)");
@@ -105,7 +123,8 @@ int main(int argc, char** argv) {
   compare->add_option("scenarios", compare_paths, "scenario files (each its compare: list, or its one run)")
       ->required();
   compare->add_option("--out", compare_out, "output folder (default runs/compare)");
-  compare->add_option("--set", sets, "override a key of every scenario (repeatable)");
+  compare->add_option("--set", sets, "override a key of every run (--set controller.k_rho=0.3), or of the run "
+                                     "named NAME only (--set NAME.controller.k_rho=0.3) (repeatable)");
   compare->add_option("--jobs,-j", jobs, "runs in parallel (default: the number of cores)")->check(CLI::Range(1, 256));
   compare->add_flag("--quiet,-q", quiet, "no progress and no table on stdout");
   compare->add_flag("--frames", frames, "write PNG frames and trajectory.png of every run");
@@ -113,8 +132,9 @@ int main(int argc, char** argv) {
   compare->add_flag("--no-plots", no_plots, "do not run scripts/plot.py on the comparison");
   std::string sweep_text;
   compare->add_option("--sweep", sweep_text,
-                      "repeat every run for each value of one key: --sweep reference.period_s=50,100,200,400 "
-                      "(runs named <run>@<value>; sweep.csv lists the metrics against the value)");
+                      "repeat the runs the key reaches for each value: --sweep reference.period_s=50,100,200,400, "
+                      "or one run's key: --sweep polar.controller.k_rho=0.1,0.4 (runs named <run>@<value>; "
+                      "sweep.csv lists the metrics against the value)");
 
   std::vector<std::string> plot_dirs;
   std::string plot_out;
@@ -153,7 +173,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
-    if (*run) return run_command(scenario_path, out_dir, overrides_with_flags(sets, frames, video), quiet);
+    if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
     if (*compare) {
       const Sweep sweep = sweep_text.empty() ? Sweep{} : parse_sweep(sweep_text);

@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct ControllerEntry {
   std::vector<ParamSpec> params;
   ParamSetCheck check;  // cross-key rules; may be empty
   std::function<std::unique_ptr<Controller>(const ParamSet&, const ControllerSetup&)> create;
+  // Where an entry added at run time comes from (a plugin or a Python file, for messages and for
+  // the scenarios that may name it); empty for the built-ins.
+  std::string origin;
 };
 
 // ---- inner wheel-speed loop --------------------------------------------------------------------
@@ -92,12 +96,31 @@ struct WheelLoopEntry {
   std::vector<ParamSpec> params;
   ParamSetCheck check;  // may be empty
   std::function<std::unique_ptr<WheelSpeedLoop>(const ParamSet&, const WheelLoopSetup&)> create;
+  std::string origin;  // as ControllerEntry::origin
 };
 
-// Registries (controllers/registry.cpp lists every entry explicitly: no static-init tricks).
-const std::vector<ControllerEntry>& controller_registry();
-const ControllerEntry* find_controller(const std::string& name);
+// Registries. The built-ins are listed explicitly in controllers/registry.cpp (no static-init
+// tricks); controllers/registry.cpp also keeps the entries added at run time.
+const std::vector<ControllerEntry>& controller_registry();  // the built-ins
 const std::vector<WheelLoopEntry>& wheel_loop_registry();
+// A built-in or an added entry; nullptr when there is none of that name.
+const ControllerEntry* find_controller(const std::string& name);
 const WheelLoopEntry* find_wheel_loop(const std::string& name);
+
+// Entries added at run time (C++ plugins, Python controllers). A name already taken is refused
+// with std::invalid_argument saying by whom. Entries are never removed, so the pointers the
+// find_* functions return stay valid for the life of the process. Safe to call from any thread.
+void add_controller(ControllerEntry entry);
+void add_wheel_loop(WheelLoopEntry entry);
+// The names a scenario may give: the built-ins, then the added entries in the order added.
+std::vector<std::string> controller_names();
+std::vector<std::string> wheel_loop_names();
+
+// A controller failed during a run (a Python exception, a wrong return type, a non-finite
+// command). The run stops at that tick with status "controller_error" and this message.
+class ControllerFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace trackbench

@@ -11,7 +11,7 @@ trackbench_library(trackbench_sim sim
   world.cpp
 )
 target_link_libraries(trackbench_sim
-  PUBLIC trackbench_controllers trackbench_render trackbench_hil
+  PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil
   PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
 # Where relative model paths in a scenario are looked for after the scenario's own folder.
 # The source tree while it exists, else the installed copy (share/trackbench).

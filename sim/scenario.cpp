@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "controllers/controller.h"
 #include "core/error.h"
+#include "plugins/loader.h"
 
 namespace fs = std::filesystem;
 
@@ -202,34 +204,49 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-void apply_override(YAML::Node& root, const Override& o, Source& src) {
+// A copy of `node` with `value` at parts[i..]: only the mappings along the path are copied, so
+// the file's nodes (shared by every run of a comparison) are never changed and keep their marks.
+YAML::Node with_value_at(const YAML::Node& node, const std::vector<std::string>& parts, std::size_t i,
+                         const YAML::Node& value, const std::string& text, const std::string& path) {
+  if (node.IsDefined() && !node.IsNull() && !node.IsMap())
+    throw ConfigError(text + ": " + path + ": '" + parts[i] + "' is inside a value that is not a mapping");
+  YAML::Node copy(YAML::NodeType::Map);
+  if (node.IsDefined() && node.IsMap())
+    for (const auto& kv : node) copy[kv.first] = kv.second;
+  if (i + 1 == parts.size()) {
+    copy[parts[i]] = value;
+  } else {
+    copy[parts[i]] = with_value_at(child_of(node, parts[i]), parts, i + 1, value, text, path);
+  }
+  return copy;
+}
+
+std::vector<std::string> split_path(const std::string& path, const std::string& text) {
+  std::vector<std::string> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = path.find('.', start);
+    parts.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (parts.back().empty()) throw ConfigError(text + ": empty key in '" + path + "'");
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// Returns root with the override applied; `path` is the key path inside root (the override's own
+// path, or what follows the run name of an override addressed to one compare run).
+YAML::Node apply_override(const YAML::Node& root, const std::string& path, const Override& o, Source& src) {
   const std::string text = "--set " + o.path + "=" + o.value;
   YAML::Node value;
   try {
-    value = YAML::Load(o.value);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(o.value);
+    if (docs.size() > 1) throw ConfigError(text + ": " + o.path + ": a value must be one YAML document");
+    value = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();
   } catch (const YAML::ParserException& e) {
     throw ConfigError(text + ": " + o.path + ": malformed YAML value: " + e.msg);
   }
-  YAML::Node cur = root;
-  size_t start = 0;
-  while (true) {
-    const size_t dot = o.path.find('.', start);
-    const std::string part = o.path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw ConfigError(text + ": empty key in '" + o.path + "'");
-    if (!cur.IsMap() && !cur.IsNull()) throw ConfigError(text + ": " + o.path + ": '" + part + "' is inside a value that is not a mapping");
-    if (dot == std::string::npos) {
-      cur[part] = value;
-      break;
-    }
-    YAML::Node next = cur[part];
-    if (!next.IsDefined() || next.IsNull()) {
-      cur[part] = YAML::Node(YAML::NodeType::Map);
-      next = cur[part];
-    }
-    cur.reset(next);
-    start = dot + 1;
-  }
-  src.overrides[o.path] = text;
+  const YAML::Node out = with_value_at(root, split_path(path, text), 0, value, text, path);
+  src.overrides[path] = text;
+  return out;
 }
 
 Eigen::MatrixXd to_matrix(const NumberMatrix& m) {
@@ -328,19 +345,6 @@ namespace {
 // The keys that describe a comparison rather than one run.
 bool is_compare_key(const std::string& key) { return key == "compare" || key == "paper_reference"; }
 
-struct LoadedFile {
-  YAML::Node root;
-  Source src;
-};
-
-LoadedFile load_with_overrides(const std::string& path, const std::vector<Override>& overrides) {
-  LoadedFile f{load_yaml_file(path), Source{path, {}}};
-  if (f.root.IsNull()) f.root = YAML::Node(YAML::NodeType::Map);
-  if (!f.root.IsMap()) throw ConfigError(path + ": expected a mapping of sections at the top level");
-  for (const auto& o : overrides) apply_override(f.root, o, f.src);
-  return f;
-}
-
 // A copy of the root without the comparison keys, sharing the value nodes (and so their marks).
 YAML::Node run_part(const YAML::Node& root) {
   YAML::Node out(YAML::NodeType::Map);
@@ -349,47 +353,180 @@ YAML::Node run_part(const YAML::Node& root) {
   return out;
 }
 
-Scenario load_scenario_root(const YAML::Node& root, const Source& src);
-
-}  // namespace
-
-Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
-  const LoadedFile f = load_with_overrides(path, overrides);
-  return load_scenario_root(run_part(f.root), f.src);
+// The top-level keys of one run: the schema's sections and its top-level keys.
+const std::set<std::string>& run_keys() {
+  static const std::set<std::string> keys = [] {
+    std::set<std::string> out;
+    for (const auto& section : scenario_schema()) {
+      if (!section.name.empty()) out.insert(section.name);
+      else
+        for (const auto& k : section.keys) out.insert(k.key);
+    }
+    out.insert("plugins");
+    return out;
+  }();
+  return keys;
 }
 
-ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides) {
-  const LoadedFile f = load_with_overrides(path, overrides);
+std::string first_part(const std::string& path) { return path.substr(0, path.find('.')); }
+
+std::string override_text(const Override& o) { return "--set " + o.path + "=" + o.value; }
+
+// A scenario file read for running: the comparison's own keys (`compare:`, `paper_reference:`)
+// have their overrides applied; every other override is kept for the runs, with the run it is
+// addressed to: "" for every run, or a compare entry's name (`--set polar.controller.k_rho=0.3`).
+struct ScenarioFile {
+  YAML::Node root;
+  Source src;
+  YAML::Node list;                  // the compare: list, undefined when the file has none
+  YAML::Node list_key;              // its key, for messages about the list as a whole
+  std::vector<std::string> names;   // the compare entries' names
+  struct RunOverride {
+    std::size_t index;  // into the overrides as given
+    std::string run;    // "" for every run
+    std::string path;   // the key path inside the run
+  };
+  std::vector<RunOverride> run_overrides;
+};
+
+Scenario load_scenario_root(const YAML::Node& root, const Source& src);
+
+ScenarioFile read_scenario_file(const std::string& path, const std::vector<Override>& overrides) {
+  ScenarioFile f{load_yaml_file(path), Source{path, {}}, {}, {}, {}, {}};
+  if (f.root.IsNull()) f.root = YAML::Node(YAML::NodeType::Map);
+  if (!f.root.IsMap()) throw ConfigError(path + ": expected a mapping of sections at the top level");
+  for (const auto& o : overrides)
+    if (is_compare_key(first_part(o.path))) f.root = apply_override(f.root, o.path, o, f.src);
   const Source& src = f.src;
-  const YAML::Node base = run_part(f.root);
-  ComparePlan plan;
-  const YAML::Node list = child_of(f.root, "compare");
-  if (!list.IsDefined()) {
-    plan.runs.push_back(load_scenario_root(base, src));
-  } else {
-    if (!list.IsSequence() || list.size() == 0)
-      src.fail(list, "compare", "expected a list of runs ({name: ..., controller: {...}, ...}), got " + describe(list));
-    std::set<std::string> names;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const YAML::Node entry = list[i];
+
+  f.list = child_of(f.root, "compare");
+  for (const auto& kv : f.root)
+    if (kv.first.Scalar() == "compare") f.list_key = kv.first;
+  if (f.list.IsDefined()) {
+    if (!f.list.IsSequence() || f.list.size() == 0)
+      src.fail(f.list, "compare", "expected a list of runs ({name: ..., controller: {...}, ...}), got " + describe(f.list));
+    for (std::size_t i = 0; i < f.list.size(); ++i) {
+      const YAML::Node entry = f.list[i];
       const std::string where = "compare[" + std::to_string(i) + "]";
       if (!entry.IsMap()) src.fail(entry, where, "expected a mapping with a name, got " + describe(entry));
-      const YAML::Node name = entry["name"];
+      const YAML::Node name = child_of(entry, "name");
       if (!name.IsDefined() || !name.IsScalar() || name.Scalar().empty())
         src.fail(entry, where + ".name", "each run needs a name (used as its output folder)");
       const std::string& n = name.Scalar();
       for (char c : n)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
           src.fail(name, where + ".name", "'" + n + "': use letters, digits, '_', '-' and '.' only");
-      if (!names.insert(n).second) src.fail(name, where + ".name", "'" + n + "' is used twice");
-      // The run is the base scenario with the entry's sections replacing the base's.
-      YAML::Node merged(YAML::NodeType::Map);
-      for (const auto& kv : base) merged[kv.first.Scalar()] = kv.second;
-      for (const auto& kv : entry)
-        if (kv.first.Scalar() != "name") merged[kv.first.Scalar()] = kv.second;
-      merged["name"] = name;
-      plan.runs.push_back(load_scenario_root(merged, src));
+      if (n == "." || n == "..") src.fail(name, where + ".name", "'" + n + "' is not a folder name");
+      // `--set NAME.key=value` addresses one run: a run named like a scenario key would be ambiguous.
+      if (run_keys().count(n) || is_compare_key(n))
+        src.fail(name, where + ".name", "'" + n + "' is a scenario key; give the run another name");
+      for (const auto& other : f.names)
+        if (other == n) src.fail(name, where + ".name", "'" + n + "' is used twice");
+      f.names.push_back(n);
     }
+  }
+
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const Override& o = overrides[i];
+    const std::string head = first_part(o.path);
+    if (is_compare_key(head)) continue;
+    if (run_keys().count(head) || f.names.empty()) {
+      if (head == "name" && !f.names.empty())
+        throw ConfigError(override_text(o) + ": name: each run of a comparison is named by its compare entry");
+      f.run_overrides.push_back({i, "", o.path});
+      continue;
+    }
+    // Addressed to one run: the longest entry name that prefixes the path (names may hold dots).
+    std::string run;
+    for (const auto& n : f.names)
+      if (o.path.size() > n.size() + 1 && o.path.compare(0, n.size() + 1, n + ".") == 0 && n.size() > run.size())
+        run = n;
+    if (run.empty()) {
+      std::string runs;
+      for (const auto& n : f.names) runs += (runs.empty() ? "" : ", ") + n;
+      throw ConfigError(override_text(o) + ": " + head + ": neither a scenario key nor a run of this comparison (runs: " +
+                        runs + ")");
+    }
+    const std::string inner = o.path.substr(run.size() + 1);
+    if (first_part(inner) == "name")
+      throw ConfigError(override_text(o) + ": name: each run of a comparison is named by its compare entry");
+    f.run_overrides.push_back({i, run, inner});
+  }
+  return f;
+}
+
+// One run of a scenario file: compare entry `index` (the base with the entry's sections replacing
+// the base's), or the file's one run when it has no compare: list (index 0); then the overrides
+// that reach it, applied after the entry's sections so that they are what the run runs with.
+Scenario load_run(const ScenarioFile& f, std::size_t index, const std::vector<Override>& overrides,
+                  std::vector<std::size_t>* applied) {
+  Source src = f.src;
+  YAML::Node root = run_part(f.root);
+  std::string run_name;
+  if (f.list.IsDefined()) {
+    const YAML::Node entry = f.list[index];
+    YAML::Node merged(YAML::NodeType::Map);
+    for (const auto& kv : root) merged[kv.first] = kv.second;
+    for (const auto& kv : entry)
+      if (kv.first.Scalar() != "name") merged[kv.first] = kv.second;
+    merged["name"] = child_of(entry, "name");
+    root = merged;
+    run_name = f.names[index];
+  }
+  for (const auto& ro : f.run_overrides) {
+    if (!ro.run.empty() && ro.run != run_name) continue;
+    root = apply_override(root, ro.path, overrides[ro.index], src);
+    if (applied) applied->push_back(ro.index);
+  }
+  if (run_name.empty()) return load_scenario_root(root, src);
+  try {
+    return load_scenario_root(root, src);
+  } catch (const ConfigError& e) {
+    // Say which run failed; for an override given to every run, say how to give it to some only.
+    std::string message = std::string(e.what()) + " (in compare run '" + run_name + "'";
+    for (const auto& ro : f.run_overrides) {
+      const std::string text = override_text(overrides[ro.index]);
+      if (!ro.run.empty() || f.names.size() < 2 || std::string(e.what()).rfind(text + ":", 0) != 0) continue;
+      const std::string& other = f.names[index == 0 ? 1 : 0];
+      message += "; to set it on some runs only, address them by name: --set " + other + "." +
+                 overrides[ro.index].path + "=" + overrides[ro.index].value;
+      break;
+    }
+    throw ConfigError(message + ")");
+  }
+}
+
+std::string names_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides, const std::string& entry) {
+  const ScenarioFile f = read_scenario_file(path, overrides);
+  if (entry.empty()) {
+    if (f.list.IsDefined())
+      f.src.fail(f.list_key, "compare",
+                 "this file compares " + std::to_string(f.names.size()) + " runs (" + names_list(f.names) +
+                     "): run them with `trackbench compare " + path + "`, or one of them with `--entry NAME`");
+    return load_run(f, 0, overrides, nullptr);
+  }
+  if (!f.list.IsDefined()) throw ConfigError("--entry " + entry + ": " + path + " has no compare: list");
+  for (std::size_t i = 0; i < f.names.size(); ++i)
+    if (f.names[i] == entry) return load_run(f, i, overrides, nullptr);
+  f.src.fail(f.list_key, "compare", "--entry " + entry + ": no run of this name (runs: " + names_list(f.names) + ")");
+}
+
+ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides) {
+  const ScenarioFile f = read_scenario_file(path, overrides);
+  const Source& src = f.src;
+  ComparePlan plan;
+  const std::size_t n_runs = f.list.IsDefined() ? f.names.size() : 1;
+  for (std::size_t i = 0; i < n_runs; ++i) {
+    plan.applied_overrides.emplace_back();
+    plan.runs.push_back(load_run(f, i, overrides, &plan.applied_overrides.back()));
   }
   const YAML::Node ref = child_of(f.root, "paper_reference");
   if (ref.IsDefined()) {
@@ -426,6 +563,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   }
   known.insert("compare");
   known.insert("paper_reference");
+  known.insert("plugins");
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     if (!known.count(key)) {
@@ -437,6 +575,24 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
 
   Scenario sc;
   sc.source_path = path;
+  // Plugins first: they add the controllers and inner loops that the sections below may name.
+  const YAML::Node plugins = child_of(root, "plugins");
+  if (plugins.IsDefined() && !plugins.IsNull()) {
+    if (!plugins.IsSequence())
+      src.fail(plugins, "plugins", "expected a list of plugin files (.so or .py), got " + describe(plugins));
+    for (std::size_t i = 0; i < plugins.size(); ++i) {
+      const YAML::Node p = plugins[i];
+      const std::string key = "plugins[" + std::to_string(i) + "]";
+      if (!p.IsScalar() || p.Scalar().empty()) src.fail(p, key, "expected a file name, got " + describe(p));
+      const std::string file = resolve_path(src, p, key, p.Scalar());
+      try {
+        load_plugin(file);
+      } catch (const std::exception& e) {
+        src.fail(p, key, e.what());
+      }
+      sc.plugins.push_back(file);
+    }
+  }
   // Validated sections in schema order, kept to write scenario.resolved.yaml at the end.
   struct Resolved {
     const SectionSpec* section;
@@ -474,10 +630,36 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
       }
       const std::vector<ParamSpec>* keys = section.keys_for(choice);
       if (!keys) {
+        // Controllers and inner loops may also come from plugins: list what this process has.
+        const std::vector<std::string> names = section.name == "controller"   ? controller_names()
+                                               : section.name == "inner_loop" ? wheel_loop_names()
+                                                                              : section.choices;
         std::string list;
-        for (const auto& c : section.choices) list += (list.empty() ? "" : ", ") + c;
+        for (const auto& c : names) list += (list.empty() ? "" : ", ") + c;
         src.fail(sel, prefix + section.selector, "unknown " + section.selector + " '" + choice + "' (known: " + list + ")");
       }
+      const std::string origin = section.name == "controller"   ? find_controller(choice)->origin
+                                 : section.name == "inner_loop" ? find_wheel_loop(choice)->origin
+                                                                : std::string();
+      if (!origin.empty() && origin[0] != '<' && std::find(sc.plugins.begin(), sc.plugins.end(), origin) == sc.plugins.end())
+        src.fail(sel, prefix + section.selector, "'" + choice + "' comes from the plugin " + origin +
+                                                     ", which this scenario does not list under plugins:");
+      // `--set inner_loop.name=none` keeps the file's other keys of the section, written for the
+      // file's choice: say so, and how to replace the section instead.
+      const auto selector_set = src.overrides.find(prefix + section.selector);
+      if (selector_set != src.overrides.end() && node.IsMap())
+        for (const auto& kv : node) {
+          const std::string key = kv.first.Scalar();
+          bool is_key = key == section.selector;
+          for (const auto& spec : *keys) is_key = is_key || spec.key == key;
+          if (is_key) continue;
+          const std::string line = kv.first.Mark().is_null() ? "" : ":" + std::to_string(kv.first.Mark().line + 1);
+          throw ConfigError(selector_set->second + ": " + prefix + key + ": not a key of " + section.name + " '" +
+                            choice + "' (" + (keys->empty() ? std::string("it has no other keys") : "known: " + known_keys(*keys)) +
+                            "); it is the file's (" + path + line +
+                            "): to replace the whole section, --set '" + section.name + "={" + section.selector +
+                            ": " + choice + "}'");
+        }
       ParamSet set = load_keys(src, node, prefix, *keys, section.selector);
       run_check(src, node, prefix, section.check_for(choice), set);
       SelectedSection picked{choice, set};
@@ -605,6 +787,11 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   for (const auto& section : schema) {
     if (section.name.empty()) {
       emit_set(out, section.keys, fixed[""]);
+      if (!sc.plugins.empty()) {
+        out << YAML::Key << "plugins" << YAML::Value << YAML::BeginSeq;
+        for (const auto& p : sc.plugins) out << YAML::DoubleQuoted << p;
+        out << YAML::EndSeq;
+      }
       continue;
     }
     out << YAML::Key << section.name << YAML::Value << YAML::BeginMap;

@@ -48,6 +48,7 @@ struct Scenario {
   std::string description;
   std::uint64_t seed = 1;
   double duration_s = 0.0;
+  std::vector<std::string> plugins;  // absolute paths of the plugin files it loaded (`plugins:`)
 
   std::string urdf_path;  // absolute
   RobotModel robot;
@@ -90,13 +91,22 @@ Override parse_override(const std::string& text);
 
 // Loads and validates a scenario. Every error is a ConfigError with one line
 // "FILE:LINE: key.path: what is wrong" (or "--set key=value: key.path: ..." for an override).
-Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
+// A file with a compare: list describes several runs: `entry` names the one to load (a file
+// with such a list and no entry is refused rather than run as its base alone).
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {},
+                       const std::string& entry = "");
 
 // A comparison: the runs of one scenario file's `compare:` list (each the base scenario with the
 // entry's sections replacing the base's; the entry's name names the run), or the file's one run
 // when it has no such list; and the paper's values to print beside ours (`paper_reference:`).
+//
+// Overrides are applied to each run after its entry's sections, so a run runs with the value
+// given. `--set key=value` reaches every run (and each must accept it: a key one run's controller
+// lacks is an error, not skipped); `--set NAME.key=value` reaches the run named NAME only.
 struct ComparePlan {
   std::vector<Scenario> runs;
+  // Per run, the indices (into the overrides given) of the overrides that reached it.
+  std::vector<std::vector<std::size_t>> applied_overrides;
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper_reference;
 };
 ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});

@@ -89,6 +89,116 @@ TEST(Compare, RefusesAMalformedSweep) {
   EXPECT_EQ(r.output, "--sweep reference.period_s: expected key.path=value1,value2,...\n");
 }
 
+// The value a run ran with, as its scenario.resolved.yaml says ("  k_rho: 0.1").
+std::string resolved_line(const std::filesystem::path& run_dir, const std::string& key) {
+  const std::string text = read_text(run_dir / "scenario.resolved.yaml");
+  const auto at = text.find("\n  " + key + ": ");
+  if (at == std::string::npos) return "";
+  return text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+}
+
+TEST(Compare, SweepOfOneRunsGainReachesThatRunAndOnlyIt) {
+  // Before the fix the compare entry's controller section replaced the swept value: both runs
+  // said k_rho 0.2 and were byte-identical, while sweep.csv claimed 0.1 and 0.4.
+  const auto dir = fresh_dir("compare_sweep_gain");
+  const auto r = run_cli("compare " + kTable1 + " --out " + dir.string() +
+                         " --quiet --no-plots --set duration_s=20 --sweep polar.controller.k_rho=0.1,0.3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(resolved_line(dir / "polar@0.1", "k_rho"), "  k_rho: 0.1");
+  EXPECT_EQ(resolved_line(dir / "polar@0.3", "k_rho"), "  k_rho: 0.3");
+  EXPECT_NE(read_text(dir / "polar@0.1" / "trajectory.csv"), read_text(dir / "polar@0.3" / "trajectory.csv"));
+  // The LQR run is not reached by the sweep: it runs once, under its own name.
+  EXPECT_TRUE(std::filesystem::exists(dir / "lqr" / "trajectory.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "lqr@0.1"));
+  const std::string csv = read_text(dir / "sweep.csv");
+  EXPECT_EQ(csv.rfind("name,polar.controller.k_rho,max_error_norm_m,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\npolar,0.1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\npolar,0.3,"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find("\nlqr"), std::string::npos) << csv;
+  // The lag of the polar law is about v_r / k_rho (tests/sim/paper_table1_test.cpp): three times
+  // the gain, a third of the lag (0.31 m against 0.10 m at v_r = 0.031 m/s), so less error.
+  auto max_error = [&](const std::string& prefix) {
+    const auto at = csv.find("\n" + prefix);
+    const auto start = csv.find(',', csv.find(',', at + 1) + 1) + 1;
+    return std::stod(csv.substr(start, csv.find(',', start) - start));
+  };
+  EXPECT_GT(max_error("polar,0.1,"), max_error("polar,0.3,"));
+}
+
+TEST(Compare, AGainGivenToEveryRunThatOneRunLacksIsAnErrorNamingTheRun) {
+  const auto dir = fresh_dir("compare_gain_everyone");
+  const auto r = run_cli("compare " + kTable1 + " --out " + (dir / "out").string() +
+                         " --quiet --sweep controller.k_rho=0.1,0.4");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output.rfind("--set controller.k_rho=0.1: controller.k_rho: unknown key (known: ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("(in compare run 'lqr'; to set it on some runs only, address them by name: "
+                          "--set polar.controller.k_rho=0.1)\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(Compare, SetOfAControllerKeyIsWhatEveryRunRunsWithAfterItsEntry) {
+  const auto dir = fresh_dir("compare_set_after_entry");
+  const std::string path = testing::write_text(dir / "two.yaml",
+                                               "duration_s: 2\ncompare:\n"
+                                               "  - {name: a, controller: {name: polar, k_rho: 0.2}}\n"
+                                               "  - {name: b, controller: {name: polar, k_rho: 0.5}}\n");
+  const auto r = run_cli("compare " + path + " --out " + (dir / "out").string() +
+                         " --quiet --no-plots --set controller.k_rho=0.3 --set b.controller.k_alpha=0.9");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(resolved_line(dir / "out" / "a", "k_rho"), "  k_rho: 0.3");
+  EXPECT_EQ(resolved_line(dir / "out" / "b", "k_rho"), "  k_rho: 0.3");
+  EXPECT_EQ(resolved_line(dir / "out" / "a", "k_alpha"), "  k_alpha: 0.39");  // the default
+  EXPECT_EQ(resolved_line(dir / "out" / "b", "k_alpha"), "  k_alpha: 0.9");
+}
+
+TEST(Compare, AnOverrideAddressedToNoRunIsAnError) {
+  const auto dir = fresh_dir("compare_unknown_run");
+  const auto r = run_cli("compare " + kTable1 + " --out " + (dir / "out").string() + " --set kanayama.controller.k_x=1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "--set kanayama.controller.k_x=1: kanayama: neither a scenario key nor a run of this "
+                      "comparison (runs: polar, lqr)\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(Compare, ARunNamedLikeAScenarioKeyIsRefused) {
+  const auto dir = fresh_dir("compare_run_named_key");
+  const std::string path =
+      testing::write_text(dir / "bad.yaml", "duration_s: 1\ncompare:\n  - {name: controller, controller: {name: polar}}\n");
+  const auto r = run_cli("compare " + path + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, path + ":3: compare[0].name: 'controller' is a scenario key; give the run another name\n");
+}
+
+TEST(Run, RefusesAFileWithACompareListUnlessAnEntryIsNamed) {
+  const auto dir = fresh_dir("run_compare_file");
+  auto r = run_cli("run " + kTable1 + " --out " + (dir / "all").string() + " --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, kTable1 + ":19: compare: this file compares 2 runs (polar, lqr): run them with `trackbench "
+                                "compare " + kTable1 + "`, or one of them with `--entry NAME`\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "all"));
+  r = run_cli("run " + kTable1 + " --entry lqr --out " + (dir / "lqr").string() + " --quiet --set duration_s=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(resolved_line(dir / "lqr", "name"), "  name: \"lqr_tracking\"");
+  r = run_cli("run " + kTable1 + " --entry nope --out " + (dir / "nope").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, kTable1 + ":19: compare: --entry nope: no run of this name (runs: polar, lqr)\n");
+}
+
+TEST(Run, SettingASectionsSelectorSaysHowToReplaceTheWholeSection) {
+  const std::string circle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+  const auto dir = fresh_dir("run_selector_override");
+  auto r = run_cli("run " + circle + " --out " + (dir / "a").string() + " --set inner_loop.name=none");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "--set inner_loop.name=none: inner_loop.q: not a key of inner_loop 'none' (it has no other keys); "
+                      "it is the file's (" + circle + ":30): to replace the whole section, --set 'inner_loop={name: none}'\n");
+  r = run_cli("run " + circle + " --out " + (dir / "b").string() + " --quiet --set duration_s=1 --set 'inner_loop={name: none}'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "b" / "scenario.resolved.yaml").find("inner_loop:\n  name: \"none\"\n"), std::string::npos);
+}
+
 TEST(LqrCommand, PrintsTheServoGainBesideThePapersK) {
   const auto r = run_cli("lqr --model models/motor_paper.yaml --servo --q 0.98 --r 30.2");
   ASSERT_EQ(r.exit_code, 0) << r.output;

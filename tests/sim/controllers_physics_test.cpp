@@ -24,7 +24,7 @@ struct Case {
 
 double settled_max_error(const Case& c, double* max_v_ref) {
   const Scenario sc = load_scenario(std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/" + c.scenario,
-                                    {{"controller", std::string("{name: ") + c.controller + "}"}});
+                                    {}, c.controller);  // the compare entry of that name
   Simulation sim(sc);
   double worst = 0.0;
   *max_v_ref = 0.0;

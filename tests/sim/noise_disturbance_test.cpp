@@ -60,10 +60,10 @@ TEST(Noise, PolarOnThePaperCircleStaysNearItsLagWithCentimetreNoise) {
 
 double peak_error_after_push(double force_N, double* final_error) {
   // Kanayama on the line at 0.2 m/s, pushed sideways for 0.3 s at t = 10 s.
-  const Scenario sc = load_scenario(kScenarios + "line.yaml", {{"controller", "{name: kanayama}"},
-                                                               {"disturbance.push_start_s", "10"},
+  const Scenario sc = load_scenario(kScenarios + "line.yaml", {{"disturbance.push_start_s", "10"},
                                                                {"disturbance.push_duration_s", "0.3"},
-                                                               {"disturbance.push_force_N", "[0, " + std::to_string(force_N) + "]"}});
+                                                               {"disturbance.push_force_N", "[0, " + std::to_string(force_N) + "]"}},
+                                    "kanayama");
   Simulation sim(sc);
   double peak = 0.0;
   TickRecord r;
