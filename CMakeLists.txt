@@ -66,6 +66,7 @@ add_subdirectory(apps)
 
 if(TRACKBENCH_BUILD_TESTS)
   enable_testing()
+  add_subdirectory(examples/plugin)
   add_subdirectory(tests)
 endif()
 if(TRACKBENCH_BUILD_BENCH)

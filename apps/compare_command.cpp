@@ -119,10 +119,10 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (!errors[i].empty()) throw std::runtime_error("run '" + runs[i].name + "': " + errors[i]);
   // A run the HIL watchdog stopped is still compared (its figures are what happened), but said.
-  bool any_fault = false;
+  bool any_fault = false, any_stopped = false;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (results[i].status == "completed") continue;
-    any_fault = true;
+    (results[i].status == "fault" ? any_fault : any_stopped) = true;
     std::fprintf(stderr, "trackbench compare: run '%s' ended with status %s: %s\n", runs[i].name.c_str(),
                  results[i].status.c_str(), results[i].message.c_str());
   }
@@ -211,7 +211,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
         "\"max norm of error vector\"; max_error_norm_m is the true maximum over time of the error norm.\n";
   write_file_atomically(out_dir, "comparison.md", md);
   if (!quiet) std::printf("%s\nresults in %s\n", md.c_str(), out_dir.c_str());
-  return any_fault ? 3 : 0;
+  return any_stopped ? 4 : any_fault ? 3 : 0;
 }
 
 }  // namespace trackbench

@@ -7,6 +7,9 @@
 //       the file, line and key); nothing has been written
 //   3   hardware in the loop: the board could not be armed, or the link watchdog stopped the
 //       run (the message says which; outputs are written unless the arm failed)
+//   4   the run stopped early: the controller failed (a Python exception, a wrong return type,
+//       a non-finite command) or the robot's state went non-finite; the message says which and
+//       at which tick, and the outputs up to that tick are written with that status
 //   129 stopped by SIGHUP (the terminal closed), 130 by SIGINT (Ctrl-C), 143 by SIGTERM (kill):
 //       128 + the signal's number, as a shell reports a signal. The run stops at the next tick
 //       the same way for all three: a HIL board is sent DISARM, the temporaries are removed and
@@ -81,6 +84,10 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
   if (result.status == "fault") {
     std::cerr << "trackbench: " << result.message << "\n";
     return 3;
+  }
+  if (result.status == "controller_error" || result.status == "non_finite") {
+    std::cerr << "trackbench: " << result.message << "; outputs up to that tick in " << out_dir << "\n";
+    return 4;
   }
   if (!quiet) {
     double max_err = 0, rtf = 0;

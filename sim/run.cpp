@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -86,6 +87,30 @@ class Progress {
 };
 
 
+// What is not finite in a tick's record ("x = nan, wl = inf"), or "" when everything is. A pose
+// left blank on purpose (a real robot without odometry) does not count.
+std::string non_finite_state(const TickRecord& r) {
+  std::string bad;
+  const auto check = [&bad](const char* name, double v) {
+    if (std::isfinite(v)) return;
+    bad += (bad.empty() ? "" : ", ") + std::string(name) + " = " + (std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+  };
+  if (r.has_pose) {
+    check("x", r.pose.x);
+    check("y", r.pose.y);
+    check("theta", r.pose.theta);
+  }
+  check("x_ref", r.reference.pose.x);
+  check("y_ref", r.reference.pose.y);
+  check("wl", r.wheels.left);
+  check("wr", r.wheels.right);
+  check("ul", r.u.left);
+  check("ur", r.u.right);
+  check("tau_l", r.torque.left);
+  check("tau_r", r.torque.right);
+  return bad;
+}
+
 }  // namespace
 
 const char* trajectory_csv_header() {
@@ -138,7 +163,22 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       result.status = "interrupted";
       break;
     }
-    TickRecord rec = sim.tick();
+    TickRecord rec;
+    try {
+      rec = sim.tick();
+    } catch (const ControllerFailure& e) {
+      // The failed tick changed nothing (the controller runs before the plant): the outputs hold
+      // every tick before it.
+      result.status = "controller_error";
+      result.message = e.what();
+      break;
+    }
+    if (const std::string bad = non_finite_state(rec); !bad.empty()) {
+      result.status = "non_finite";
+      result.message = "the robot's state went non-finite at tick " + std::to_string(rec.k) + " (t = " +
+                       number_to_text(rec.t) + " s): " + bad + "; the outputs stop at the tick before";
+      break;
+    }
     hil.annotate(rec);
     metrics.add(rec);
     if (csv) {

@@ -28,9 +28,11 @@ struct RunOptions {
 struct RunResult {
   // "completed"; "interrupted" (stop flag: no outputs are left); "fault" (hardware in the loop:
   // the board could not be armed, or the watchdog latched and the run stopped at that tick; the
-  // outputs up to that tick are written, with this status).
+  // outputs up to that tick are written, with this status); "controller_error" (the controller
+  // raised, returned the wrong type or a non-finite command) and "non_finite" (the robot's state
+  // went NaN or infinite): the run stops at that tick and the outputs hold the ticks before it.
   std::string status;
-  std::string message;  // one line when status is "fault": what failed, and when
+  std::string message;  // one line when status is not "completed": what failed, and when
   MetricList metrics;  // tracking metrics, then final pose and run figures
   std::int64_t ticks = 0;
   double wall_time_s = 0.0;

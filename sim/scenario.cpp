@@ -465,11 +465,12 @@ Scenario load_run(const ScenarioFile& f, std::size_t index, const std::vector<Ov
   std::string run_name;
   if (f.list.IsDefined()) {
     const YAML::Node entry = f.list[index];
+    // The base's keys that the entry does not give, then the entry's own (key nodes kept, so
+    // that messages keep their lines; yaml-cpp compares node keys by identity, not by text).
     YAML::Node merged(YAML::NodeType::Map);
-    for (const auto& kv : root) merged[kv.first] = kv.second;
-    for (const auto& kv : entry)
-      if (kv.first.Scalar() != "name") merged[kv.first] = kv.second;
-    merged["name"] = child_of(entry, "name");
+    for (const auto& kv : root)
+      if (kv.first.Scalar() != "name" && !child_of(entry, kv.first.Scalar()).IsDefined()) merged[kv.first] = kv.second;
+    for (const auto& kv : entry) merged[kv.first] = kv.second;
     root = merged;
     run_name = f.names[index];
   }
@@ -584,7 +585,13 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
       const YAML::Node p = plugins[i];
       const std::string key = "plugins[" + std::to_string(i) + "]";
       if (!p.IsScalar() || p.Scalar().empty()) src.fail(p, key, "expected a file name, got " + describe(p));
-      const std::string file = resolve_path(src, p, key, p.Scalar());
+      // Files named in the scenario are relative to it; in --set, to where the command runs.
+      const bool from_command_line = src.overrides.count("plugins") != 0;
+      std::error_code ec;
+      const fs::path given(p.Scalar());
+      const std::string file = from_command_line && given.is_relative() && fs::is_regular_file(given, ec)
+                                   ? fs::weakly_canonical(fs::absolute(given)).string()
+                                   : resolve_path(src, p, key, p.Scalar());
       try {
         load_plugin(file);
       } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 #include "sim/simulation.h"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <stdexcept>
 
 namespace trackbench {
@@ -10,6 +12,22 @@ namespace {
 double clamp_abs(double v, double limit, bool& hit) {
   if (std::abs(v) > limit) hit = true;
   return std::clamp(v, -limit, limit);
+}
+
+// "v = nan" for each non-finite number of the command that is used, or "".
+std::string non_finite_command(const Command& cmd) {
+  std::string bad;
+  const auto check = [&bad](const char* name, double v) {
+    if (!std::isfinite(v)) bad += (bad.empty() ? "" : ", ") + std::string(name) + " = " + format_value(v);
+  };
+  if (cmd.kind == Command::Kind::kTwist) {
+    check("v", cmd.twist.v);
+    check("omega", cmd.twist.omega);
+  } else {
+    check("left", cmd.wheels.left);
+    check("right", cmd.wheels.right);
+  }
+  return bad;
 }
 
 }  // namespace
@@ -74,8 +92,16 @@ TickRecord Simulation::tick() {
   obs.wheel_speeds = m.wheel_speeds;
   if (scenario_.noise.any()) add_noise(obs);
 
-  // 3. Controller.
-  const Command cmd = controller_->step(obs);
+  // 3. Controller. A failure or a non-finite command stops the run here, before the plant moves.
+  Command cmd;
+  try {
+    cmd = controller_->step(obs);
+  } catch (const ControllerFailure& e) {
+    throw ControllerFailure(std::string(e.what()) + " at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
+  }
+  if (const std::string bad = non_finite_command(cmd); !bad.empty())
+    throw ControllerFailure("controller '" + scenario_.controller.choice + "' returned a non-finite command (" + bad +
+                            ") at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
 
   // 4. Inverse kinematics (paper eqs 16, 17) and the wheel-speed clamp.
   WheelSpeeds desired = cmd.kind == Command::Kind::kTwist ? inverse_kinematics(geometry, cmd.twist) : cmd.wheels;

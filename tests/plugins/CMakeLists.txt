@@ -1,0 +1,24 @@
+# Plugins that fail on purpose, next to the example plugin (examples/plugin) that works.
+add_library(test_plugin_old_abi MODULE ${PROJECT_SOURCE_DIR}/examples/plugin/polar_plugin.cpp)
+target_link_libraries(test_plugin_old_abi PRIVATE trackbench::plugins)
+target_compile_definitions(test_plugin_old_abi PRIVATE
+  "TRACKBENCH_PLUGIN_ABI=\"trackbench 0.0.1, plugin interface 1, libstdc++ cxx11 ABI 1\"")
+add_library(test_plugin_clash MODULE fixtures/clash_plugin.cpp)
+target_link_libraries(test_plugin_clash PRIVATE trackbench::plugins)
+add_library(test_plugin_no_entry MODULE fixtures/no_entry_point.cpp)
+add_library(test_plugin_nan MODULE fixtures/nan_plugin.cpp)
+target_link_libraries(test_plugin_nan PRIVATE trackbench::plugins)
+foreach(t test_plugin_old_abi test_plugin_clash test_plugin_no_entry test_plugin_nan)
+  set_target_properties(${t} PROPERTIES PREFIX "")
+endforeach()
+
+trackbench_add_test(plugin_tests SOURCES plugin_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(plugin_tests trackbench polar_plugin test_plugin_old_abi test_plugin_clash test_plugin_no_entry test_plugin_nan)
+target_include_directories(plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(plugin_tests PRIVATE
+  TRACKBENCH_EXE="$<TARGET_FILE:trackbench>"
+  EXAMPLE_PLUGIN="$<TARGET_FILE:polar_plugin>"
+  OLD_ABI_PLUGIN="$<TARGET_FILE:test_plugin_old_abi>"
+  CLASH_PLUGIN="$<TARGET_FILE:test_plugin_clash>"
+  NO_ENTRY_PLUGIN="$<TARGET_FILE:test_plugin_no_entry>"
+  NAN_PLUGIN="$<TARGET_FILE:test_plugin_nan>")
