@@ -14,3 +14,14 @@ out="$("$work/build/consumer" "$source_dir/scenarios/paper/circle_polar.yaml")"
 echo "$out"
 # 200 s at 10 ms, and v = r (wl + wr) / 2 = 0.06 * 5 = 0.3 m/s for the URDF's wheels.
 [ "$out" = "circle_polar 20000 0.300" ]
+
+# The example controller plugin, built out of tree against the installed package, loaded by the
+# installed program: its polar law gives the built-in's trajectory byte for byte.
+cmake -S "$source_dir/examples/plugin" -B "$work/plugin" "${generator[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake --build "$work/plugin" >/dev/null
+"$work/prefix/bin/trackbench" run "$source_dir/examples/plugin/circle_plugin_polar.yaml" --quiet --set duration_s=20 \
+  --set "plugins=[$work/plugin/polar_plugin.so]" --out "$work/runs/plugin"
+"$work/prefix/bin/trackbench" run "$source_dir/scenarios/paper/circle_polar.yaml" --quiet --set duration_s=20 \
+  --out "$work/runs/builtin"
+cmp "$work/runs/plugin/trajectory.csv" "$work/runs/builtin/trajectory.csv"
+echo "out-of-tree plugin: trajectory.csv identical to the built-in polar's ($(wc -l < "$work/runs/plugin/trajectory.csv") lines)"
