@@ -28,6 +28,7 @@
 #include "apps/plot_command.h"
 #include "controllers/lqr_report.h"
 #include "core/error.h"
+#include "plugins/loader.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -165,6 +166,9 @@ int main(int argc, char** argv) {
   lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")->check(CLI::PositiveNumber);
 
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
+  std::vector<std::string> key_plugins;
+  keys->add_option("--plugin", key_plugins, "also document the controllers and inner loops of a plugin file "
+                                            "(.so or .py; repeatable)");
 
   std::string bench_scenario = "scenarios/default.yaml";
   int repeats = 3;
@@ -205,6 +209,15 @@ int main(int argc, char** argv) {
     }
     if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
     if (*keys) {
+      for (const auto& file : key_plugins) {
+        std::error_code ec;
+        if (!fs::is_regular_file(file, ec)) throw ConfigError("--plugin " + file + ": no such file");
+        try {
+          load_plugin(fs::weakly_canonical(fs::absolute(file)).string());
+        } catch (const std::exception& e) {
+          throw ConfigError("--plugin " + file + ": " + e.what());
+        }
+      }
       std::cout << scenario_keys_markdown();
       return 0;
     }

@@ -212,7 +212,14 @@ std::string scenario_keys_markdown() {
         "out of range or a missing file stops the run before any output is written, with one line "
         "`FILE:LINE: key.path: message` and exit code 2. Any key can be overridden from the command "
         "line with `--set key.path=value` (the value is read as YAML, so `--set reference.center=[1,2]` "
-        "works). Numbers must be finite.\n\n";
+        "works). Numbers must be finite. In a file with a `compare:` list, `--set key=value` reaches "
+        "every run after its entry's sections (each run must accept the key) and `--set NAME.key=value` "
+        "only the run named NAME.\n\n"
+     << "`plugins` (top level): a list of files that add controllers and inner loops, C++ plugin "
+        "libraries (`.so`, plugins/plugin.h) and Python files (`.py`); paths are relative to the "
+        "scenario's folder (given with `--set`, to the working folder). Their entries are named like "
+        "the built-ins below, and their keys are validated and documented the same way: "
+        "`trackbench keys --plugin FILE`. See docs/writing-a-controller.md.\n\n";
   for (const auto& section : scenario_schema()) {
     const std::string prefix = section.name.empty() ? "" : section.name + ".";
     md << "## " << (section.name.empty() ? "top level" : "`" + section.name + "`") << "\n\n" << section.doc << "\n\n";
@@ -235,6 +242,27 @@ std::string scenario_keys_markdown() {
       md << "\n";
     }
   }
+  // Entries added by the plugins loaded in this process (`trackbench keys --plugin FILE`).
+  const auto added_section = [&md](const std::string& prefix, const char* title, const std::vector<std::string>& names,
+                                   const auto& find) {
+    bool any = false;
+    for (const auto& name : names) {
+      const auto* e = find(name);
+      if (!e || e->origin.empty()) continue;
+      if (!any) md << "## " << title << " from plugins\n\n";
+      any = true;
+      md << "### " << prefix << "name: " << name << "\n\nFrom `" << e->origin << "`. " << e->summary << "\n\n";
+      if (e->params.empty()) {
+        md << "No further keys.\n\n";
+        continue;
+      }
+      md << "| key | type | unit | default | rule | meaning |\n|---|---|---|---|---|---|\n";
+      for (const auto& k : e->params) md << markdown_row(prefix + k.key, k);
+      md << "\n";
+    }
+  };
+  added_section("controller.", "Controllers", controller_names(), find_controller);
+  added_section("inner_loop.", "Inner loops", wheel_loop_names(), find_wheel_loop);
   return md.str();
 }
 

@@ -137,6 +137,21 @@ TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBef
   EXPECT_EQ(metrics.find("null"), std::string::npos) << metrics;
 }
 
+TEST(Plugin, KeysDocumentsAPluginsControllersAndInnerLoopsLikeBuiltIns) {
+  const auto r = run_cli(std::string("keys --plugin ") + EXAMPLE_PLUGIN);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("## Controllers from plugins\n\n### controller.name: plugin_polar\n\nFrom `" +
+                          std::string(EXAMPLE_PLUGIN) + "`."),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("| `controller.k_rho` | number | 1/s | `0.2` |"), std::string::npos);
+  EXPECT_NE(r.output.find("### inner_loop.name: plugin_p"), std::string::npos);
+  EXPECT_NE(r.output.find("| `inner_loop.k_p` | number |  | `0.5` | in [0, 10] |"), std::string::npos) << r.output;
+  const auto bad = run_cli("keys --plugin /nonexistent.so");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.output, "--plugin /nonexistent.so: no such file\n");
+}
+
 TEST(Plugin, APluginGivenWithSetIsFoundFromTheWorkingFolder) {
   // In the scenario a path is relative to the scenario's folder; on the command line, to the
   // folder the command runs in.
