@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
          corrupt_pct = 0, stall_after_s = -1, stall_for_s = 0.5, stop_after_s = -1;
   std::uint64_t seed = 1;
   double duration_s = 60.0;
+  double session_timeout_s = 1.0;
   bool no_odometry = false;
   std::uint32_t counts_per_rev = 2048;
 
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--peer", peer_address, "the testbed's IPv4 address")->capture_default_str();
   app.add_option("--peer-port", peer_port,
-                 "the testbed's UDP port; 0: learn it from the first valid ARM")
+                 "the testbed's UDP port; 0: the sender of the ARM that starts a session")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   app.add_option("--controller", controller, "controller_on_board: registry name")
@@ -65,6 +66,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the fault injector")->capture_default_str();
   app.add_option("--duration", duration_s, "exit after this long [s]")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--session-timeout", session_timeout_s,
+                 "a session ends after this long without a valid datagram from its testbed [s]")
+      ->check(CLI::Range(0.01, 3600.0))
       ->capture_default_str();
   app.add_flag("--no-odometry", no_odometry, "plant_on_board: send NaN ('none') as odometry pose");
   app.add_option("--counts-per-rev", counts_per_rev, "plant_on_board: encoder resolution")
@@ -93,6 +98,8 @@ int main(int argc, char** argv) {
   c.faults.stop_after_s = stop_after_s;
   c.seed = seed;
   c.duration_s = duration_s;
+  c.session_timeout_s = session_timeout_s;
+  c.log = [](const std::string& line) { std::cerr << line << std::endl; };
   c.odometry = !no_odometry;
   c.counts_per_rev = counts_per_rev;
 

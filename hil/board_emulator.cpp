@@ -35,6 +35,8 @@ std::string BoardSummary::line(BoardMode mode) const {
     << link.malformed << ", wrong peer " << link.wrong_peer << ", lost " << link.lost
     << "), states " << states << ", commands in/out " << commands_received << "/" << commands_sent
     << ", encoders " << encoders_sent << ", heartbeats " << heartbeats_sent << ", arms " << arms
+    << ", disarms " << disarms << ", sessions " << sessions << ", arms refused (busy) "
+    << arms_refused_busy << ", sequence anomalies " << link.seq_anomalies
     << ", watchdog trips " << link.faults << (link.fault_latched ? " (latched)" : "")
     << "; injected: dropped " << injected.dropped << ", duplicated " << injected.duplicated
     << ", reordered " << injected.reordered << ", corrupted " << injected.corrupted
@@ -116,6 +118,37 @@ struct BoardEmulator::Impl {
 
   bool learned_peer() const { return supervisor.config().peer.port != 0; }
 
+  void log(const std::string& line) const {
+    if (config.log) config.log(line);
+  }
+
+  // May `from` start a session? The configured address, and port unless that is 0 (any).
+  bool may_start_session(const Endpoint& from) const {
+    return from.address == config.peer.address && (config.peer.port == 0 || from.port == config.peer.port);
+  }
+
+  void start_session(const Endpoint& from, double t) {
+    session_live = true;
+    last_peer_traffic_s = t;
+    ++summary.sessions;
+    supervisor.set_peer(from);
+    supervisor.forget_sequence();  // a new testbed counts from 1
+    log("board-emu: session with " + to_string(from) + " started");
+  }
+
+  // DISARM, or silence: motors to zero, and the board is free for the next ARM. The peer is
+  // kept until the next session starts, so an answer still held by the fault injector (the
+  // DISARM's ACK behind a delay) reaches it.
+  void end_session(const std::string& why) {
+    if (!session_live) return;
+    log("board-emu: session with " + to_string(supervisor.config().peer) + " ended: " + why);
+    session_live = false;
+    armed = false;
+    watchdog_pending = false;
+    command = WheelCommandMessage{};
+    supervisor.disarm();
+  }
+
   ArmState arm_state() const {
     if (!armed) return ArmState::kDisarmed;
     return supervisor.faulted() ? ArmState::kFaulted : ArmState::kArmed;
@@ -123,16 +156,29 @@ struct BoardEmulator::Impl {
 
   void handle(const UdpSocket::Received& r, const std::uint8_t* bytes) {
     const Decoded d = r.datagram_size > r.size ? oversized(r.datagram_size) : decode(bytes, r.size);
-    // A board configured without its peer's port locks onto the first valid ARM's sender.
-    if (!learned_peer() && d.ok() && d.message.header.type == MessageType::kArm)
-      supervisor.set_peer(r.from);
-    // An ARM from the peer is heard whatever its sequence number: a testbed that restarted
-    // counts from 1 again, and the ARM is what starts a new sequence (docs/hil-protocol.md).
-    if (d.ok() && d.message.header.type == MessageType::kArm && r.from == supervisor.config().peer)
-      supervisor.forget_sequence();
     const double t = now_s();
+    const bool is_arm = d.ok() && d.message.header.type == MessageType::kArm;
+    if (is_arm && !session_live && may_start_session(r.from)) start_session(r.from, t);
+    // An ARM from the session's peer is heard whatever its sequence number: a testbed that
+    // restarted on the same port counts from 1 again, and the ARM starts a new sequence.
+    if (is_arm && session_live && r.from == supervisor.config().peer) supervisor.forget_sequence();
+    if (is_arm && session_live && r.from != supervisor.config().peer) {
+      // Silently: an ACK would tell the intruder nothing it may act on; its own arm times out.
+      if (summary.arms_refused_busy++ < 10)
+        log("board-emu: ARM from " + to_string(r.from) + " ignored: the session with " +
+            to_string(supervisor.config().peer) + " is live");
+    }
     if (supervisor.on_datagram(r.from, d, t) != LinkSupervisor::Verdict::kAccepted) return;
+    if (session_live) last_peer_traffic_s = t;
     const Message& m = d.message;
+    // The watchdog starts with the first command (plant_on_board) or state after the ARM, as the
+    // testbed's does: until then the motors are at zero anyway.
+    if (watchdog_pending && m.header.type == supervisor.config().feed) {
+      watchdog_pending = false;
+      supervisor.arm(t);
+      log("board-emu: session with " + to_string(r.from) + " running: first " + to_string(m.header.type) +
+          " after the ARM");
+    }
     if (const auto* a = std::get_if<ArmMessage>(&m.payload)) {
       AckMessage ack{MessageType::kArm, m.header.sequence, a->token, AckResult::kAccepted};
       if (!(a->watchdog_timeout_s > 0.0 && a->watchdog_timeout_s <= 10.0)) {
@@ -140,17 +186,18 @@ struct BoardEmulator::Impl {
       } else {
         ++summary.arms;
         supervisor.set_timeout_s(a->watchdog_timeout_s);
-        supervisor.arm(t);
+        supervisor.disarm();  // clears nothing yet: the first command starts the watchdog
+        watchdog_pending = true;
         armed = true;
         reset_controller = true;
         command = WheelCommandMessage{};
+        log("board-emu: session with " + to_string(r.from) + " armed");
       }
       send(ack);
     } else if (const auto* dis = std::get_if<DisarmMessage>(&m.payload)) {
       ++summary.disarms;
-      armed = false;
-      supervisor.disarm();
       send(AckMessage{MessageType::kDisarm, m.header.sequence, dis->token, AckResult::kAccepted});
+      end_session("DISARM");
     } else if (const auto* s = std::get_if<StateMessage>(&m.payload)) {
       ++summary.states;
       if (config.mode == BoardMode::kControllerOnBoard && armed) answer_state(*s, m.header.sequence);
@@ -223,6 +270,9 @@ struct BoardEmulator::Impl {
   std::uint32_t applied_sequence = 0;
   std::uint32_t sequence = 0;
   bool armed = false;
+  bool watchdog_pending = false;  // ARMed: the first feed datagram starts the watchdog
+  bool session_live = false;
+  double last_peer_traffic_s = 0.0;
   bool reset_controller = true;
   Clock::time_point epoch = Clock::now();
   BoardSummary summary;
@@ -260,6 +310,11 @@ BoardSummary BoardEmulator::run() {
     const auto r = s.socket.receive_until(buffer.data(), buffer.size(), s.at(wake_s));
     if (r.status == UdpSocket::Status::kDatagram) s.handle(r, buffer.data());
     const double t = s.now_s();
+    if (s.session_live && t - s.last_peer_traffic_s > config_.session_timeout_s) {
+      std::ostringstream why;
+      why << "no valid datagram for " << config_.session_timeout_s << " s";
+      s.end_session(why.str());
+    }
     s.flush(t);
     if (t >= next_heartbeat_s) {
       ++s.summary.heartbeats_sent;

@@ -6,10 +6,18 @@
 //    own watchdog on the commands (safe stop, latched until the next ARM) as a robot must have.
 // Faults (loss, delay, jitter, duplication, reordering, corruption, stall, stop) are injected on
 // its send path. The class runs in a thread of a test process: bind port 0, read local_endpoint().
+//
+// Sessions: it serves one testbed at a time, for as many runs as it lives. An ARM from the
+// configured peer address (and port, unless it is 0) while no session is live starts a session
+// bound to that sender's address and port; from then on only that endpoint is heard, so a
+// second process's ARM (or DISARM, or anything) cannot take the board over. The session ends at
+// the peer's DISARM or after session_timeout_s without a valid datagram from it (a testbed that
+// was killed): the motors go to zero and the next ARM from anyone allowed starts a new session.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,8 +42,10 @@ MotorModelParams paper_motor_params();
 struct BoardEmulatorConfig {
   BoardMode mode = BoardMode::kControllerOnBoard;
   Endpoint bind{0x7F000001u, 0};
-  // The testbed. Port 0: the sender of the first valid ARM becomes the peer (then fixed).
+  // The testbed. Port 0: the sender of the ARM that starts a session is the peer (until the
+  // session ends); otherwise only that port may start one.
   Endpoint peer{0x7F000001u, 0};
+  double session_timeout_s = 1.0;  // a live session with no valid datagram for this long ends
   std::string controller = "polar";              // controller_on_board: registry name
   std::optional<ParamSet> controller_params;     // empty: the controller's defaults
   DiffDriveGeometry geometry;
@@ -48,12 +58,16 @@ struct BoardEmulatorConfig {
   std::uint64_t seed = 1;
   double duration_s = 60.0;                      // run() returns after this long at the latest
   double heartbeat_period_s = 0.1;
+  // One line per session event ("session with 127.0.0.1:40000 armed", "... running: first STATE
+  // after the ARM", "... ended: DISARM") and per ARM ignored because a session is live (the
+  // first 10). Empty: silent.
+  std::function<void(const std::string&)> log;
 };
 
 struct BoardSummary {
   double elapsed_s = 0.0;
   std::uint64_t states = 0, commands_received = 0, commands_sent = 0, encoders_sent = 0,
-                heartbeats_sent = 0, arms = 0, disarms = 0;
+                heartbeats_sent = 0, arms = 0, disarms = 0, sessions = 0, arms_refused_busy = 0;
   LinkStats link;       // what the board saw of the testbed
   FaultCounts injected; // what the fault injector did to the board's datagrams
   std::string line(BoardMode mode) const;  // the one-line summary printed by the CLI

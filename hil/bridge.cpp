@@ -134,6 +134,10 @@ BoardBridge::BoardBridge(const BridgeConfig& config)
       supervisor_(link_config(config)),
       epoch_(Clock::now()) {
   if (config_.mode == HilMode::kOff) throw std::invalid_argument("hil: BoardBridge with mode off");
+  // Only the board's datagrams reach this socket: the kernel drops every other sender's before
+  // they are queued, so a local process can neither flood the queue nor be read at all. The
+  // supervisor still checks the source, for a socket that is not connected (the emulator's).
+  socket_.connect_to(config_.board);
   if (config_.pacing == Pacing::kWallClock)
     pacer_ = std::make_unique<Pacer>(std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(config_.period_s)));
@@ -177,17 +181,24 @@ std::optional<Message> BoardBridge::receive_one(Clock::time_point deadline, bool
   if (verdict == LinkSupervisor::Verdict::kVersionMismatch ||
       verdict == LinkSupervisor::Verdict::kMalformed)
     last_problem_ = "from " + to_string(r.from) + ": " + describe(d);
+  if (verdict == LinkSupervisor::Verdict::kSequenceAnomaly)
+    last_problem_ = "from " + to_string(r.from) + ": sequence " +
+                    std::to_string(d.message.header.sequence) + " jumps more than " +
+                    std::to_string(kSequenceJumpLimit) + " from the newest accepted: dropped";
   if (verdict != LinkSupervisor::Verdict::kAccepted) return std::nullopt;
   return d.message;
 }
 
 BoardBridge::Clock::time_point BoardBridge::begin_tick() {
-  if (pacer_) {
-    const auto start = pacer_->wait_next();
-    supervisor_.set_deadline_misses(pacer_->missed_deadlines());
-    return start;
+  const auto start = pacer_ ? pacer_->wait_next() : Clock::now();
+  if (pacer_) supervisor_.set_deadline_misses(pacer_->missed_deadlines());
+  // The watchdog starts with the first exchange after the ACK, not at the ACK: whatever the
+  // caller does between arm() and its first tick is not time the board failed to answer.
+  if (watchdog_pending_) {
+    watchdog_pending_ = false;
+    supervisor_.arm(now_s());
   }
-  return Clock::now();
+  return start;
 }
 
 BoardBridge::ArmOutcome BoardBridge::arm() {
@@ -218,7 +229,7 @@ BoardBridge::ArmOutcome BoardBridge::arm() {
       if (ack->result != AckResult::kAccepted)
         return {false, "hil: board " + to_string(config_.board) + " refused ARM (result " +
                            std::to_string(static_cast<std::uint32_t>(ack->result)) + ")"};
-      supervisor_.arm(now_s());
+      watchdog_pending_ = true;  // armed: the watchdog starts with the first exchange
       held_command_ = WheelCommandMessage{};
       return {true, ""};
     }
@@ -229,6 +240,7 @@ BoardBridge::ArmOutcome BoardBridge::arm() {
 }
 
 void BoardBridge::disarm() {
+  watchdog_pending_ = false;
   supervisor_.disarm();
   send(DisarmMessage{arm_token_, 0});
   const auto end = Clock::now() + std::chrono::milliseconds(200);

@@ -70,7 +70,8 @@ class BoardBridge {
  public:
   using Clock = std::chrono::steady_clock;
 
-  // Binds the local socket (throws std::runtime_error naming the endpoint if it cannot).
+  // Binds the local socket and connects it to the board, so the kernel delivers only the
+  // board's datagrams (throws std::runtime_error naming the endpoint if it cannot).
   explicit BoardBridge(const BridgeConfig& config);
   Endpoint local_endpoint() const { return socket_.local_endpoint(); }
 
@@ -80,6 +81,7 @@ class BoardBridge {
   };
   // The explicit (re-)arm handshake: ARM until the board's ACK (resent every 100 ms, for at
   // most arm_timeout_s). Clears a latched fault. A board of another protocol version is refused.
+  // The watchdog starts with the first exchange() after it, so call it right before the loop.
   ArmOutcome arm();
   // Best effort: DISARM, and up to 0.2 s for its ACK. Commands are zero from here on.
   void disarm();
@@ -109,6 +111,7 @@ class BoardBridge {
   Clock::time_point epoch_;
   std::uint32_t sequence_ = 0;
   std::uint32_t arm_token_ = 0;
+  bool watchdog_pending_ = false;  // ACKed: the next exchange starts the watchdog
   std::uint32_t last_sent_sequence_ = 0;
   WheelCommandMessage held_command_;
   std::optional<EncoderMessage> latest_encoder_;

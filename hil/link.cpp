@@ -63,6 +63,7 @@ std::vector<std::pair<std::string, double>> flat_metrics(const LinkStats& s) {
       {"hil_packets_malformed", count(s.malformed)},
       {"hil_version_mismatch", count(s.version_mismatch)},
       {"hil_packets_wrong_peer", count(s.wrong_peer)},
+      {"hil_seq_anomalies", count(s.seq_anomalies)},
       {"hil_rtt_count", count(s.rtt_s.count)},
       {"hil_rtt_median_ms", ms(s.rtt_s.median)},
       {"hil_rtt_p99_ms", ms(s.rtt_s.p99)},
@@ -104,6 +105,7 @@ const char* to_string(LinkSupervisor::Verdict v) {
     case LinkSupervisor::Verdict::kWrongPeer: return "wrong peer";
     case LinkSupervisor::Verdict::kDuplicate: return "duplicate";
     case LinkSupervisor::Verdict::kReordered: return "reordered";
+    case LinkSupervisor::Verdict::kSequenceAnomaly: return "sequence anomaly";
   }
   return "?";
 }
@@ -119,9 +121,18 @@ LinkSupervisor::Verdict LinkSupervisor::classify_sequence(std::uint32_t seq) {
   }
   // Serial-number arithmetic (RFC 1982): correct across the 2^32 wrap.
   const auto ahead = static_cast<std::int32_t>(seq - newest_);
+  constexpr auto kLimit = static_cast<std::int32_t>(kSequenceJumpLimit);
+  if (ahead > kLimit || ahead < -kLimit) {
+    ++stats_.seq_anomalies;  // not the peer's counter: the baseline stays where it was
+    return Verdict::kSequenceAnomaly;
+  }
   if (ahead > 0) {
     const auto step = static_cast<std::uint32_t>(ahead);
-    stats_.lost += step - 1;  // the ones skipped, until (if ever) they turn up late
+    // The ones skipped, until (if ever) they turn up late; a malformed datagram that arrived in
+    // the meantime was one of them.
+    const std::uint64_t absorbed = std::min<std::uint64_t>(step - 1, unclaimed_malformed_);
+    unclaimed_malformed_ -= absorbed;
+    stats_.lost += step - 1 - absorbed;
     seen_ = step >= 64 ? 0 : seen_ << step;
     seen_ |= 1;
     newest_ = seq;
@@ -161,18 +172,23 @@ void LinkSupervisor::match_ack(std::uint32_t ack, double now_s) {
 LinkSupervisor::Verdict LinkSupervisor::on_datagram(const Endpoint& from, const Decoded& d,
                                                     double now_s) {
   ++stats_.packets_received;
+  // The sender first: another process's datagram is dropped unread, whatever version or
+  // sequence number it claims, so it cannot abort an arm or move the sequence window.
+  if (from != config_.peer) {
+    ++stats_.wrong_peer;
+    return Verdict::kWrongPeer;
+  }
   if (!d.ok()) {
     ++stats_.malformed;
+    // It arrived, so the gap it leaves in the peer's numbering is not a loss. Bounded by the
+    // window: a burst of garbage cannot hide more losses than a window's worth.
+    if (unclaimed_malformed_ < kSequenceJumpLimit) ++unclaimed_malformed_;
     if (d.status == DecodeStatus::kBadVersion) {
       ++stats_.version_mismatch;
       stats_.peer_version = d.peer_version;
       return Verdict::kVersionMismatch;
     }
     return Verdict::kMalformed;
-  }
-  if (from != config_.peer) {
-    ++stats_.wrong_peer;
-    return Verdict::kWrongPeer;
   }
   const Verdict v = classify_sequence(d.message.header.sequence);
   if (v != Verdict::kAccepted) return v;
@@ -211,6 +227,7 @@ void LinkSupervisor::arm(double now_s) {
 void LinkSupervisor::forget_sequence() {
   have_sequence_ = false;
   seen_ = 0;
+  unclaimed_malformed_ = 0;
 }
 
 void LinkSupervisor::disarm() { armed_ = false; }

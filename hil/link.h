@@ -4,8 +4,10 @@
 //
 // Policy (docs/hil-protocol.md, "Sequence rules" and "Watchdog"):
 //  * only datagrams from the configured peer, with a valid CRC and version and a sequence
-//    number newer than any seen before are accepted; duplicates, late/reordered, malformed and
-//    wrong-peer datagrams are counted and dropped;
+//    number newer than any seen before, by at most kSequenceJumpLimit, are accepted;
+//    duplicates, late/reordered, malformed, wrong-peer datagrams and sequence anomalies are
+//    counted and dropped. The peer is checked first: nothing of another sender's datagram is
+//    looked at, not even its version;
 //  * only accepted datagrams of the "feed" type (the commands, or the encoder readings) feed
 //    the watchdog; a heartbeat shows the peer is alive but never keeps the motors running;
 //  * when no feed datagram arrived for timeout_s the commands go to zero and a fault latches;
@@ -38,13 +40,14 @@ struct LinkStats {
   std::uint64_t send_failures = 0;     // the socket refused a datagram
   std::uint64_t packets_received = 0;  // every datagram that arrived, good or bad
   std::uint64_t packets_accepted = 0;  // valid, from the peer, newer sequence
-  std::uint64_t lost = 0;              // sequence gaps, less the late arrivals that filled them
+  std::uint64_t lost = 0;              // sequence gaps, less the late and malformed arrivals in them
   std::uint64_t duplicated = 0;
   std::uint64_t reordered = 0;         // arrived after a newer one (dropped: late)
   std::uint64_t malformed = 0;         // bad size, magic, CRC, type or value
   std::uint64_t version_mismatch = 0;  // a peer of another protocol version (also malformed)
   std::uint16_t peer_version = 0;      // last version seen in a mismatching datagram
-  std::uint64_t wrong_peer = 0;        // valid datagrams from another address or port
+  std::uint64_t wrong_peer = 0;        // datagrams from another address or port (not decoded)
+  std::uint64_t seq_anomalies = 0;     // from the peer, but a sequence jump > kSequenceJumpLimit
   Distribution rtt_s;                  // send of a request to receipt of the datagram acking it
   Distribution jitter_s;               // |rtt(k) - rtt(k-1)| over consecutive round trips
   std::uint64_t deadline_misses = 0;   // filled in by whoever paces (Pacer::missed_deadlines)
@@ -71,7 +74,15 @@ struct LinkConfig {
 
 class LinkSupervisor {
  public:
-  enum class Verdict { kAccepted, kMalformed, kVersionMismatch, kWrongPeer, kDuplicate, kReordered };
+  enum class Verdict {
+    kAccepted,
+    kMalformed,
+    kVersionMismatch,
+    kWrongPeer,
+    kDuplicate,
+    kReordered,
+    kSequenceAnomaly,
+  };
 
   explicit LinkSupervisor(const LinkConfig& config);
 
@@ -125,6 +136,9 @@ class LinkSupervisor {
   bool have_sequence_ = false;
   std::uint32_t newest_ = 0;
   std::uint64_t seen_ = 0;
+  // Malformed datagrams from the peer not yet matched with a gap: each did arrive (its number
+  // was unreadable), so the next gap it falls in is not counted as lost for it.
+  std::uint64_t unclaimed_malformed_ = 0;
 
   // Send times of our recent datagrams by sequence, to time the answers that ack them.
   struct Sent {
@@ -139,5 +153,13 @@ class LinkSupervisor {
 };
 
 const char* to_string(LinkSupervisor::Verdict verdict);
+
+// The largest sequence step, forwards or backwards, a datagram may take from the newest one
+// accepted. A peer sends about 110 datagrams/s (100 answers or readings, 10 heartbeats), so
+// 4096 is 37 s of its traffic: longer than any loss the watchdog (at most 10 s) lets a run
+// survive, so a real gap is never mistaken for an anomaly. A bigger jump is a sender that is
+// not the peer's counter (a stray or forged datagram): it is counted (hil_seq_anomalies) and
+// dropped, and never becomes the new baseline that would make every later datagram "late".
+inline constexpr std::uint32_t kSequenceJumpLimit = 4096;
 
 }  // namespace trackbench::hil

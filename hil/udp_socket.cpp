@@ -112,6 +112,11 @@ Endpoint UdpSocket::local_endpoint() const {
   return from_sockaddr(a);
 }
 
+void UdpSocket::connect_to(const Endpoint& peer) {
+  const sockaddr_in a = to_sockaddr(peer);
+  if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) fail("cannot connect to", peer);
+}
+
 bool UdpSocket::send_to(const Endpoint& to, const std::uint8_t* data, std::size_t size) {
   const sockaddr_in a = to_sockaddr(to);
   for (int attempt = 0; attempt < 2; ++attempt) {  // one retry, only for EINTR
@@ -142,8 +147,12 @@ UdpSocket::Received UdpSocket::receive_until(std::uint8_t* buffer, std::size_t c
       r.from = from_sockaddr(from);
       return r;
     }
-    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      // ECONNREFUSED and friends: ICMP noise from an earlier send; report, never spin.
+    // A connected socket reports an ICMP "port unreachable" for an earlier send (the board not
+    // listening yet) once, as ECONNREFUSED: the error is cleared by reporting it, so waiting on
+    // cannot spin.
+    const bool icmp_noise = errno == ECONNREFUSED;
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && !icmp_noise) {
+      // Other errors: report, never spin.
       r.status = Status::kError;
       return r;
     }

@@ -41,6 +41,12 @@ class UdpSocket {
   // The bound address and port (the kernel's choice when bound to port 0).
   Endpoint local_endpoint() const;
 
+  // Connects the socket to `peer`: from then on the kernel delivers only datagrams whose source
+  // is exactly that address and port; anything another process sends to this port is dropped
+  // before it is queued, so it can neither be misread nor crowd the peer's datagrams out of the
+  // bounded receive queue. Throws std::runtime_error naming the peer if the kernel refuses.
+  void connect_to(const Endpoint& peer);
+
   // Sends one datagram. Returns false on a transient failure (ENOBUFS, EAGAIN, a full queue):
   // UDP gives no delivery guarantee anyway, so the caller counts it and goes on.
   bool send_to(const Endpoint& to, const std::uint8_t* data, std::size_t size);

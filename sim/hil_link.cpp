@@ -9,24 +9,33 @@ HilLink::HilLink(const Scenario& scenario)
 
 bool HilLink::on() const { return mode_ != hil::HilMode::kOff; }
 
-std::string HilLink::start() {
+std::string HilLink::open() {
   if (!on()) return "";
   try {
     bridge_ = std::make_unique<hil::BoardBridge>(hil::bridge_config(scenario_.hil, scenario_.period_s));
   } catch (const std::exception& e) {
     return std::string("hil: ") + e.what();
   }
-  if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
   if (mode_ == hil::HilMode::kControllerOnBoard) {
     controller_ = std::make_unique<hil::RemoteController>(*bridge_);
     remote_controller_ = controller_.get();
   } else {
+    // Until its first reading it measures the initial pose at rest, which is also what that
+    // reading is placed at (see RemotePlant).
     plant_ = std::make_unique<hil::RemotePlant>(*bridge_, scenario_.wheels.geometry, scenario_.period_s,
                                                 scenario_.initial_pose);
     remote_plant_ = plant_.get();
+  }
+  return "";
+}
+
+std::string HilLink::arm() {
+  if (!bridge_) return "";
+  if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
+  if (remote_plant_) {
     if (!remote_plant_->wait_first_reading())
       return "hil: no ENCODER reading from board " + hil::to_string(bridge_->config().board) + " within " +
-             number_to_text(bridge_->config().timeout_s) + " s of the ARM; wheels held at zero";
+             number_to_text(bridge_->config().timeout_s) + " s of arming; wheels held at zero";
   }
   return "";
 }

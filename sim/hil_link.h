@@ -17,15 +17,19 @@ namespace trackbench {
 
 // The hardware-in-the-loop side of a run (hil.mode not off). It owns the bridge the remote
 // controller or remote plant talk through, so it is declared before the Simulation that holds
-// them and outlives it. It arms the board before the first tick and disarms it after the last;
-// the bridge's exchange paces every tick, so nothing here sleeps.
+// them and outlives it. open() makes the (unarmed) remote objects the Simulation is built with;
+// arm() goes right before the first tick, so nothing slow (building the world, the first frame)
+// stands between the board's ACK and the first exchange; finish() disarms after the last tick.
+// The bridge's exchange paces every tick, so nothing here sleeps.
 class HilLink {
  public:
   explicit HilLink(const Scenario& scenario);
   bool on() const;
 
-  // Binds, arms and (plant_on_board) reads the robot's first measurement. "" or why not.
-  std::string start();
+  // Binds the socket and makes the remote controller or plant, unarmed. "" or why not.
+  std::string open();
+  // Arms the board and (plant_on_board) reads the robot's first measurement. "" or why not.
+  std::string arm();
   std::unique_ptr<Controller> take_controller();
   std::unique_ptr<Plant> take_plant();
 

@@ -133,22 +133,36 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     csv->stream() << trajectory_csv_header();
   }
 
-  // Hardware in the loop: the board is armed before the simulation exists, so a board that does
-  // not answer ends the run here (bounded by hil.arm_timeout_s) with nothing written.
+  // Hardware in the loop: the remote controller or plant exists (unarmed) before the Simulation
+  // is built with it; the board is armed only once everything slow is done, right before the
+  // first tick, so building the world or the first frame never eats the link's watchdog.
   HilLink hil(scenario);
-  if (std::string why = hil.start(); !why.empty()) {
+  const auto hil_failed = [&hil](std::string why) {
     hil.finish();
     RunResult failed;
     failed.status = "fault";
     failed.message = std::move(why);
     return failed;
-  }
+  };
+  if (std::string why = hil.open(); !why.empty()) return hil_failed(std::move(why));
   Simulation sim(scenario, hil.take_plant(), hil.take_controller());
   // Frames only read the simulation: trajectory.csv is the same with and without them.
   std::unique_ptr<RunFrames> frames;
+  const fs::path frames_dir = fs::path(options.out_dir) / "frames";
+  const bool frames_dir_existed = write && fs::exists(frames_dir);
   if (write && scenario.render.boolean("enabled")) {
     frames = std::make_unique<RunFrames>(scenario, sim.trajectory(), options.out_dir);
     frames->start(sim);
+  }
+  // A board that does not answer ends the run here (bounded by hil.arm_timeout_s) with nothing
+  // written: the first frame goes too, unless its folder was there before this run.
+  if (std::string why = hil.arm(); !why.empty()) {
+    if (frames) {
+      frames.reset();
+      std::error_code ec;
+      if (!frames_dir_existed) fs::remove_all(frames_dir, ec);
+    }
+    return hil_failed(std::move(why));
   }
   MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s);
   Progress progress(options.progress);

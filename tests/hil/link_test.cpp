@@ -45,6 +45,51 @@ TEST(HilLink, DropsAndCountsPacketsFromAnotherPeer) {
   EXPECT_EQ(link.last_feed_s(), 0.0);  // did not feed the watchdog
 }
 
+// The sender is checked before anything else: a stranger's datagram of another version is
+// "wrong peer", not a version mismatch that would abort an arm.
+TEST(HilLink, AStrangersDatagramOfAnotherVersionIsWrongPeerNotAVersionMismatch) {
+  auto link = armed_link();
+  Datagram d = encode(1, 0.0, HeartbeatMessage{});
+  d.bytes[5] = 2;  // version 2
+  const Endpoint stranger{0x7F000001u, 47811};
+  EXPECT_EQ(link.on_datagram(stranger, decode(d.data(), d.size), 0.01), V::kWrongPeer);
+  EXPECT_EQ(link.stats().version_mismatch, 0u);
+  EXPECT_EQ(link.stats().malformed, 0u);
+  EXPECT_EQ(link.on_datagram(kBoard, decode(d.data(), d.size), 0.02), V::kVersionMismatch);
+  EXPECT_EQ(link.stats().version_mismatch, 1u);
+}
+
+// 1, then 1 + 2^31 - 16 (far beyond the 4096 window): counted as an anomaly and dropped; 2 and
+// 3 that follow are accepted as ever, with nothing lost or reordered.
+TEST(HilLink, ASequenceJumpBeyondTheWindowIsAnAnomalyNotANewBaseline) {
+  auto link = armed_link();
+  EXPECT_EQ(link.on_datagram(kBoard, command(1), 0.01), V::kAccepted);
+  EXPECT_EQ(link.on_datagram(kBoard, command(1u + 0x7FFFFFF0u), 0.015), V::kSequenceAnomaly);
+  EXPECT_EQ(link.on_datagram(kBoard, command(1u - 5000u), 0.016), V::kSequenceAnomaly);  // far behind
+  EXPECT_EQ(link.on_datagram(kBoard, command(2), 0.02), V::kAccepted);
+  EXPECT_EQ(link.on_datagram(kBoard, command(2 + kSequenceJumpLimit), 0.03), V::kAccepted);  // at the limit
+  const LinkStats s = link.stats();
+  EXPECT_EQ(s.seq_anomalies, 2u);
+  EXPECT_EQ(s.reordered, 0u);
+  EXPECT_EQ(s.lost, kSequenceJumpLimit - 1);
+  EXPECT_EQ(link.last_feed_s(), 0.03);
+}
+
+// 1, a corrupted datagram (the board's 2, its CRC broken), 3: the gap at 2 is the corrupted
+// one, which arrived: malformed 1, lost 0.
+TEST(HilLink, AMalformedDatagramFromThePeerIsNotCountedLost) {
+  auto link = armed_link();
+  link.on_datagram(kBoard, command(1), 0.01);
+  Datagram bad = encode(2, 0.0, WheelCommandMessage{});
+  bad.bytes[30] ^= 0x10;
+  EXPECT_EQ(link.on_datagram(kBoard, decode(bad.data(), bad.size), 0.02), V::kMalformed);
+  link.on_datagram(kBoard, command(3), 0.03);
+  link.on_datagram(kBoard, command(5), 0.05);  // 4 really lost
+  const LinkStats s = link.stats();
+  EXPECT_EQ(s.malformed, 1u);
+  EXPECT_EQ(s.lost, 1u);
+}
+
 TEST(HilLink, DropsAndCountsDuplicates) {
   auto link = armed_link();
   link.on_datagram(kBoard, command(1), 0.01);

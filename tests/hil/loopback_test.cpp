@@ -235,6 +235,35 @@ TEST(HilLoopback, WhenTheBoardStopsTheCommandsAreZeroWithinTheTimeoutAndTheFault
   EXPECT_TRUE(bridge.fault_latched());
 }
 
+// Issue 13, item 1: the watchdog starts with the first exchange, not at the ACK. 200 ms pass
+// between arm() and the first tick (a world built on a busy machine); with a 50 ms watchdog
+// that used to be a fault at t = 0. Now the first tick gets its answer and nothing trips, on
+// either side (the board's own watchdog also starts with the first command).
+TEST(HilLoopback, TheWatchdogStartsWithTheFirstExchangeNotAtTheAck) {
+  BoardThread board(controller_board());
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));  // 50 ms
+  ASSERT_TRUE(bridge.arm().ok);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the slow build it stands for
+  const ControllerTick t = bridge.exchange(state_at(0));
+  EXPECT_FALSE(t.safe_stop);
+  EXPECT_EQ(bridge.stats().faults, 0u);
+}
+
+TEST(HilLoopback, ThePlantBoardsWatchdogStartsWithTheFirstCommandNotAtTheArm) {
+  BoardEmulatorConfig c;
+  c.mode = BoardMode::kPlantOnBoard;
+  c.duration_s = 10.0;
+  BoardThread board(c);
+  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kPlantOnBoard));  // 50 ms, both sides
+  ASSERT_TRUE(bridge.arm().ok);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  PlantTick t;
+  for (int k = 0; k < 5; ++k) t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 1.0, 1.0});
+  EXPECT_FALSE(t.safe_stop);
+  const BoardSummary b = board.stop();
+  EXPECT_EQ(b.link.faults, 0u);
+}
+
 TEST(HilLoopback, AStalledBoardThatComesBackStaysStoppedUntilReArmed) {
   BoardEmulatorConfig c = controller_board();
   c.faults.stall_after_s = 0.4;
@@ -327,6 +356,7 @@ TEST(HilLoopback, PlantOnBoardFollowsMotorInputsAndStopsItselfWhenCommandsStop) 
   BoardEmulatorConfig c;
   c.mode = BoardMode::kPlantOnBoard;
   c.duration_s = 20.0;
+  c.session_timeout_s = 5.0;  // the 1.2 s silence below must trip the watchdog, not end the session
   BoardThread board(c);
   // 0.5 s watchdogs on both sides (the ARM hands the testbed's timeout to the board).
   BoardBridge bridge(tolerant_bridge_to(board.endpoint(), HilMode::kPlantOnBoard));
