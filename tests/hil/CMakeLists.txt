@@ -5,6 +5,20 @@ trackbench_add_test(hil_tests
   # hil_run_test.cpp runs whole scenarios through run_scenario: it needs the testbed (sim).
   LIBS trackbench_sim trackbench_board_emulator Threads::Threads)
 
+# The HIL link through the command line (issue 13): trackbench and trackbench-board-emu, each in
+# a process of its own. Registered as hil.cli.<Test>, so `ctest -R hil` runs them.
+add_executable(hil_cli_tests cli_hil_test.cpp)
+target_link_libraries(hil_cli_tests PRIVATE trackbench_hil Threads::Threads GTest::gtest GTest::gtest_main)
+target_compile_definitions(hil_cli_tests PRIVATE
+  TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TRACKBENCH_EXE="$<TARGET_FILE:trackbench>"
+  BOARD_EMU_EXE="$<TARGET_FILE:trackbench-board-emu>")
+trackbench_warnings(hil_cli_tests)
+add_dependencies(hil_cli_tests trackbench trackbench-board-emu)
+# RUN_SERIAL: one of them keeps every core busy on purpose, which would skew the timing of
+# whatever ran beside it.
+gtest_discover_tests(hil_cli_tests TEST_PREFIX "hil.cli." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
 # libFuzzer target for the decoder: clang only, opt-in. The decoder is compiled into the fuzzer
 # itself so it carries the coverage instrumentation. ctest runs it for a bounded time.
 option(TRACKBENCH_FUZZ "Build the libFuzzer target for the HIL decoder (clang only)" OFF)

@@ -1,0 +1,398 @@
+// The HIL link through the command line, where a user meets it: build/hil/trackbench-board-emu
+// and build/apps/trackbench run the README's HIL scenarios, each in its own process, over
+// 127.0.0.1 with the emulator on a port the kernel chooses (--port 0, read from what it prints).
+// The tests wait on what the programs print ("session ... armed"), not on sleeps, and each run
+// is a second or less of the paper's circle.
+//
+// Watchdogs: this 2-vCPU VM freezes for about 100 ms (steal time; measured with a 2 ms sleep
+// loop: 100-118 ms stalls, about one in 5 s) whenever both vCPUs are busy, as when another
+// engineer builds. A 50 ms watchdog on the wall clock then trips whatever the code does, so the
+// tests that are not about the watchdog run with a 0.5 s one (kTolerant), as hil_run_test does.
+#include <gtest/gtest.h>
+
+#include <netinet/in.h>
+#include <netinet/ip.h>
+#include <netinet/udp.h>
+#include <sys/socket.h>
+
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "hil/protocol.h"
+#include "hil/udp_socket.h"
+#include "cli_process.h"
+
+namespace trackbench {
+namespace {
+
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using testing::Process;
+
+const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kControllerOnBoard = kSource + "/scenarios/hil/circle_polar_controller_on_board.yaml";
+const std::string kPlantOnBoard = kSource + "/scenarios/hil/circle_plant_on_board.yaml";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "trackbench_hil_cli_tests" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A number from metrics.json ("key": value); NaN when the key is missing or null.
+double json_number(const std::string& json, const std::string& key) {
+  const std::size_t at = json.find("\"" + key + "\": ");
+  if (at == std::string::npos) return std::nan("");
+  try {
+    return std::stod(json.substr(at + key.size() + 4));
+  } catch (const std::exception&) {
+    return std::nan("");
+  }
+}
+
+// The emulator, started as the README starts it but on a port of the kernel's choosing.
+class Board {
+ public:
+  explicit Board(const std::string& mode, std::vector<std::string> extra = {}) {
+    std::vector<std::string> argv{BOARD_EMU_EXE, "--mode", mode, "--port", "0", "--duration", "60"};
+    if (mode == "controller_on_board") {
+      argv.push_back("--controller");
+      argv.push_back("polar");
+    }
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    process_ = std::make_unique<Process>(argv);
+    const std::string line = process_->wait_for_line("listening on", milliseconds(10000));
+    const std::size_t colon = line.rfind(':');
+    if (colon != std::string::npos) port_ = std::stoi(line.substr(colon + 1));
+  }
+  ~Board() {
+    if (process_) process_->signal(SIGTERM);
+  }
+  int port() const { return port_; }
+  hil::Endpoint endpoint() const { return {0x7F000001u, static_cast<std::uint16_t>(port_)}; }
+  Process& process() { return *process_; }
+
+ private:
+  std::unique_ptr<Process> process_;
+  int port_ = 0;
+};
+
+const char* const kTolerant = "hil.timeout_s=0.5";
+
+// `trackbench run SCENARIO --out DIR -q --set board_port --set duration_s ...` as a process.
+std::unique_ptr<Process> start_run(const std::string& scenario, const fs::path& out, int board_port,
+                                   double duration_s, std::vector<std::string> sets = {}) {
+  std::vector<std::string> argv{TRACKBENCH_EXE, "run", scenario, "--out", out.string(), "--quiet",
+                                "--set", "hil.board_port=" + std::to_string(board_port),
+                                "--set", "duration_s=" + std::to_string(duration_s)};
+  for (const auto& s : sets) {
+    argv.push_back("--set");
+    argv.push_back(s);
+  }
+  return std::make_unique<Process>(argv);
+}
+
+int run(const std::string& scenario, const fs::path& out, int board_port, double duration_s,
+        std::vector<std::string> sets = {}, std::string* output = nullptr) {
+  auto p = start_run(scenario, out, board_port, duration_s, std::move(sets));
+  const int code = p->wait(milliseconds(60000));
+  if (output) *output = p->output();
+  return code;
+}
+
+// A UDP port free at the time of the call, for a testbed a hostile sender must aim at.
+int free_udp_port() {
+  hil::UdpSocket probe(hil::Endpoint{0x7F000001u, 0});
+  return probe.local_endpoint().port;
+}
+
+// Every core busy for the lifetime of the object: one spinning thread per core at the test's
+// own priority, plus a nice'd shell loop (another process, as the issue measured it).
+class BusyCores {
+ public:
+  BusyCores() {
+    const unsigned n = std::max(1u, std::thread::hardware_concurrency());
+    for (unsigned i = 0; i < n; ++i)
+      threads_.emplace_back([this] {
+        volatile std::uint64_t x = 0;
+        while (!stop_.load(std::memory_order_relaxed)) x = x + 1;
+      });
+    hog_ = std::make_unique<Process>(std::vector<std::string>{"/usr/bin/nice", "-n", "10", "/bin/sh", "-c",
+                                                              "while :; do :; done"});
+  }
+  ~BusyCores() {
+    stop_.store(true);
+    for (auto& t : threads_) t.join();
+  }
+  unsigned threads() const { return static_cast<unsigned>(threads_.size()); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+  std::unique_ptr<Process> hog_;  // SIGKILLed by its destructor
+};
+
+// Issue 13, item 1. Building the Simulation took ~250 ms on the issue's loaded machine; it used
+// to sit between the board's ACK and the first tick and so ate the 50 ms watchdog (exit 3 at
+// t = 0). The README's two HIL runs, each against a fresh emulator, with every core kept busy:
+// all must complete. The watchdog is 0.25 s, not the README's 0.05 s: with every core busy this
+// VM freezes for ~100 ms (see the top of this file), which trips a 50 ms watchdog anywhere in
+// the run; 0.25 s is 2.5 times the freeze and still shorter than the build the issue measured.
+// Five runs keep CI short; the closing note of issue 13 reports 20 by hand. The bridge-level
+// test HilLoopback.TheWatchdogStartsWithTheFirstExchangeNotAtTheAck pins the behaviour exactly.
+TEST(HilCli, TheReadmeHilRunsCompleteWithEveryCoreBusy) {
+  BusyCores busy;
+  const char* const modes[] = {"controller_on_board", "plant_on_board", "controller_on_board",
+                               "plant_on_board", "controller_on_board"};
+  int k = 0;
+  for (const char* mode : modes) {
+    Board board(mode);
+    ASSERT_GT(board.port(), 0);
+    const bool controller = std::string(mode) == "controller_on_board";
+    const fs::path out = fresh_dir("busy_" + std::to_string(k++));
+    std::string output;
+    const int code = run(controller ? kControllerOnBoard : kPlantOnBoard, out, board.port(), 1.0,
+                         {"hil.timeout_s=0.25"}, &output);
+    EXPECT_EQ(code, 0) << mode << " run " << k << " with " << busy.threads() << " busy threads:\n" << output;
+    const std::string json = read_text(out / "metrics.json");
+    EXPECT_EQ(json_number(json, "hil_faults"), 0.0) << mode;
+  }
+}
+
+// A version-2 datagram with a valid CRC: a sender of another protocol version.
+hil::Datagram other_version(std::uint32_t sequence) {
+  hil::Datagram d = hil::encode(sequence, 0.0, hil::HeartbeatMessage{});
+  d.bytes[5] = 2;
+  const std::uint32_t crc = hil::crc32_of(d.data(), d.size - 4);
+  for (std::size_t i = 0; i < 4; ++i) d.bytes[d.size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+  return d;
+}
+
+// Issue 13, item 2. Another local process aims at the testbed's port from its own port, from
+// before the run starts to after it ends: datagrams of protocol version 2 (they used to abort
+// the arm: the version was checked before the sender), a flood of valid-CRC WHEEL_COMMANDs at
+// 50,000/s (they used to crowd the board's answers out of the queue until the watchdog
+// tripped), and commands numbered 2^31 past the board's. The testbed's socket is connected to
+// the board, so the kernel drops all of it: the run arms, completes, and never sees any of it.
+TEST(HilCli, AnotherLocalProcessCannotAbortTheArmStarveTheLinkOrMoveItsSequence) {
+  Board board("controller_on_board");
+  ASSERT_GT(board.port(), 0);
+  const int testbed_port = free_udp_port();
+  const hil::Endpoint testbed{0x7F000001u, static_cast<std::uint16_t>(testbed_port)};
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> sent{0};
+  std::thread hostile([&] {
+    hil::UdpSocket socket(hil::Endpoint{0x7F000001u, 0});
+    std::uint32_t seq = 1;
+    // 50 datagrams per millisecond: 50,000/s, one in ten of another version, so the testbed's
+    // queue is never without them, during the arm handshake included.
+    for (auto next = std::chrono::steady_clock::now(); !stop.load(); next += milliseconds(1)) {
+      for (int i = 0; i < 50; ++i) {
+        const hil::Datagram d =
+            i % 10 == 0 ? other_version(seq)
+                        : hil::encode(seq + 0x80000000u, 0.0,
+                                      hil::WheelCommandMessage{seq, hil::CommandKind::kWheelSpeeds, 9.0, -9.0});
+        ++seq;
+        if (socket.send_to(testbed, d.data(), d.size)) ++sent;
+      }
+      std::this_thread::sleep_until(next + milliseconds(1));  // pacing of the flood only
+    }
+  });
+  const fs::path out = fresh_dir("hostile");
+  std::string output;
+  const int code = run(kControllerOnBoard, out, board.port(), 1.0,
+                       {"hil.bind_port=" + std::to_string(testbed_port), kTolerant}, &output);
+  stop.store(true);
+  hostile.join();
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_GT(sent.load(), 20000u);  // the flood really ran (a second of it at 50k/s)
+  const std::string json = read_text(out / "metrics.json");
+  EXPECT_EQ(json_number(json, "hil_faults"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_version_mismatch"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_packets_wrong_peer"), 0.0);  // dropped by the kernel, unread
+  EXPECT_EQ(json_number(json, "hil_packets_reordered"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_seq_anomalies"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_ticks"), 100.0);
+}
+
+// One UDP datagram with a forged source (address and port), sent through a raw socket: what a
+// local process with CAP_NET_RAW can do that no connect() filters. false: no raw socket here.
+bool send_forged(const hil::Endpoint& from, const hil::Endpoint& to, const hil::Datagram& payload) {
+  const int fd = ::socket(AF_INET, SOCK_RAW, IPPROTO_RAW);
+  if (fd < 0) return false;
+  std::vector<std::uint8_t> packet(sizeof(iphdr) + sizeof(udphdr) + payload.size);
+  auto* ip = reinterpret_cast<iphdr*>(packet.data());
+  ip->version = 4;
+  ip->ihl = 5;
+  ip->ttl = 64;
+  ip->protocol = IPPROTO_UDP;
+  ip->saddr = htonl(from.address);
+  ip->daddr = htonl(to.address);  // total length and header checksum: the kernel fills them in
+  auto* udp = reinterpret_cast<udphdr*>(packet.data() + sizeof(iphdr));
+  udp->source = htons(from.port);
+  udp->dest = htons(to.port);
+  udp->len = htons(static_cast<std::uint16_t>(sizeof(udphdr) + payload.size));
+  udp->check = 0;  // IPv4: no UDP checksum
+  std::copy(payload.data(), payload.data() + payload.size, packet.data() + sizeof(iphdr) + sizeof(udphdr));
+  sockaddr_in dst{};
+  dst.sin_family = AF_INET;
+  dst.sin_addr.s_addr = htonl(to.address);
+  const ssize_t n = ::sendto(fd, packet.data(), packet.size(), 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst);
+  ::close(fd);
+  return n == static_cast<ssize_t>(packet.size());
+}
+
+// Issue 13, item 2. A datagram that claims to be the board's (its address and port, forged
+// through a raw socket) with a sequence number pushed almost 2^31 ahead used to become the new
+// baseline, so every later datagram of the real board was "late" and the watchdog tripped. A
+// jump beyond the window (hil::kSequenceJumpLimit) is now counted and dropped.
+TEST(HilCli, AForgedDatagramWithASequenceJumpIsCountedAndDoesNotPoisonTheSequence) {
+  Board board("controller_on_board");
+  ASSERT_GT(board.port(), 0);
+  const int testbed_port = free_udp_port();
+  const hil::Endpoint testbed{0x7F000001u, static_cast<std::uint16_t>(testbed_port)};
+  const fs::path out = fresh_dir("forged");
+  auto p = start_run(kControllerOnBoard, out, board.port(), 1.0,
+                     {"hil.bind_port=" + std::to_string(testbed_port), kTolerant});
+  // "running": the first STATE came, so the testbed has the ACK and its sequence baseline.
+  ASSERT_NE(board.process().wait_for_line("running", milliseconds(10000)), "") << board.process().output();
+  // The board has sent a few hundred datagrams at most: 0x7FFF0000 is ~2^31 ahead of them.
+  const bool forged = send_forged(board.endpoint(), testbed, hil::encode(0x7FFF0000u, 0.0, hil::HeartbeatMessage{}));
+  const int why = errno;
+  const int code = p->wait(milliseconds(30000));
+  if (!forged) GTEST_SKIP() << "no raw socket (needs CAP_NET_RAW): " << std::strerror(why);
+  ASSERT_EQ(code, 0) << p->output();
+  const std::string json = read_text(out / "metrics.json");
+  EXPECT_EQ(json_number(json, "hil_seq_anomalies"), 1.0);
+  EXPECT_EQ(json_number(json, "hil_packets_reordered"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_faults"), 0.0);
+}
+
+// Issue 13, item 2. The emulator flips 1-3 bits in 20 % of its datagrams and loses none. Each
+// corrupted one arrived (it fails the CRC) and is counted malformed; none is lost, so the loss
+// share is 0 % (it used to be about 20 %: the gap a corrupted datagram leaves was counted lost).
+TEST(HilCli, CorruptedDatagramsAreCountedMalformedNotLost) {
+  Board board("controller_on_board", {"--corrupt", "20", "--seed", "3"});
+  ASSERT_GT(board.port(), 0);
+  const fs::path out = fresh_dir("corrupt");
+  std::string output;
+  const int code = run(kControllerOnBoard, out, board.port(), 2.0,
+                       {"hil.pacing=none", "hil.timeout_s=0.5", "hil.reply_timeout_s=0.05"}, &output);
+  ASSERT_EQ(code, 0) << output;
+  const std::string json = read_text(out / "metrics.json");
+  // About 200 answers and 2 heartbeats, 20 % corrupted: 40 expected, sd 5.7.
+  EXPECT_GT(json_number(json, "hil_packets_malformed"), 15.0);
+  EXPECT_EQ(json_number(json, "hil_packets_lost"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_loss_pct"), 0.0);
+}
+
+// Issue 13, item 3. The emulator used to lock onto the first testbed for its lifetime: a second
+// run from a new port was "wrong peer" and could not arm. A session ends at DISARM.
+TEST(HilCli, ASecondRunAgainstTheSameEmulatorArmsAndCompletes) {
+  Board board("controller_on_board");
+  ASSERT_GT(board.port(), 0);
+  for (int k = 0; k < 2; ++k) {
+    const fs::path out = fresh_dir("second_run_" + std::to_string(k));
+    std::string output;
+    EXPECT_EQ(run(kControllerOnBoard, out, board.port(), 0.3, {"hil.pacing=none", kTolerant}, &output), 0)
+        << "run " << k + 1 << ":\n" << output;
+    EXPECT_TRUE(fs::exists(out / "trajectory.csv")) << k;
+  }
+  EXPECT_NE(board.process().wait_for_line("ended: DISARM", milliseconds(5000)), "");
+  EXPECT_NE(board.process().wait_for_line("ended: DISARM", milliseconds(5000)), "") << board.process().output();
+}
+
+// Issue 13, item 3. While a run is live another process sends the emulator a valid ARM from its
+// own port: it gets no ACK and the run goes on to complete.
+TEST(HilCli, AnArmFromAnotherProcessDuringALiveSessionDoesNotTakeTheBoardOver) {
+  Board board("controller_on_board");
+  ASSERT_GT(board.port(), 0);
+  const fs::path out = fresh_dir("intruder");
+  auto p = start_run(kControllerOnBoard, out, board.port(), 1.0, {kTolerant});
+  ASSERT_NE(board.process().wait_for_line("running", milliseconds(10000)), "") << board.process().output();
+  hil::UdpSocket intruder(hil::Endpoint{0x7F000001u, 0});
+  const hil::Datagram arm = hil::encode(1, 0.0, hil::ArmMessage{77, 0.05});
+  ASSERT_TRUE(intruder.send_to(board.endpoint(), arm.data(), arm.size));
+  bool acked = false;
+  std::array<std::uint8_t, 256> buf{};
+  // The board's answer to an ARM takes microseconds on loopback; 300 ms is a generous bound for
+  // an answer that must not come at all.
+  for (const auto end = std::chrono::steady_clock::now() + milliseconds(300);;) {
+    const auto r = intruder.receive_until(buf.data(), buf.size(), end);
+    if (r.status != hil::UdpSocket::Status::kDatagram) break;
+    const hil::Decoded d = hil::decode(buf.data(), r.size);
+    if (d.ok() && std::holds_alternative<hil::AckMessage>(d.message.payload)) acked = true;
+  }
+  EXPECT_FALSE(acked);
+  ASSERT_EQ(p->wait(milliseconds(30000)), 0) << p->output();
+  EXPECT_NE(board.process().wait_for_line("ignored", milliseconds(5000)), "") << board.process().output();
+  EXPECT_EQ(json_number(read_text(out / "metrics.json"), "hil_faults"), 0.0);
+}
+
+// Issue 13, item 3. A testbed that armed the emulator and then went silent (killed, so no
+// DISARM) holds the session for --session-timeout only; the next run then arms.
+TEST(HilCli, ASessionWhoseTestbedFellSilentEndsAndTheNextRunArms) {
+  Board board("controller_on_board", {"--session-timeout", "0.3"});
+  ASSERT_GT(board.port(), 0);
+  hil::UdpSocket first(hil::Endpoint{0x7F000001u, 0});
+  const hil::Datagram arm = hil::encode(1, 0.0, hil::ArmMessage{5, 0.05});
+  ASSERT_TRUE(first.send_to(board.endpoint(), arm.data(), arm.size));
+  ASSERT_NE(board.process().wait_for_line("armed", milliseconds(5000)), "");
+  // `first` says nothing more. The next run resends its ARM every 100 ms for up to 2 s.
+  const fs::path out = fresh_dir("after_silence");
+  std::string output;
+  EXPECT_EQ(run(kControllerOnBoard, out, board.port(), 0.3, {"hil.pacing=none", "hil.arm_timeout_s=2", kTolerant},
+                &output),
+            0)
+      << output;
+  EXPECT_NE(board.process().wait_for_line("ended: no valid datagram for 0.3 s", milliseconds(5000)), "")
+      << board.process().output();
+}
+
+// Issue 13, item 4. SIGTERM (kill) and SIGHUP (the terminal closed) stop a HIL run as Ctrl-C
+// does: the board is sent DISARM, the temporaries (.trajectory.csv.tmp) are removed, nothing is
+// left under a real name, and the exit code is 128 + the signal's number. They used to kill the
+// process outright: no DISARM, and the temporary left behind.
+TEST(HilCli, SigtermSighupAndSigintStopAHilRunWithDisarmAndNoTemporariesLeft) {
+  const std::pair<int, int> cases[] = {{SIGTERM, 143}, {SIGHUP, 129}, {SIGINT, 130}};
+  for (const auto& [signal_number, expected_code] : cases) {
+    SCOPED_TRACE(strsignal(signal_number));
+    Board board("controller_on_board");
+    ASSERT_GT(board.port(), 0);
+    const fs::path out = fresh_dir("signal_" + std::to_string(signal_number));
+    auto p = start_run(kControllerOnBoard, out, board.port(), 30.0, {kTolerant});
+    // "running": the board got the run's first STATE, so the signal lands in the tick loop.
+    ASSERT_NE(board.process().wait_for_line("running", milliseconds(10000)), "") << board.process().output();
+    p->signal(signal_number);
+    const int code = p->wait(milliseconds(10000));
+    EXPECT_FALSE(p->ended_by_signal()) << "killed by the signal instead of stopping";
+    EXPECT_EQ(code, expected_code) << p->output();
+    EXPECT_NE(p->output().find("interrupted"), std::string::npos) << p->output();
+    for (const auto& entry : fs::directory_iterator(out))
+      ADD_FAILURE() << "left behind: " << entry.path().filename();
+    EXPECT_NE(board.process().wait_for_line("ended: DISARM", milliseconds(5000)), "") << board.process().output();
+  }
+}
+
+}  // namespace
+}  // namespace trackbench
