@@ -62,6 +62,7 @@ add_subdirectory(plugins)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(hil)
+add_subdirectory(python)  # optional: the Python module and the program's embedded interpreter
 add_subdirectory(apps)
 
 if(TRACKBENCH_BUILD_TESTS)

@@ -31,6 +31,9 @@
 #include "plugins/loader.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
+#ifdef TRACKBENCH_WITH_PYTHON
+#include "python/bindings.h"  // Python controllers: `plugins: [x.py]`
+#endif
 
 namespace fs = std::filesystem;
 using namespace trackbench;
@@ -105,6 +108,9 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef TRACKBENCH_WITH_PYTHON
+  trackbench::python::install_plugin_loader();
+#endif
   CLI::App app{"trackbench: a testbed for trajectory-tracking controllers of differential-drive robots"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "trackbench 0.1.0");

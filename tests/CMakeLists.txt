@@ -25,3 +25,8 @@ endforeach()
 add_test(NAME package.find_package_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
+
+# The Python module and environment (pytest), when the module is built.
+if(TRACKBENCH_PYTHON)
+  add_subdirectory(python)
+endif()
