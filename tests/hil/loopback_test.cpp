@@ -235,15 +235,23 @@ TEST(HilLoopback, WhenTheBoardStopsTheCommandsAreZeroWithinTheTimeoutAndTheFault
   EXPECT_TRUE(bridge.fault_latched());
 }
 
-// Issue 13, item 1: the watchdog starts with the first exchange, not at the ACK. 200 ms pass
-// between arm() and the first tick (a world built on a busy machine); with a 50 ms watchdog
+// Issue 13, item 1: the watchdog starts with the first exchange, not at the ACK. 300 ms pass
+// between arm() and the first tick (a world built on a busy machine); with a 150 ms watchdog
 // that used to be a fault at t = 0. Now the first tick gets its answer and nothing trips, on
-// either side (the board's own watchdog also starts with the first command).
+// either side (the board's own watchdog also starts with the first command). 150 ms, not the
+// default 50: this VM can freeze for ~100 ms when both cores are busy (steal time), which must
+// not trip the watchdog during the exchanges themselves.
+BridgeConfig watchdog_150ms_to(const Endpoint& board, HilMode mode) {
+  BridgeConfig c = bridge_to(board, mode);
+  c.timeout_s = 0.15;
+  return c;
+}
+
 TEST(HilLoopback, TheWatchdogStartsWithTheFirstExchangeNotAtTheAck) {
   BoardThread board(controller_board());
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kControllerOnBoard));  // 50 ms
+  BoardBridge bridge(watchdog_150ms_to(board.endpoint(), HilMode::kControllerOnBoard));
   ASSERT_TRUE(bridge.arm().ok);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the slow build it stands for
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the slow build it stands for
   const ControllerTick t = bridge.exchange(state_at(0));
   EXPECT_FALSE(t.safe_stop);
   EXPECT_EQ(bridge.stats().faults, 0u);
@@ -254,9 +262,9 @@ TEST(HilLoopback, ThePlantBoardsWatchdogStartsWithTheFirstCommandNotAtTheArm) {
   c.mode = BoardMode::kPlantOnBoard;
   c.duration_s = 10.0;
   BoardThread board(c);
-  BoardBridge bridge(bridge_to(board.endpoint(), HilMode::kPlantOnBoard));  // 50 ms, both sides
+  BoardBridge bridge(watchdog_150ms_to(board.endpoint(), HilMode::kPlantOnBoard));  // both sides
   ASSERT_TRUE(bridge.arm().ok);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   PlantTick t;
   for (int k = 0; k < 5; ++k) t = bridge.exchange(WheelCommandMessage{0, CommandKind::kMotorInputs, 1.0, 1.0});
   EXPECT_FALSE(t.safe_stop);
