@@ -62,6 +62,7 @@ add_subdirectory(plugins)
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(hil)
+add_subdirectory(experiments)
 add_subdirectory(python)  # optional: the Python module and the program's embedded interpreter
 add_subdirectory(apps)
 
@@ -75,7 +76,7 @@ if(TRACKBENCH_BUILD_BENCH)
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers plugins sim hil render DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+install(DIRECTORY core controllers plugins sim hil render experiments DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)

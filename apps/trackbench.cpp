@@ -25,6 +25,7 @@
 
 #include "apps/bench_command.h"
 #include "apps/compare_command.h"
+#include "apps/experiment_command.h"
 #include "apps/plot_command.h"
 #include "controllers/lqr_report.h"
 #include "core/error.h"
@@ -150,6 +151,30 @@ int main(int argc, char** argv) {
                       "or one run's key: --sweep polar.controller.k_rho=0.1,0.4 (runs named <run>@<value>; "
                       "sweep.csv lists the metrics against the value)");
 
+  std::string experiment_path, experiment_out, shard;
+  bool no_stats = false;
+  CLI::App* experiment = app.add_subcommand(
+      "experiment", "run the experiment: block of a scenario file (grid and Monte Carlo trials of every compare "
+                    "entry) and write trials.csv, the summary, the paired comparison and plots");
+  experiment->add_option("scenario", experiment_path, "scenario file with an experiment: block")->required();
+  experiment->add_option("--out", experiment_out, "output folder (default runs/<file name>_experiment); a rerun into "
+                                                  "it resumes");
+  experiment->add_option("--set", sets, "override a key of every run before the experiment's values (repeatable)");
+  experiment->add_option("--jobs,-j", jobs, "cells in parallel (default: the number of cores)")->check(CLI::Range(1, 256));
+  experiment->add_option("--shard", shard, "run only shard I of N (cells with index % N == I): --shard 0/4; "
+                                           "combine with `trackbench merge`");
+  experiment->add_flag("--quiet,-q", quiet, "no progress line and no verdict on stdout");
+  experiment->add_flag("--no-stats", no_stats, "only trials.csv: no summary, statistics or plots");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  CLI::App* merge = app.add_subcommand("merge", "combine the shard folders of one experiment into one, byte for byte "
+                                                "the one-machine run, and write its statistics");
+  merge->add_option("dirs", merge_dirs, "shard folders (each from `trackbench experiment --shard I/N`)")->required();
+  merge->add_option("--out", merge_out, "output folder")->required();
+  merge->add_flag("--quiet,-q", quiet, "no verdict on stdout");
+  merge->add_flag("--no-stats", no_stats, "only trials.csv");
+
   std::vector<std::string> plot_dirs;
   std::string plot_out;
   CLI::App* plot = app.add_subcommand("plot", "plot runs or a comparison (PNG and SVG, with matplotlib)");
@@ -192,6 +217,12 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
+    if (*experiment) {
+      for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, on_stop_signal);
+      return run_experiment_command(experiment_path, parse_overrides(sets), experiment_out, jobs, shard, quiet,
+                                    !no_stats, &g_stop);
+    }
+    if (*merge) return run_merge_command(merge_dirs, merge_out, quiet, !no_stats);
     if (*compare) {
       const Sweep sweep = sweep_text.empty() ? Sweep{} : parse_sweep(sweep_text);
       const int rc =

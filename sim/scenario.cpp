@@ -235,7 +235,7 @@ std::vector<std::string> split_path(const std::string& path, const std::string& 
 // Returns root with the override applied; `path` is the key path inside root (the override's own
 // path, or what follows the run name of an override addressed to one compare run).
 YAML::Node apply_override(const YAML::Node& root, const std::string& path, const Override& o, Source& src) {
-  const std::string text = "--set " + o.path + "=" + o.value;
+  const std::string text = o.label.empty() ? "--set " + o.path + "=" + o.value : o.label;
   YAML::Node value;
   try {
     const std::vector<YAML::Node> docs = YAML::LoadAll(o.value);
@@ -342,8 +342,10 @@ MotorModelParams load_motor_model(const std::string& path) {
 
 namespace {
 
-// The keys that describe a comparison rather than one run.
-bool is_compare_key(const std::string& key) { return key == "compare" || key == "paper_reference"; }
+// The keys that describe a comparison or an experiment (experiments/) rather than one run.
+bool is_compare_key(const std::string& key) {
+  return key == "compare" || key == "paper_reference" || key == "experiment";
+}
 
 // A copy of the root without the comparison keys, sharing the value nodes (and so their marks).
 YAML::Node run_part(const YAML::Node& root) {
@@ -370,7 +372,7 @@ const std::set<std::string>& run_keys() {
 
 std::string first_part(const std::string& path) { return path.substr(0, path.find('.')); }
 
-std::string override_text(const Override& o) { return "--set " + o.path + "=" + o.value; }
+std::string override_text(const Override& o) { return o.label.empty() ? "--set " + o.path + "=" + o.value : o.label; }
 
 // A scenario file read for running: the comparison's own keys (`compare:`, `paper_reference:`)
 // have their overrides applied; every other override is kept for the runs, with the run it is
@@ -564,6 +566,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   }
   known.insert("compare");
   known.insert("paper_reference");
+  known.insert("experiment");
   known.insert("plugins");
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();

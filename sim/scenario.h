@@ -5,6 +5,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/motor_model.h"
@@ -83,8 +84,13 @@ struct Scenario {
 
 // One "--set key.path=value" override; value is parsed as YAML (so lists work: "[1, 2]").
 struct Override {
+  Override(std::string path_, std::string value_, std::string label_ = "")
+      : path(std::move(path_)), value(std::move(value_)), label(std::move(label_)) {}
   std::string path;
   std::string value;
+  // Where it comes from, for messages: empty for "--set path=value"; an experiment's grid or
+  // draw says "FILE:LINE: experiment.draws.KEY = VALUE".
+  std::string label;
 };
 // Parses "key.path=value"; throws ConfigError for a malformed one.
 Override parse_override(const std::string& text);

@@ -14,7 +14,7 @@ function(trackbench_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-set(areas core controllers plugins sim render hil)
+set(areas core controllers plugins sim render hil experiments)
 foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})

@@ -1,0 +1,100 @@
+#include "apps/experiment_command.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.h"
+#include "experiments/runner.h"
+
+namespace fs = std::filesystem;
+
+namespace trackbench {
+
+namespace {
+
+constexpr const char* kPython = "/usr/bin/python3";  // Debian's, with numpy, scipy, matplotlib
+
+int run_process(const std::vector<std::string>& argv) {
+  const pid_t pid = fork();
+  if (pid < 0) return 1;
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+void parse_shard(const std::string& text, std::int64_t& shard, std::int64_t& shards) {
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t a = 0, b = 0;
+    shard = std::stoll(text.substr(0, slash), &a);
+    shards = std::stoll(text.substr(slash + 1), &b);
+    if (a != slash || b != text.size() - slash - 1) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw ConfigError("--shard " + text + ": expected I/N, e.g. --shard 0/4");
+  }
+  if (shards < 1 || shard < 0 || shard >= shards)
+    throw ConfigError("--shard " + text + ": expected I/N with 0 <= I < N");
+}
+
+}  // namespace
+
+int run_experiment_stats(const std::string& dir, bool quiet) {
+  if (!fs::exists(kPython) || run_process({kPython, "-c", "import numpy, scipy, matplotlib"}) != 0) {
+    std::fprintf(stderr, "trackbench: the statistics need numpy, scipy and matplotlib for %s: apt-get install "
+                         "python3-numpy python3-scipy python3-matplotlib (scripts/setup does it); trials.csv is "
+                         "complete\n", kPython);
+    return 3;
+  }
+  std::vector<std::string> argv = {kPython, (fs::path(data_dir()) / "scripts" / "experiment_stats.py").string(), dir};
+  if (quiet) argv.push_back("--quiet");
+  return run_process(argv);
+}
+
+int run_experiment_command(const std::string& path, const std::vector<Override>& overrides, std::string out_dir,
+                           int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop) {
+  const experiments::ExperimentSpec spec = experiments::load_experiment(path);
+  experiments::RunnerOptions options;
+  if (!shard.empty()) parse_shard(shard, options.shard, options.shards);
+  if (out_dir.empty()) out_dir = (fs::path("runs") / (fs::path(path).stem().string() + "_experiment")).string();
+  options.out_dir = out_dir;
+  options.jobs = jobs;
+  options.overrides = overrides;
+  options.progress = !quiet;
+  options.stop = stop;
+  const experiments::RunnerResult r = experiments::run_experiment(spec, options);
+  if (r.interrupted) {
+    std::fprintf(stderr, "trackbench experiment: interrupted; %lld cells done in %s, the same command resumes\n",
+                 static_cast<long long>(r.cells_resumed + r.cells_run), out_dir.c_str());
+    return 130;
+  }
+  if (!quiet)
+    std::fprintf(stderr, "trackbench experiment: %lld cells in %s (%lld run now, %lld already there), %lld runs not completed\n",
+                 static_cast<long long>(r.cells_in_shard), out_dir.c_str(), static_cast<long long>(r.cells_run),
+                 static_cast<long long>(r.cells_resumed), static_cast<long long>(r.runs_failed));
+  if (!r.complete) {
+    if (!quiet)
+      std::fprintf(stderr, "trackbench experiment: shard %s done; combine the shards with `trackbench merge DIR... --out DIR`\n",
+                   shard.c_str());
+    return 0;
+  }
+  return stats ? run_experiment_stats(out_dir, quiet) : 0;
+}
+
+int run_merge_command(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet, bool stats) {
+  experiments::merge_experiment(dirs, out_dir);
+  if (!quiet) std::fprintf(stderr, "trackbench merge: %zu folders into %s\n", dirs.size(), out_dir.c_str());
+  return stats ? run_experiment_stats(out_dir, quiet) : 0;
+}
+
+}  // namespace trackbench

@@ -1,0 +1,8 @@
+trackbench_add_test(experiment_tests SOURCES experiment_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(experiment_tests trackbench)
+target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(experiment_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+# The statistics script against hand-checked numbers.
+add_test(NAME experiments.stats_script
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_stats.py)
+set_tests_properties(experiments.stats_script PROPERTIES ENVIRONMENT "TRACKBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
