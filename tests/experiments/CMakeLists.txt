@@ -6,3 +6,6 @@ target_compile_definitions(experiment_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FIL
 add_test(NAME experiments.stats_script
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_stats.py)
 set_tests_properties(experiments.stats_script PROPERTIES ENVIRONMENT "TRACKBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# A real single-node Slurm (as root; scripts/setup installs slurm-wlm and munge).
+add_test(NAME experiments.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:trackbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(experiments.slurm PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
