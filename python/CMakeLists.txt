@@ -9,6 +9,10 @@
 # Installed: into TRACKBENCH_PYTHON_INSTALL_DIR under the prefix (Debian's
 # lib/python3.X/dist-packages, on sys.path for the /usr/local prefix; for another prefix add
 # <prefix>/lib/python3.X/dist-packages to PYTHONPATH).
+# Debian's interpreter unless told otherwise: a python3 earlier on PATH (pyenv) has no numpy.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python 3 COMPONENTS Interpreter Development)
 if(Python_FOUND)
   find_package(pybind11 CONFIG QUIET)
