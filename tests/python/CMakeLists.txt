@@ -3,6 +3,7 @@
 set(pytest_env
   "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
   "TRACKBENCH_EXE=$<TARGET_FILE:trackbench>"
+  "TRACKBENCH_BOARD_EMU=$<TARGET_FILE:trackbench-board-emu>"
   "TRACKBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   "PYTHONDONTWRITEBYTECODE=1")
 foreach(suite test_module test_env test_cli)

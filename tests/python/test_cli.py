@@ -145,3 +145,37 @@ def test_a_run_without_python_plugins_never_starts_the_interpreter(tmp_path):
     assert r.returncode == 0
     with pytest.raises(FileNotFoundError):
         (tmp_path / "o" / "nothing").read_text()
+
+
+def test_a_python_controller_drives_the_board_in_plant_on_board_and_draws_frames(tmp_path):
+    # Everywhere a built-in works: the HIL plant_on_board run against the board emulator (the
+    # paper's motor model and unicycle on the emulator's own 10 ms clock), and the frames.
+    import os
+    import socket
+    import subprocess
+    emulator = os.environ["TRACKBENCH_BOARD_EMU"]
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:  # a free port for this test
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    board = subprocess.Popen([emulator, "--mode", "plant_on_board", "--port", str(port)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        out = tmp_path / "hil"
+        # A generous watchdog: this test is about the controller, not the link under load.
+        r = cli("run", SOURCE_DIR / "scenarios/hil/circle_plant_on_board.yaml", "--out", out, "-q",
+                "--set", "duration_s=3", "--set", f"hil.board_port={port}", "--set", "hil.timeout_s=0.5",
+                "--set", f"plugins=[{PY_POLAR}]", "--set", "controller.name=py_polar")
+        assert r.returncode == 0, r.stderr
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["status"] == "completed" and metrics["controller"] == "py_polar"
+        assert metrics["hil_mode"] == "plant_on_board"
+        assert len(rows(out)) == 300
+    finally:
+        board.terminate()
+        board.wait(timeout=10)
+    frames = tmp_path / "frames"
+    r = cli("run", SOURCE_DIR / "examples/python/circle_py_polar.yaml", "--out", frames, "-q", "--frames",
+            "--set", "duration_s=2")
+    assert r.returncode == 0, r.stderr
+    assert (frames / "trajectory.png").stat().st_size > 1000
+    assert len(list((frames / "frames").glob("*.png"))) > 10
