@@ -39,6 +39,17 @@ double testbed_seconds(const Scenario& sc, const std::string& out_dir) {
   return seconds_since(t0);
 }
 
+// The same run on the kinematic plant (plant.model: kinematic), no files: the screening plant.
+// A scenario it cannot take (a push, a payload) is run without them: only the speed is measured.
+double kinematic_seconds(const Scenario& sc) {
+  Scenario kinematic = sc;
+  kinematic.plant.model = Scenario::PlantSettings::Model::kKinematic;
+  RunOptions options;
+  const auto t0 = std::chrono::steady_clock::now();
+  run_scenario(kinematic, options);
+  return seconds_since(t0);
+}
+
 // The same run with a 640x480 frame every 0.1 s of simulated time written to disk.
 double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64_t* frames) {
   Scenario framed = sc;
@@ -61,12 +72,13 @@ double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64
 int run_bench(const Scenario& sc, int repeats) {
   const auto log_dir = std::filesystem::temp_directory_path() / "trackbench_bench_log";
   const auto frames_dir = std::filesystem::temp_directory_path() / "trackbench_bench_frames";
-  double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300;
+  double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300, kinematic = 1e300;
   std::int64_t frames = 0;
   // Interleaved repetitions, best of each: the least disturbed by whatever else runs.
   for (int r = 0; r < repeats; ++r) {
     bare = std::min(bare, bare_loop_seconds(sc));
     quiet = std::min(quiet, testbed_seconds(sc, ""));
+    kinematic = std::min(kinematic, kinematic_seconds(sc));
     logged = std::min(logged, testbed_seconds(sc, log_dir.string()));
     framed = std::min(framed, framed_seconds(sc, frames_dir.string(), &frames));
     std::filesystem::remove_all(frames_dir);
@@ -81,15 +93,18 @@ int run_bench(const Scenario& sc, int repeats) {
               sc.name.c_str(), sc.duration_s, static_cast<long long>(sc.ticks()), sc.period_s, sc.substeps,
               sc.physics.dt_s, sc.physics.solver_iterations);
   std::printf("best of %d runs each:\n", repeats);
-  std::printf("%-26s %12s %12s %12s %10s\n", "loop", "wall [s]", "steps/s", "ticks/s", "real time");
+  std::printf("%-28s %12s %12s %12s %10s\n", "loop", "wall [s]", "steps/s", "ticks/s", "real time");
   const auto row = [&](const char* name, double s) {
-    std::printf("%-26s %12.3f %12.0f %12.0f %9.1fx\n", name, s, steps / s, ticks / s, sc.duration_s / s);
+    std::printf("%-28s %12.3f %12.0f %12.0f %9.1fx\n", name, s, steps / s, ticks / s, sc.duration_s / s);
   };
   row("bare Bullet loop", bare);
   row("testbed, no logging", quiet);
   row("testbed, with logging", logged);
   row("testbed, logging + frames", framed);
+  row("kinematic plant, no logging", kinematic);
   std::printf("ratio testbed/bare (speed): no logging %.3f, with logging %.3f\n", bare / quiet, bare / logged);
+  std::printf("kinematic plant: %.0f ticks/s against Bullet's %.0f ticks/s: %.1fx faster\n", ticks / kinematic,
+              ticks / quiet, quiet / kinematic);
   std::printf("frames: %lld PNG files of 640x480 (one per 0.1 s); the run with them takes %.2fx the time of the "
               "run without (%.0f frames/s written)\n",
               static_cast<long long>(frames), framed / logged, static_cast<double>(frames) / framed);

@@ -1,6 +1,10 @@
 #include "core/motor_model.h"
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <cmath>
+#include <complex>
+#include <stdexcept>
 
 namespace trackbench {
 
@@ -43,6 +47,44 @@ MotorModelParams paper_motor_model() {
   p.D = Eigen::MatrixXd::Zero(1, 1);
   p.Ts_s = 0.01;
   return p;
+}
+
+MotorModelParams scaled_motor_model(const MotorModelParams& nominal, double gain_scale, double bandwidth_scale) {
+  if (!(gain_scale > 0.0) || !std::isfinite(gain_scale)) throw std::invalid_argument("gain scale must be finite and > 0");
+  if (!(bandwidth_scale > 0.0) || !std::isfinite(bandwidth_scale))
+    throw std::invalid_argument("bandwidth scale must be finite and > 0");
+  MotorModelParams out = nominal;
+  if (bandwidth_scale != 1.0) {
+    const auto n = nominal.G.rows();
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+    // The principal logarithm is real only when no eigenvalue of G lies on the closed negative
+    // real axis; its imaginary parts then stay in (-pi, pi) / Ts (no aliased mode).
+    const Eigen::VectorXcd eig = nominal.G.eigenvalues();
+    for (Eigen::Index i = 0; i < eig.size(); ++i) {
+      const std::complex<double> l = eig(i);
+      if (std::abs(l) < 1e-12 || (std::abs(l.imag()) <= 1e-12 * std::max(1.0, std::abs(l)) && l.real() < 0.0))
+        throw std::invalid_argument("G has the eigenvalue " + std::to_string(l.real()) +
+                                    " on the negative real axis (or zero): the discrete model has no real "
+                                    "matrix logarithm, so no continuous model to scale");
+    }
+    const Eigen::MatrixXd G_minus_I = nominal.G - I;
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(G_minus_I);
+    if (!lu.isInvertible()) throw std::invalid_argument("G - I is singular (the model has an integrator)");
+    const Eigen::MatrixXd A = nominal.G.log() / nominal.Ts_s;
+    const Eigen::MatrixXd B = A * lu.solve(nominal.H);
+    // Zero-order hold of (s A, s B) through the exponential of the augmented matrix.
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 1, n + 1);
+    M.topLeftCorner(n, n) = bandwidth_scale * A * nominal.Ts_s;
+    M.topRightCorner(n, 1) = bandwidth_scale * B * nominal.Ts_s;
+    const Eigen::MatrixXd E = M.exp();
+    out.G = E.topLeftCorner(n, n);
+    out.H = E.topRightCorner(n, 1);
+  }
+  if (gain_scale != 1.0) {
+    out.H *= gain_scale;
+    out.D *= gain_scale;
+  }
+  return out;
 }
 
 MotorModel::MotorModel(const MotorModelParams& params)

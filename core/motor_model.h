@@ -30,6 +30,17 @@ struct MotorModelParams {
 // checks that the two agree.
 MotorModelParams paper_motor_model();
 
+// The same motor with its DC gain scaled by `gain_scale` (H and D scaled, so C (I - G)^-1 H + D
+// scales exactly) and its dynamics `bandwidth_scale` times faster at the same damping and DC gain:
+// the continuous equivalent A = logm(G) / Ts, B = A (G - I)^-1 H (zero-order hold) becomes
+// (s A, s B), every eigenvalue scaled by s (natural frequency s wn, zeta unchanged, DC gain
+// -C A^-1 B + D unchanged), and is re-discretised with the zero-order hold:
+// expm([s A, s B; 0, 0] Ts) = [G', H'; 0, 1]. A scale of exactly 1 returns the matrices as they
+// are, bit for bit. Throws std::invalid_argument when G has no real logarithm (an eigenvalue on
+// the negative real axis or zero: no continuous model behind it), when G - I is singular
+// (an integrator), or for a scale that is not finite and > 0.
+MotorModelParams scaled_motor_model(const MotorModelParams& nominal, double gain_scale, double bandwidth_scale);
+
 // The state of one motor; the model parameters are shared and immutable.
 class MotorModel {
  public:

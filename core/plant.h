@@ -11,6 +11,10 @@ struct PlantMeasurement {
   Pose2 pose;                // pose of the axle midpoint
   bool has_pose = true;      // false when a real robot reports no odometry
   WheelSpeeds wheel_speeds;  // measured [rad/s]
+  // The pose the controller is given when it is not the truth: dead-reckoned from the wheel
+  // encoders (plant.odometry, sim/plant_effects.h). The log keeps `pose`, the truth.
+  bool has_odometry = false;
+  Pose2 odometry;
 };
 
 // What happened while the plant ran one control period.

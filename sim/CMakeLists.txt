@@ -1,5 +1,7 @@
 trackbench_library(trackbench_sim sim
   bullet_plant.cpp
+  kinematic_plant.cpp
+  plant_effects.cpp
   hil_link.cpp
   metrics.cpp
   robot_model.cpp

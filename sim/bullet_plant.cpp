@@ -6,16 +6,19 @@
 namespace trackbench {
 
 BulletPlant::BulletPlant(const Scenario& scenario)
-    : world_(scenario.robot, scenario.wheels, scenario.physics, scenario.initial_pose),
-      left_motor_(scenario.motor),
-      right_motor_(scenario.motor),
+    : world_(plant_robot(scenario), plant_wheels(scenario), scenario.physics, scenario.initial_pose),
+      left_motor_(plant_left_motor(scenario)),
+      right_motor_(plant_right_motor(scenario)),
       push_(scenario.push),
       substeps_(scenario.substeps),
       max_torque_Nm_(scenario.physics.max_wheel_torque_Nm) {}
 
 PlantMeasurement BulletPlant::measure() {
   // Read back from the physics: a slipping or blocked wheel shows up here.
-  return PlantMeasurement{world_.pose(), true, world_.wheel_speeds()};
+  PlantMeasurement m;
+  m.pose = world_.pose();
+  m.wheel_speeds = world_.wheel_speeds();
+  return m;
 }
 
 PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds&) {

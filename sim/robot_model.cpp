@@ -5,6 +5,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <console_bridge/console.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -233,6 +234,58 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
   w.geometry.wheel_radius_m = wheel_radius[0];
   w.geometry.half_track_m = (centre[0] - centre[1]).norm() / 2.0;
   return w;
+}
+
+double round_collision_radius(const LinkModel& link) {
+  double r = 0.0;
+  for (const auto& c : link.collisions)
+    if (c.geometry.kind == Geometry::Kind::kCylinder || c.geometry.kind == Geometry::Kind::kSphere)
+      r = std::max(r, c.geometry.radius_m);
+  return r;
+}
+
+RobotModel changed_robot(const RobotModel& model, const WheelJoints& wheels, const PlantGeometryChange& change) {
+  RobotModel out = model;
+  const auto scale_wheel = [&out](int joint, double scale) {
+    if (scale == 1.0) return;
+    JointModel& j = out.joints[joint];
+    LinkModel& wheel = out.links[j.child_link];
+    const double r = round_collision_radius(wheel);
+    for (auto& c : wheel.collisions)
+      if (c.geometry.kind == Geometry::Kind::kCylinder || c.geometry.kind == Geometry::Kind::kSphere)
+        c.geometry.radius_m *= scale;
+    for (auto& v : wheel.visuals)
+      if (v.geometry.kind == Geometry::Kind::kCylinder || v.geometry.kind == Geometry::Kind::kSphere)
+        v.geometry.radius_m *= scale;
+    // Raised by what the radius gained: the wheel's bottom stays where it was under the chassis.
+    j.origin.translation().z() += r * scale - r;
+  };
+  scale_wheel(wheels.left_joint, change.left_radius_scale);
+  scale_wheel(wheels.right_joint, change.right_radius_scale);
+  if (change.track_scale != 1.0) {
+    auto left = out.joints[wheels.left_joint].origin.translation();
+    auto right = out.joints[wheels.right_joint].origin.translation();
+    const double mid = (left.y() + right.y()) / 2.0;
+    left.y() = mid + change.track_scale * (left.y() - mid);
+    right.y() = mid + change.track_scale * (right.y() - mid);
+  }
+  if (change.payload_kg > 0.0) {
+    LinkModel& base = out.links[0];
+    const double m0 = base.mass_kg, mp = change.payload_kg, m = m0 + mp;
+    const Eigen::Vector3d c0 = base.inertial_origin.translation();
+    const Eigen::Vector3d c = (m0 * c0 + mp * change.payload_at) / m;
+    // Parallel axis: I_c = R I0 R^T + m0 (|d0|^2 E - d0 d0^T) + mp (|dp|^2 E - dp dp^T).
+    const auto shift = [](double mass, const Eigen::Vector3d& d) {
+      return Eigen::Matrix3d(mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()));
+    };
+    const Eigen::Matrix3d R = base.inertial_origin.linear();
+    base.inertia = R * base.inertia * R.transpose() + shift(m0, c0 - c) + shift(mp, change.payload_at - c);
+    base.inertia = (0.5 * (base.inertia + base.inertia.transpose())).eval();
+    base.inertial_origin = Eigen::Isometry3d::Identity();
+    base.inertial_origin.translation() = c;
+    base.mass_kg = m;
+  }
+  return out;
 }
 
 }  // namespace trackbench

@@ -84,4 +84,25 @@ struct WheelJoints {
 WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
                         const std::string& right_joint);
 
+// The robot as it really is when it differs from its URDF (scenario `plant:`). Returns a copy of
+// `model` where
+// - each wheel link's round collision and visual elements have their radius scaled, and the
+//   wheel joint is raised by the radius gained (lowered by the radius lost), so the chassis stays
+//   level and at the URDF's height with the caster on the ground;
+// - the two wheel joints are moved along the root's y about their midpoint by `track_scale`;
+// - a point mass `payload_kg` at `payload_at` (root frame) is merged into the root link: total
+//   mass, the mass-weighted centre of mass, and the inertia of both parts about the new centre of
+//   mass by the parallel-axis theorem (a point mass has none of its own).
+// A scale of exactly 1 and a payload of 0 leave those parts untouched, bit for bit.
+struct PlantGeometryChange {
+  double left_radius_scale = 1.0, right_radius_scale = 1.0;
+  double track_scale = 1.0;
+  double payload_kg = 0.0;
+  Eigen::Vector3d payload_at = Eigen::Vector3d::Zero();
+};
+RobotModel changed_robot(const RobotModel& model, const WheelJoints& wheels, const PlantGeometryChange& change);
+
+// The radius of a link's round collision (the largest cylinder or sphere), 0 if it has none.
+double round_collision_radius(const LinkModel& link);
+
 }  // namespace trackbench

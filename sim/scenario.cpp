@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "controllers/controller.h"
 #include "core/error.h"
@@ -299,6 +300,17 @@ void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const Par
 }
 
 }  // namespace
+
+const RobotModel& plant_robot(const Scenario& sc) { return sc.plant.robot.links.empty() ? sc.robot : sc.plant.robot; }
+const WheelJoints& plant_wheels(const Scenario& sc) {
+  return sc.plant.robot.links.empty() ? sc.wheels : sc.plant.wheels;
+}
+const MotorModelParams& plant_left_motor(const Scenario& sc) {
+  return sc.plant.left_motor.G.size() == 0 ? sc.motor : sc.plant.left_motor;
+}
+const MotorModelParams& plant_right_motor(const Scenario& sc) {
+  return sc.plant.right_motor.G.size() == 0 ? sc.motor : sc.plant.right_motor;
+}
 
 std::int64_t Scenario::ticks() const { return std::llround(duration_s / period_s); }
 
@@ -772,6 +784,74 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.push.duration_s = disturbance.number("push_duration_s");
   sc.push.fx_N = disturbance.number_list("push_force_N")[0];
   sc.push.fy_N = disturbance.number_list("push_force_N")[1];
+
+  // Plant: the robot as it really is. Checked after the disturbance, which the kinematic plant
+  // cannot take.
+  {
+    const ParamSet& plant = fixed["plant"];
+    const YAML::Node plant_node = child_of(root, "plant");
+    const auto plant_at = [&](const char* k) { return child_of(plant_node, k).IsDefined() ? child_of(plant_node, k) : plant_node; };
+    Scenario::PlantSettings& p = sc.plant;
+    p.model = plant.string("model") == "kinematic" ? Scenario::PlantSettings::Model::kKinematic
+                                                   : Scenario::PlantSettings::Model::kBullet;
+    p.wheel_radius_scale_left = plant.number("wheel_radius_scale_left");
+    p.wheel_radius_scale_right = plant.number("wheel_radius_scale_right");
+    p.track_scale = plant.number("track_scale");
+    p.payload_mass_kg = plant.number("payload_mass_kg");
+    const NumberList& at = plant.number_list("payload_position_m");
+    p.payload_position_m = Eigen::Vector3d(at[0], at[1], at[2]);
+    p.motor_gain_scale_left = plant.number("motor_gain_scale_left");
+    p.motor_gain_scale_right = plant.number("motor_gain_scale_right");
+    p.motor_bandwidth_scale_left = plant.number("motor_bandwidth_scale_left");
+    p.motor_bandwidth_scale_right = plant.number("motor_bandwidth_scale_right");
+    p.latency_ticks = static_cast<int>(plant.integer("latency_ticks"));
+    p.encoder_counts_per_rev = static_cast<int>(plant.integer("encoder_counts_per_rev"));
+    p.odometry = plant.boolean("odometry");
+
+    const bool kinematic = p.model == Scenario::PlantSettings::Model::kKinematic;
+    if (kinematic && sc.push.duration_s > 0.0 && (sc.push.fx_N != 0.0 || sc.push.fy_N != 0.0)) {
+      const YAML::Node d = child_of(root, "disturbance");
+      const YAML::Node at_force = child_of(d, "push_force_N").IsDefined() ? child_of(d, "push_force_N") : d;
+      src.fail(at_force, "disturbance.push_force_N",
+               "plant.model is kinematic, which has no forces: a push would do nothing (use plant.model: bullet)");
+    }
+    if (kinematic && p.payload_mass_kg > 0.0)
+      src.fail(plant_at("payload_mass_kg"), "plant.payload_mass_kg",
+               "plant.model is kinematic, which has no masses: a payload would do nothing (use plant.model: bullet)");
+    if (fixed["hil"].string("mode") == "plant_on_board") {
+      // The real robot is the plant: a simulated mismatch would be silently ignored.
+      for (const auto& spec : scenario_schema()) {
+        if (spec.name != "plant") continue;
+        for (const auto& k : spec.keys)
+          if (child_of(plant_node, k.key).IsDefined() && format_value(plant.values().at(k.key)) != format_value(*k.default_value))
+            src.fail(child_of(plant_node, k.key), "plant." + k.key,
+                     "hil.mode is plant_on_board: the plant is the real robot, its keys cannot be changed");
+      }
+    }
+
+    p.robot = changed_robot(sc.robot, sc.wheels,
+                            PlantGeometryChange{p.wheel_radius_scale_left, p.wheel_radius_scale_right, p.track_scale,
+                                                p.payload_mass_kg, p.payload_position_m});
+    p.wheels = sc.wheels;
+    p.left_wheel_radius_m = round_collision_radius(p.robot.links[p.robot.joints[sc.wheels.left_joint].child_link]);
+    p.right_wheel_radius_m = round_collision_radius(p.robot.links[p.robot.joints[sc.wheels.right_joint].child_link]);
+    p.half_track_m = (p.robot.joints[sc.wheels.left_joint].origin.translation() -
+                      p.robot.joints[sc.wheels.right_joint].origin.translation())
+                         .norm() /
+                     2.0;
+    p.wheels.geometry = DiffDriveGeometry{p.left_wheel_radius_m, p.half_track_m};
+    const auto motor_for = [&](const char* side, double gain, double bandwidth) {
+      try {
+        return scaled_motor_model(sc.motor, gain, bandwidth);
+      } catch (const std::invalid_argument& e) {
+        const std::string key = std::string("motor_bandwidth_scale_") + side;
+        src.fail(plant_at(key.c_str()), "plant." + key,
+                 std::string("cannot scale the motor model (") + sc.motor_model_path + "): " + e.what());
+      }
+    };
+    p.left_motor = motor_for("left", p.motor_gain_scale_left, p.motor_bandwidth_scale_left);
+    p.right_motor = motor_for("right", p.motor_gain_scale_right, p.motor_bandwidth_scale_right);
+  }
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];

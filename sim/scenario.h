@@ -66,6 +66,35 @@ struct Scenario {
   SelectedSection controller;
   SelectedSection inner_loop;
 
+  // The robot as it really is (`plant:`), which may differ from what the controller believes:
+  // the controller and the inner loops keep `wheels.geometry` and `motor` (the nominal model).
+  struct PlantSettings {
+    enum class Model { kBullet, kKinematic };
+    Model model = Model::kBullet;
+    double wheel_radius_scale_left = 1.0, wheel_radius_scale_right = 1.0;
+    double track_scale = 1.0;
+    double payload_mass_kg = 0.0;
+    Eigen::Vector3d payload_position_m = Eigen::Vector3d::Zero();  // in the base (root) frame
+    double motor_gain_scale_left = 1.0, motor_gain_scale_right = 1.0;
+    double motor_bandwidth_scale_left = 1.0, motor_bandwidth_scale_right = 1.0;
+    int latency_ticks = 0;           // whole control ticks between the inner loops and the motors
+    int encoder_counts_per_rev = 0;  // 0: wheel speeds are measured exactly
+    bool odometry = false;           // the controller sees the dead-reckoned pose
+
+    // Derived at load. The URDF with the scaled wheels, the moved wheel joints and the payload
+    // in the base link (the Bullet plant builds its world from these), the real geometry (the
+    // kinematic plant) and each wheel's real motor model.
+    RobotModel robot;
+    WheelJoints wheels;
+    double left_wheel_radius_m = 0.0, right_wheel_radius_m = 0.0, half_track_m = 0.0;
+    MotorModelParams left_motor, right_motor;
+
+    // Anything between the plant and the controller (latency, encoders, odometry).
+    bool has_sensor_or_actuator_effects() const {
+      return latency_ticks > 0 || encoder_counts_per_rev > 0 || odometry;
+    }
+  } plant;
+
   SensorNoise noise;
   // A push on the chassis: force_N (world x, y) from push_start_s for push_duration_s.
   struct Push {
@@ -81,6 +110,13 @@ struct Scenario {
   // Every key with its value, defaults filled in, paths absolute: repeats the run exactly.
   std::string resolved_yaml;
 };
+
+// The plant's robot, wheels and motors (scenario.plant), or the nominal ones for a Scenario that
+// was filled in by hand rather than loaded (its plant part then empty).
+const RobotModel& plant_robot(const Scenario& scenario);
+const WheelJoints& plant_wheels(const Scenario& scenario);
+const MotorModelParams& plant_left_motor(const Scenario& scenario);
+const MotorModelParams& plant_right_motor(const Scenario& scenario);
 
 // One "--set key.path=value" override; value is parsed as YAML (so lists work: "[1, 2]").
 struct Override {

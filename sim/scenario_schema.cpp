@@ -122,6 +122,73 @@ std::vector<SectionSpec> build_schema() {
                },
                "", "", {}, {}, {}, {}});
 
+  s.push_back({"plant",
+               "The robot as it really is, when it differs from what the controller believes: every key here "
+               "changes the simulated robot only; the controller and the inner loops keep the URDF's geometry "
+               "and the motor: model (docs/physics.md, section The plant).",
+               {
+                   ParamSpec::string("model", std::string("bullet"),
+                                     "bullet: the URDF in the Bullet world (contacts, slip, pushes); kinematic: "
+                                     "the motor models drive exact unicycle kinematics, no forces (about 100x "
+                                     "faster, for screening; no pushes, no payload, no torque columns)")
+                       .one_of({"bullet", "kinematic"}),
+                   ParamSpec::number("wheel_radius_scale_left", 1.0, "",
+                                     "real left wheel radius / the URDF's: Bullet gets a wheel sphere (or "
+                                     "cylinder) of that radius and the wheel joint raised by the difference, so "
+                                     "the chassis stays level")
+                       .greater_than(0.5)
+                       .less_than(2.0),
+                   ParamSpec::number("wheel_radius_scale_right", 1.0, "", "the same for the right wheel")
+                       .greater_than(0.5)
+                       .less_than(2.0),
+                   ParamSpec::number("track_scale", 1.0, "",
+                                     "real wheel separation / the URDF's: both wheel joints moved along y "
+                                     "about their midpoint")
+                       .greater_than(0.5)
+                       .less_than(2.0),
+                   ParamSpec::number("payload_mass_kg", 0.0, "kg",
+                                     "a point mass fixed to the chassis, added to the base link's mass, centre "
+                                     "of mass and inertia (parallel-axis theorem); Bullet plant only")
+                       .at_least(0)
+                       .at_most(100),
+                   ParamSpec::number_list("payload_position_m", NumberList{0.0, 0.0, 0.0}, "m",
+                                          "where the payload sits, (x, y, z) in the base link frame (the axle "
+                                          "midpoint for diffbot)")
+                       .with_length(3),
+                   ParamSpec::number("motor_gain_scale_left", 1.0, "",
+                                     "DC gain of the left motor / the identified model's (H and D scaled)")
+                       .greater_than(0)
+                       .at_most(10),
+                   ParamSpec::number("motor_gain_scale_right", 1.0, "", "the same for the right motor")
+                       .greater_than(0)
+                       .at_most(10),
+                   ParamSpec::number("motor_bandwidth_scale_left", 1.0, "",
+                                     "natural frequency of the left motor / the identified model's, at the "
+                                     "same damping and DC gain (logm of G, scaled, re-discretised with a "
+                                     "zero-order hold); a model without a real logarithm is refused")
+                       .greater_than(0)
+                       .at_most(10),
+                   ParamSpec::number("motor_bandwidth_scale_right", 1.0, "", "the same for the right motor")
+                       .greater_than(0)
+                       .at_most(10),
+                   ParamSpec::integer("latency_ticks", 0,
+                                      "whole control periods between the inner loops' motor inputs and the "
+                                      "motors (a FIFO, zeros at the start): a delay the controller does not model")
+                       .at_least(0)
+                       .at_most(1000),
+                   ParamSpec::integer("encoder_counts_per_rev", 0,
+                                      "0: wheel speeds measured exactly; N: each wheel's angle is counted in "
+                                      "whole counts of 2 pi / N and the speed is the count difference over the "
+                                      "last period (multiples of 2 pi / N / control.period_s)")
+                       .at_least(0)
+                       .at_most(100000000),
+                   ParamSpec::boolean("odometry", false,
+                                      "false: the controller sees the true pose (plus noise:); true: the pose "
+                                      "dead-reckoned from the (counted) wheel angles with the URDF's nominal "
+                                      "geometry, from initial_pose, as the paper's encoder-only robot does"),
+               },
+               "", "", {}, {}, {}, {}});
+
   s.push_back({"control", "The lockstep loop.",
                {
                    ParamSpec::number("period_s", 0.01, "s", "control period (the paper's myRIO runs at 10 ms)")

@@ -1,5 +1,8 @@
 #include "sim/simulation.h"
 
+#include "sim/kinematic_plant.h"
+#include "sim/plant_effects.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -37,9 +40,16 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   if (plant) {
     plant_ = std::move(plant);
   } else {
-    auto bullet = std::make_unique<BulletPlant>(scenario);
-    bullet_ = bullet.get();
-    plant_ = std::move(bullet);
+    // The simulated robot: the plant the scenario names, behind its latency and sensors if any.
+    if (scenario.plant.model == Scenario::PlantSettings::Model::kKinematic) {
+      plant_ = std::make_unique<KinematicPlant>(scenario);
+    } else {
+      auto bullet = std::make_unique<BulletPlant>(scenario);
+      bullet_ = bullet.get();
+      plant_ = std::move(bullet);
+    }
+    if (scenario.plant.has_sensor_or_actuator_effects())
+      plant_ = std::make_unique<SensedPlant>(std::move(plant_), scenario);
   }
   trajectory_ = find_trajectory(scenario.reference.choice)->create(scenario.reference.params);
   controller_ = controller ? std::move(controller)
@@ -52,7 +62,7 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
 
   Observation first;
   const PlantMeasurement m = plant_->measure();
-  first.pose = m.pose;
+  first.pose = m.has_odometry ? m.odometry : m.pose;
   first.wheel_speeds = m.wheel_speeds;
   first.reference = trajectory_->sample(0.0);
   first.preview = trajectory_->sample(controller_->preview_horizon_s());
@@ -88,7 +98,7 @@ TickRecord Simulation::tick() {
 
   // 2. Measurement, and the sensor noise the controller sees on it.
   const PlantMeasurement m = plant_->measure();
-  obs.pose = m.pose;
+  obs.pose = m.has_odometry ? m.odometry : m.pose;  // what the robot believes, the log keeps the truth
   obs.wheel_speeds = m.wheel_speeds;
   if (scenario_.noise.any()) add_noise(obs);
 
@@ -110,14 +120,13 @@ TickRecord Simulation::tick() {
   rec.twist_cmd = forward_kinematics(geometry, desired);
 
   // 5. Inner wheel-speed loops: desired and measured speed -> motor input.
-  const MotorModel& left_model = bullet_ ? bullet_->left_motor() : left_model_;
-  const MotorModel& right_model = bullet_ ? bullet_->right_motor() : right_model_;
-  const MotorInputs u{left_loop_->step({desired.left, obs.wheel_speeds.left, left_model.state()}),
-                      right_loop_->step({desired.right, obs.wheel_speeds.right, right_model.state()})};
-  if (!bullet_) {
-    left_model_.advance(u.left);
-    right_model_.advance(u.right);
-  }
+  // The loops read the motor states of the controller's own copy of the nominal model, run on the
+  // same inputs: the plant's motors may differ (plant.motor_*) or see the inputs late
+  // (plant.latency_ticks). Without a mismatch the copy holds the plant's states bit for bit.
+  const MotorInputs u{left_loop_->step({desired.left, obs.wheel_speeds.left, left_model_.state()}),
+                      right_loop_->step({desired.right, obs.wheel_speeds.right, right_model_.state()})};
+  left_model_.advance(u.left);
+  right_model_.advance(u.right);
 
   // 6. Plant: the motors and the robot run one control period.
   const PlantReport report = plant_->advance(u, desired);

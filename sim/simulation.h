@@ -62,8 +62,8 @@ class Simulation {
   std::unique_ptr<Trajectory> trajectory_;
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<WheelSpeedLoop> left_loop_, right_loop_;
-  // The inner loops' model of each motor: the plant's own in simulation; on real hardware a
-  // copy run open loop on the same inputs (an observer of the unmeasured second state).
+  // The inner loops' model of each motor: a copy of the nominal model run open loop on the same
+  // inputs (an observer of the unmeasured second state), in simulation as on real hardware.
   MotorModel left_model_, right_model_;
   NoiseSource noise_;  // seeded with the scenario's seed
   std::int64_t k_ = 0;

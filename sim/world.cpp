@@ -159,10 +159,13 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   }
   m.body->finalizeMultiDof();
 
-  // Start on the ground: the wheel centres one radius above it.
-  const Eigen::Vector3d wheel_centre = model.joints[wheels.left_joint].origin.translation();
+  // Start on the ground: the wheel centres one radius above it (each wheel's own radius: the
+  // plant's wheels may differ from the URDF's, with their joints moved to keep the chassis level).
+  const JointModel& left_joint = model.joints[wheels.left_joint];
+  const Eigen::Vector3d wheel_centre = left_joint.origin.translation();
   Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
-  root.translation() = Eigen::Vector3d(start.x, start.y, wheels.geometry.wheel_radius_m - wheel_centre.z());
+  root.translation() =
+      Eigen::Vector3d(start.x, start.y, round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z());
   root.linear() = Eigen::AngleAxisd(start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   m.body->setBaseWorldTransform(bt(Eigen::Isometry3d(root * inertia[0].frame)));
   m.world->addMultiBody(m.body.get());
@@ -184,7 +187,7 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
       // the wheel centre, where the kinematics assume the contact is.
       CollisionElement sphere;
       sphere.geometry.kind = Geometry::Kind::kSphere;
-      sphere.geometry.radius_m = wheels.geometry.wheel_radius_m;
+      sphere.geometry.radius_m = round_collision_radius(link);
       elements = {sphere};
     }
     if (elements.empty()) continue;
