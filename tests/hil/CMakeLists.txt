@@ -19,6 +19,15 @@ add_dependencies(hil_cli_tests trackbench trackbench-board-emu)
 # whatever ran beside it.
 gtest_discover_tests(hil_cli_tests TEST_PREFIX "hil.cli." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
+# The "external process" path of docs/writing-a-controller.md: examples/hil_process/kanayama_board.py,
+# a stand-in board in standard-library Python, plays controller_on_board; the run must give the
+# all-simulated kanayama run's trajectory.csv byte for byte. Own port (--port 0), timeouts on
+# every wait, the script killed at the end.
+add_test(NAME hil.external_process
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/external_process_test.py
+                 $<TARGET_FILE:trackbench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil.external_process PROPERTIES TIMEOUT 300)
+
 # libFuzzer target for the decoder: clang only, opt-in. The decoder is compiled into the fuzzer
 # itself so it carries the coverage instrumentation. ctest runs it for a bounded time.
 option(TRACKBENCH_FUZZ "Build the libFuzzer target for the HIL decoder (clang only)" OFF)
