@@ -51,11 +51,15 @@ std::string describe(const YAML::Node& n) {
   if (n.IsNull()) return "nothing (null)";
   if (n.IsSequence()) return "a list";
   if (n.IsMap()) return "a mapping";
+  if (n.Tag() == "!") return "'" + n.Scalar() + "' (quoted: a string)";
   return "'" + n.Scalar() + "'";
 }
 
+// A quoted scalar ('0.01') is a string in YAML: never read as a number or a bool.
+bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str"; }
+
 bool scalar_number(const YAML::Node& n, double& out) {
-  if (!n.IsScalar()) return false;
+  if (!n.IsScalar() || quoted(n)) return false;
   return YAML::convert<double>::decode(n, out);
 }
 
@@ -71,12 +75,12 @@ std::optional<ParamValue> convert(const YAML::Node& n, const ParamSpec& spec, st
     }
     case ParamType::kInteger: {
       std::int64_t v;
-      if (n.IsScalar() && YAML::convert<std::int64_t>::decode(n, v)) return ParamValue(v);
+      if (n.IsScalar() && !quoted(n) && YAML::convert<std::int64_t>::decode(n, v)) return ParamValue(v);
       break;
     }
     case ParamType::kBool: {
       bool v;
-      if (n.IsScalar() && YAML::convert<bool>::decode(n, v)) return ParamValue(v);
+      if (n.IsScalar() && !quoted(n) && YAML::convert<bool>::decode(n, v)) return ParamValue(v);
       break;
     }
     case ParamType::kString:
@@ -193,11 +197,37 @@ std::string resolve_path(const Source& src, const YAML::Node& node, const std::s
   src.fail(node, key_path, "no such file '" + value + "' (looked for " + tried + ")");
 }
 
+// yaml-cpp keeps the first of two equal keys and drops the second without a word: refuse them.
+void refuse_duplicate_keys(const std::string& path, const YAML::Node& n, const std::string& prefix) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) refuse_duplicate_keys(path, n[i], prefix + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> seen;  // key -> line
+  for (const auto& kv : n) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
+    const std::string key_path = prefix.empty() ? key : prefix + "." + key;
+    const int line = kv.first.Mark().line + 1;
+    const auto [at, fresh] = seen.emplace(key, line);
+    if (!fresh)
+      throw ConfigError(path + ":" + std::to_string(line) + ": " + key_path + ": given twice (also at line " +
+                        std::to_string(at->second) + ")");
+    refuse_duplicate_keys(path, kv.second, key_path);
+  }
+}
+
 YAML::Node load_yaml_file(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw ConfigError(path + ": no such file");
   try {
-    return YAML::LoadFile(path);
+    const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
+    if (docs.size() > 1)
+      throw ConfigError(path + ":" + std::to_string(docs[1].Mark().line + 1) +
+                        ": a second YAML document (after ---) would be ignored: one scenario or model per file");
+    const YAML::Node root = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();
+    refuse_duplicate_keys(path, root, "");
+    return root;
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   } catch (const YAML::BadFile&) {
@@ -633,7 +663,21 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
         for (const auto& k : section.keys)
           if (kv.first.Scalar() == k.key) top[kv.first] = kv.second;
       ParamSet set = load_keys(src, top, "", section.keys);
-      if (!set.has("name")) set.set("name", fs::path(path).stem().string());
+      if (!set.has("name")) {
+        // The file's name, made a safe folder name.
+        std::string stem = fs::path(path).stem().string();
+        for (char& c : stem)
+          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
+        set.set("name", stem == "." || stem == ".." || stem.empty() ? std::string("scenario") : stem);
+      } else {
+        // The name is the output folder under runs/: the same rule as a compare entry's name.
+        const std::string& n = set.string("name");
+        const YAML::Node at = child_of(root, "name");
+        for (char c : n)
+          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+            src.fail(at, "name", "'" + n + "': use letters, digits, '_', '-' and '.' only (it names the output folder)");
+        if (n == "." || n == ".." || n.empty()) src.fail(at, "name", "'" + n + "' is not a folder name");
+      }
       fixed[""] = set;
       continue;
     }

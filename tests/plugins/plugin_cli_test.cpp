@@ -134,7 +134,10 @@ TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBef
   const std::string metrics = read_text(dir / "out" / "metrics.json");
   EXPECT_NE(metrics.find("\"status\": \"controller_error\""), std::string::npos) << metrics;
   EXPECT_NE(metrics.find("\"control_ticks\": 100"), std::string::npos) << metrics;
-  EXPECT_EQ(metrics.find("null"), std::string::npos) << metrics;
+  // The metrics of the ticks run are numbers (only a metric that does not apply, such as a
+  // recovery time without a push, may be null).
+  for (const char* key : {"max_error_norm_m", "rms_error_m", "final_x_m", "final_theta_rad"})
+    EXPECT_EQ(metrics.find("\"" + std::string(key) + "\": null"), std::string::npos) << key << "\n" << metrics;
 }
 
 TEST(Plugin, KeysDocumentsAPluginsControllersAndInnerLoopsLikeBuiltIns) {

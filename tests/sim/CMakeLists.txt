@@ -10,6 +10,7 @@ trackbench_add_test(sim_tests
     compare_test.cpp
     render_run_test.cpp
     noise_disturbance_test.cpp
+    bad_input_test.cpp
     plant_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.

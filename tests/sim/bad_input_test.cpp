@@ -1,0 +1,88 @@
+// Bad input that used to get through (issue 13, items 5 and 9), through the command line: each is
+// one line naming the file, line and key, exit code 2, and nothing written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli_helpers.h"
+
+namespace trackbench {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fresh_dir;
+using testing::run_cli;
+using testing::write_text;
+
+struct Refusal {
+  std::string out_dir;
+  testing::CliResult result;
+};
+
+Refusal run_file(const std::string& test, const std::string& text) {
+  const auto dir = fresh_dir(test);
+  const std::string path = write_text(dir / "s.yaml", text);
+  return {(dir / "out").string(), run_cli("run " + path + " --quiet --out " + (dir / "out").string())};
+}
+
+TEST(BadInput, AScenarioNameThatIsAPathIsRefusedAndNothingIsWrittenOutsideRuns) {
+  const auto dir = fresh_dir("bad_name");
+  const fs::path evil = dir / "evil_absolute";
+  for (const std::string& name : {evil.string(), std::string("../../escaped"), std::string("..")}) {
+    const std::string path = write_text(dir / "s.yaml", "name: " + name + "\nduration_s: 0.01\n");
+    // No --out: the default is runs/<name>, which the name must not leave.
+    const auto r = run_cli("run " + path + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << name;
+    EXPECT_EQ(r.output.rfind(path + ":1: name: '" + name + "'", 0), 0u) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(evil));
+  // A file name that is not a safe folder name becomes one.
+  const std::string odd = write_text(dir / "my scenario.yaml", "duration_s: 0.01\n");
+  const auto r = run_cli("run '" + odd + "' --quiet --out " + (dir / "odd").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(testing::read_text(dir / "odd" / "scenario.resolved.yaml").find("name: \"my_scenario\""), std::string::npos);
+}
+
+TEST(BadInput, ADuplicateKeyIsAnErrorNotTheFirstOneWinning) {
+  auto r = run_file("dup_top", "duration_s: 0.5\nduration_s: 0.2\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find("s.yaml:2: duration_s: given twice (also at line 1)\n"), std::string::npos) << r.result.output;
+  EXPECT_FALSE(fs::exists(r.out_dir));
+  r = run_file("dup_nested", "duration_s: 0.5\ncontroller:\n  name: polar\n  k_rho: 0.2\n  k_rho: 0.3\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find("s.yaml:5: controller.k_rho: given twice (also at line 4)\n"), std::string::npos) << r.result.output;
+  // In a motor model file too.
+  const auto dir = fresh_dir("dup_motor");
+  const std::string motor = write_text(dir / "m.yaml", "G: [[0.9, 0], [0, 0.9]]\nH: [0.1, 0]\nC: [1, 0]\nTs_s: 0.01\nTs_s: 0.02\n");
+  const std::string path = write_text(dir / "s.yaml", "duration_s: 0.5\nmotor: {model: m.yaml}\n");
+  const auto m = run_cli("run " + path + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_EQ(m.output, motor + ":5: Ts_s: given twice (also at line 4)\n");
+}
+
+TEST(BadInput, ASecondYamlDocumentIsAnErrorNotIgnored) {
+  const auto r = run_file("two_docs", "duration_s: 0.5\n---\nduration_s: 0.2\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find(
+                "s.yaml:3: a second YAML document (after ---) would be ignored: one scenario or model per file\n"),
+            std::string::npos)
+      << r.result.output;
+  EXPECT_FALSE(fs::exists(r.out_dir));
+}
+
+TEST(BadInput, AQuotedNumberIsAStringNotANumber) {
+  auto r = run_file("quoted_number", "duration_s: '0.5'\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find("s.yaml:1: duration_s: expected a number (in (0, 86400]), got '0.5' (quoted: a string)\n"),
+            std::string::npos)
+      << r.result.output;
+  r = run_file("quoted_bool", "duration_s: 0.5\noutput: {trajectory: \"false\"}\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find("s.yaml:2: output.trajectory: expected a boolean, got 'false' (quoted: a string)"), std::string::npos) << r.result.output;
+  // A quoted string is still a string.
+  r = run_file("quoted_string", "duration_s: 0.01\ncontroller: {name: 'polar'}\n");
+  EXPECT_EQ(r.result.exit_code, 0) << r.result.output;
+}
+
+}  // namespace
+}  // namespace trackbench
