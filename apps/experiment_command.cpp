@@ -63,7 +63,7 @@ int run_experiment_stats(const std::string& dir, bool quiet) {
 
 int run_experiment_command(const std::string& path, const std::vector<Override>& overrides, std::string out_dir,
                            int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop) {
-  const experiments::ExperimentSpec spec = experiments::load_experiment(path);
+  const experiments::ExperimentSpec spec = experiments::load_experiment(path, overrides);
   experiments::RunnerOptions options;
   if (!shard.empty()) parse_shard(shard, options.shard, options.shards);
   if (out_dir.empty()) out_dir = (fs::path("runs") / (fs::path(path).stem().string() + "_experiment")).string();

@@ -199,6 +199,30 @@ Draw read_draw(const Reader& r, const YAML::Node& key_node, const YAML::Node& v)
   return d;
 }
 
+// The path of an override inside the experiment: block as the block's own keys. Grid and draw
+// keys hold dots themselves (`reference.period_s`), so they are what lies between the section
+// and a known sub-key: experiment.draws.plant.track_scale.std -> {draws, plant.track_scale, std}.
+std::vector<std::string> block_path(const std::string& path) {
+  const std::string rest = path.substr(std::string("experiment.").size());
+  const auto dot = rest.find('.');
+  const std::string section = rest.substr(0, dot);
+  if (dot == std::string::npos || (section != "grid" && section != "draws")) return {rest};
+  std::string key = rest.substr(dot + 1);
+  static const std::set<std::string> sub = {"from", "to", "steps", "scale", "dist", "low", "high", "mean", "std", "values"};
+  const auto last = key.rfind('.');
+  if (last != std::string::npos && sub.count(key.substr(last + 1))) return {section, key.substr(0, last), key.substr(last + 1)};
+  return {section, key};
+}
+
+// `node` with `value` at `parts`, the mappings along the way copied (the file's nodes untouched).
+YAML::Node set_at(const YAML::Node& node, const std::vector<std::string>& parts, std::size_t i, const YAML::Node& value) {
+  YAML::Node copy(YAML::NodeType::Map);
+  if (node.IsMap())
+    for (const auto& kv : node) copy[kv.first] = kv.second;
+  copy[parts[i]] = i + 1 == parts.size() ? value : set_at(child(node, parts[i]), parts, i + 1, value);
+  return copy;
+}
+
 }  // namespace
 
 const char* to_string(Draw::Dist dist) {
@@ -227,7 +251,7 @@ std::int64_t ExperimentSpec::grid_points() const {
   return n;
 }
 
-ExperimentSpec load_experiment(const std::string& path) {
+ExperimentSpec load_experiment(const std::string& path, const std::vector<Override>& overrides) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(path + ": no such file");
   YAML::Node root;
@@ -239,7 +263,21 @@ ExperimentSpec load_experiment(const std::string& path) {
   const Reader r{path};
   ExperimentSpec spec;
   spec.scenario_path = path;
-  const YAML::Node block = child(root, "experiment");
+  YAML::Node block = child(root, "experiment");
+  for (const auto& o : overrides) {
+    if (o.path.rfind("experiment.", 0) != 0) continue;
+    const std::string text = "--set " + o.path + "=" + o.value;
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::ParserException& e) {
+      throw ConfigError(text + ": " + o.path + ": malformed YAML value: " + e.msg);
+    }
+    if (block.IsDefined() && !block.IsMap()) throw ConfigError(text + ": experiment: is not a mapping in " + path);
+    block = set_at(block, block_path(o.path), 0, value);
+  }
+  for (const auto& o : overrides)
+    if (o.path == "experiment") throw ConfigError("--set experiment=...: experiment: set its keys one by one (--set experiment.trials=20)");
   if (!block.IsDefined())
     throw ConfigError(path + ": experiment: this file has no experiment: block (see docs/experiments.md)");
   if (!block.IsMap()) r.fail(block, "experiment", "expected a mapping (trials, seed, grid, draws, keep_logs)");

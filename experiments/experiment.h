@@ -57,9 +57,11 @@ struct ExperimentSpec {
   std::int64_t cells() const { return grid_points() * trials; }
 };
 
-// Reads and checks the experiment: block of a scenario file. Errors are ConfigErrors of one line,
+// Reads and checks the experiment: block of a scenario file, with the overrides that address it
+// (`--set experiment.trials=20`, `--set experiment.draws.plant.track_scale.std=0.02`; the others
+// are the runs' and are ignored here). Errors are ConfigErrors of one line,
 // "FILE:LINE: experiment.key: what is wrong".
-ExperimentSpec load_experiment(const std::string& path);
+ExperimentSpec load_experiment(const std::string& path, const std::vector<Override>& overrides = {});
 
 // One cell of the experiment: grid point g, trial t.
 struct Cell {

@@ -151,6 +151,20 @@ TEST(Experiment, EveryEntrySeesTheSameDrawsInATrialAndATrialsDrawsDependOnItsInd
   EXPECT_NE(polar.find(",polar,"), std::string::npos);
 }
 
+TEST(Experiment, SetReachesTheExperimentBlockToo) {
+  // Before, `--set experiment.trials=2` was silently ignored: the block was read from the file.
+  const auto dir = fresh_dir("experiment_set_block");
+  const std::string path = write_text(dir / "e.yaml", kPaired);
+  const auto r = run_cli("experiment " + path + " -q --no-stats --set experiment.trials=2 --set duration_s=0.5 "
+                         "--set experiment.draws.initial_pose.y.std=0 --set experiment.grid.reference.period_s=[80] "
+                         "--out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto cols = read_columns(dir / "out" / "trials.csv");
+  EXPECT_EQ(cols.at("entry").size(), 4u);  // 1 grid point x 2 trials x 2 entries
+  EXPECT_EQ(cols.at("initial_pose.y"), std::vector<std::string>(4, "0"));
+  EXPECT_EQ(cols.at("reference.period_s"), std::vector<std::string>(4, "80"));
+}
+
 TEST(Experiment, DrawsFollowTheirDistributions) {
   // 400 trials of a one-tick run. Tolerances are 4 standard errors of each estimate.
   const auto dir = fresh_dir("experiment_distributions");
