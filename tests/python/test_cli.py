@@ -179,3 +179,11 @@ def test_a_python_controller_drives_the_board_in_plant_on_board_and_draws_frames
     assert r.returncode == 0, r.stderr
     assert (frames / "trajectory.png").stat().st_size > 1000
     assert len(list((frames / "frames").glob("*.png"))) > 10
+
+
+def test_keys_documents_a_python_controllers_params_like_a_builtins():
+    r = cli("keys", "--plugin", PY_POLAR)
+    assert r.returncode == 0, r.stderr
+    assert "### controller.name: py_polar\n\nFrom `%s`." % PY_POLAR in r.stdout
+    assert "| `controller.k_rho` | number | 1/s | `0.2` |  | v = k_rho rho (eq 22)" in r.stdout
+    assert "| `controller.reverse` | boolean |  | `false` |" in r.stdout
