@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -21,10 +22,14 @@ namespace trackbench {
 namespace {
 
 std::string md_number(double v) {
+  if (std::isnan(v)) return "n/a";  // e.g. settling_time_s of a run that never settled
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
+
+// A CSV cell: empty for NaN (a run that never settled), as in trials.csv.
+std::string csv_number(double v) { return std::isnan(v) ? std::string() : number_to_text(v); }
 
 const double* find_metric(const MetricList& list, const std::string& key) {
   for (const auto& [k, v] : list)
@@ -134,7 +139,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   csv += "\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     csv += runs[i].name;
-    for (const auto& [k, v] : results[i].metrics) csv += "," + number_to_text(v);
+    for (const auto& [k, v] : results[i].metrics) csv += "," + csv_number(v);
     csv += "\n";
   }
   write_file_atomically(out_dir, "comparison.csv", csv);
@@ -147,7 +152,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     for (std::size_t i = 0; i < runs.size(); ++i) {
       if (!in_sweep[i]) continue;
       table += base_names[i] + "," + sweep_values[i];
-      for (const auto& [k, v] : results[i].metrics) table += "," + number_to_text(v);
+      for (const auto& [k, v] : results[i].metrics) table += "," + csv_number(v);
       table += "\n";
     }
     write_file_atomically(out_dir, "sweep.csv", table);

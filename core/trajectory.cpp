@@ -29,6 +29,20 @@ class Circle final : public Trajectory {
   }
   double size_m() const override { return p_.radius_m; }
 
+  // The closest point is on the ray from the centre through (x, y); of the times the reference
+  // passes it, the one within half a lap of the hint. (At the centre itself every point is
+  // closest: atan2(0, 0) = 0 picks one.)
+  double closest_time(double x_m, double y_m, double hint_s) const override {
+    const double rate = p_.direction * 2.0 * M_PI / p_.period_s;
+    const double phi_hint = p_.start_phase_rad + rate * hint_s;
+    const double phi = std::atan2(y_m - p_.center_y_m, x_m - p_.center_x_m);
+    return hint_s + wrap_angle(phi - phi_hint) / rate;
+  }
+  double arc_length(double t0_s, double t1_s) const override {
+    return p_.radius_m * 2.0 * M_PI / p_.period_s * (t1_s - t0_s);
+  }
+  double path_time_scale_s() const override { return p_.period_s; }
+
  private:
   CircleParams p_;
 };
@@ -48,6 +62,16 @@ class Line final : public Trajectory {
     return s;
   }
   double size_m() const override { return size_m_; }
+
+  // The foot of the perpendicular on the (infinite) line; a reference standing still (speed 0)
+  // is one point, passed at every time: the hint.
+  double closest_time(double x_m, double y_m, double hint_s) const override {
+    if (!(p_.speed_mps > 0.0)) return hint_s;
+    const double along =
+        (x_m - p_.start_x_m) * std::cos(p_.heading_rad) + (y_m - p_.start_y_m) * std::sin(p_.heading_rad);
+    return along / p_.speed_mps;
+  }
+  double arc_length(double t0_s, double t1_s) const override { return p_.speed_mps * (t1_s - t0_s); }
 
  private:
   LineParams p_;
@@ -84,6 +108,7 @@ class FigureEight final : public Trajectory {
     return out;
   }
   double size_m() const override { return p_.half_width_m; }
+  double path_time_scale_s() const override { return p_.period_s; }
 
  private:
   FigureEightParams p_;
@@ -159,6 +184,7 @@ class Waypoints final : public Trajectory {
     return out;
   }
   double size_m() const override { return size_m_; }
+  double path_time_scale_s() const override { return period_s_; }
 
  private:
   double step(size_t i) const { return knots_[i + 1] - knots_[i]; }
@@ -177,6 +203,17 @@ class Waypoints final : public Trajectory {
   std::vector<double> x_, y_, mx_, my_;
   double size_m_ = 1.0;
 };
+
+// (c(tau) - p) . c'(tau): half the derivative of the squared distance from p to the path.
+double distance_slope(const Trajectory& path, double x_m, double y_m, double tau_s) {
+  const ReferenceSample s = path.sample(tau_s);
+  return ((s.pose.x - x_m) * std::cos(s.pose.theta) + (s.pose.y - y_m) * std::sin(s.pose.theta)) * s.twist.v;
+}
+
+double distance2(const Trajectory& path, double x_m, double y_m, double tau_s) {
+  const ReferenceSample s = path.sample(tau_s);
+  return (s.pose.x - x_m) * (s.pose.x - x_m) + (s.pose.y - y_m) * (s.pose.y - y_m);
+}
 
 std::vector<TrajectoryEntry> build_registry() {
   std::vector<TrajectoryEntry> entries;
@@ -290,6 +327,72 @@ std::vector<TrajectoryEntry> build_registry() {
 }
 
 }  // namespace
+
+double local_closest_time(const Trajectory& path, double x_m, double y_m, double hint_s, double half_window_s) {
+  constexpr int kIntervals = 16;
+  const double step = 2.0 * half_window_s / kIntervals;
+  double center = hint_s;
+  int best = 0;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    double best_d2 = 0.0;
+    for (int i = 0; i <= kIntervals; ++i) {
+      const double d2 = distance2(path, x_m, y_m, center - half_window_s + i * step);
+      if (i == 0 || d2 < best_d2) {
+        best = i;
+        best_d2 = d2;
+      }
+    }
+    if (best != 0 && best != kIntervals) break;
+    center += (best == 0 ? -1.0 : 1.0) * half_window_s;  // the minimum lies beyond the window's edge
+  }
+  const double t_best = center - half_window_s + best * step;
+  if (best == 0 || best == kIntervals) return t_best;
+  double lo = t_best - step, hi = t_best + step;
+  double g_lo = distance_slope(path, x_m, y_m, lo), g_hi = distance_slope(path, x_m, y_m, hi);
+  if (!(g_lo < 0.0 && g_hi > 0.0)) return t_best;
+  // Illinois regula falsi: superlinear, and the bracket always holds the root.
+  int side = 0;
+  for (int it = 0; it < 100 && hi - lo > 1e-10; ++it) {
+    const double t = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+    const double g = distance_slope(path, x_m, y_m, t);
+    if (g == 0.0) return t;
+    if (g < 0.0) {
+      lo = t;
+      g_lo = g;
+      if (side == -1) g_hi *= 0.5;
+      side = -1;
+    } else {
+      hi = t;
+      g_hi = g;
+      if (side == +1) g_lo *= 0.5;
+      side = +1;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+double Trajectory::closest_time(double x_m, double y_m, double hint_s) const {
+  return local_closest_time(*this, x_m, y_m, hint_s, path_time_scale_s() / 8.0);
+}
+
+double Trajectory::arc_length(double t0_s, double t1_s) const {
+  // Composite 5-point Gauss-Legendre on pieces of at most scale / 256: the speed is smooth (C1
+  // across a spline's knots), so the rule's error is far below a micrometre.
+  static const double kNode[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                  0.9061798459386640};
+  static const double kWeight[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                                    0.2369268850561891};
+  if (t1_s == t0_s) return 0.0;
+  const double span = t1_s - t0_s;
+  const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(span) / (path_time_scale_s() / 256.0))));
+  const double h = span / pieces;
+  double sum = 0.0;
+  for (int k = 0; k < pieces; ++k) {
+    const double mid = t0_s + (k + 0.5) * h;
+    for (int i = 0; i < 5; ++i) sum += kWeight[i] * sample(mid + 0.5 * h * kNode[i]).twist.v;
+  }
+  return 0.5 * h * sum;
+}
 
 std::unique_ptr<Trajectory> make_circle(const CircleParams& p) { return std::make_unique<Circle>(p); }
 std::unique_ptr<Trajectory> make_line(const LineParams& p) { return std::make_unique<Line>(p, 1.0); }

@@ -18,7 +18,30 @@ class Trajectory {
   virtual ReferenceSample sample(double t_s) const = 0;
   // A characteristic size of the path (a circle's radius), the base of the percentage metrics.
   virtual double size_m() const = 0;
+
+  // The path's geometry, for the cross-track and along-track metrics (docs/outputs.md). The
+  // reference passes every point of its path at some time, so a point of the path is named by
+  // that time. closest_time returns the time tau at which the reference passes the point of the
+  // path closest to (x, y), searched near hint_s (the previous tick's tau): the nearest local
+  // minimum of the distance, so at a crossing of the path (the figure eight's centre) the
+  // projection stays on the branch it was on instead of jumping half a lap. Circle and line are
+  // exact (the line is taken as infinite, so tau < 0 behind its start); the others use
+  // local_closest_time with a window of +-path_time_scale_s() / 8.
+  virtual double closest_time(double x_m, double y_m, double hint_s) const;
+  // Signed arc length [m] the reference travels from t0_s to t1_s (negative when t1_s < t0_s):
+  // the integral of twist.v, exact for circle and line, else composite Gauss-Legendre.
+  virtual double arc_length(double t0_s, double t1_s) const;
+  // The time over which the path's shape changes (one lap for a closed path): sets the search
+  // window and the quadrature's step.
+  virtual double path_time_scale_s() const { return 10.0; }
 };
+
+// The local minimum of the distance from (x, y) to the path, by the time the reference passes it:
+// 17 samples over [hint - half_window, hint + half_window] (the window moves, up to 8 times, while
+// the best sample is at its edge), then the root of d/dtau |c(tau) - p|^2 / 2 = (c - p) . c' (c'
+// from the sample's speed and heading) between the best sample's neighbours, by regula falsi
+// (Illinois) to 1e-10 s. Returns the best sample when no sign change brackets a root.
+double local_closest_time(const Trajectory& path, double x_m, double y_m, double hint_s, double half_window_s);
 
 // One kind of trajectory, created by name (`reference.type`) from its validated parameters.
 struct TrajectoryEntry {

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,7 +132,7 @@ std::string cell_rows(const Cell& cell, const std::vector<std::string>& entries,
       out += ",";
       for (const auto& [k, v] : metrics[e])
         if (k == name) {
-          out += number_to_text(v);
+          if (std::isfinite(v)) out += number_to_text(v);  // a run that never settled: empty, not "null"
           break;
         }
     }

@@ -1,11 +1,75 @@
 #include "sim/metrics.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 namespace trackbench {
 
+namespace {
+// Tick times are k * period: a bound given in seconds is met to within a nanosecond.
+constexpr double kTimeTolerance_s = 1e-9;
+double nan() { return std::numeric_limits<double>::quiet_NaN(); }
+double rms(double sum_sq, std::int64_t n) { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : nan(); }
+double max_or_nan(double max, std::int64_t n) { return n > 0 ? max : nan(); }
+}  // namespace
+
+MetricOptions metric_options(const Scenario& scenario) {
+  MetricOptions o;
+  o.window_start_s = scenario.metrics.window_start_s;
+  o.window_end_s =
+      scenario.metrics.window_end_s > 0.0 ? scenario.metrics.window_end_s : std::numeric_limits<double>::infinity();
+  o.settle_threshold_m = scenario.metrics.settle_threshold_m;
+  o.settle_hold_s = scenario.metrics.settle_hold_s;
+  if (scenario.push.duration_s > 0.0) o.push_end_s = scenario.push.start_s + scenario.push.duration_s;
+  return o;
+}
+
 void MetricsAccumulator::add(const TickRecord& r) {
+  if (r.has_pose) {
+    // Cross- and along-track: the closest point of the path, searched near the last tick's (the
+    // first tick starts from the reference's own time).
+    if (path_) {
+      tau_ = path_->closest_time(r.pose.x, r.pose.y, std::isnan(tau_) ? r.t : tau_);
+      const ReferenceSample c = path_->sample(tau_);
+      cross_ = std::hypot(r.pose.x - c.pose.x, r.pose.y - c.pose.y);
+      along_ = path_->arc_length(tau_, r.t);  // > 0: the reference is ahead, the robot lags
+      ++n_path_;
+      max_cross_ = std::max(max_cross_, cross_);
+      sum_sq_cross_ += cross_ * cross_;
+      max_along_ = std::max(max_along_, std::abs(along_));
+      sum_sq_along_ += along_ * along_;
+    }
+    if (r.t >= options_.window_start_s - kTimeTolerance_s && r.t <= options_.window_end_s + kTimeTolerance_s) {
+      ++n_window_;
+      w_max_norm_ = std::max(w_max_norm_, r.error.norm);
+      w_sum_sq_norm_ += r.error.norm * r.error.norm;
+      if (path_) {
+        ++n_window_path_;
+        w_max_cross_ = std::max(w_max_cross_, cross_);
+        w_sum_sq_cross_ += cross_ * cross_;
+        w_max_along_ = std::max(w_max_along_, std::abs(along_));
+        w_sum_sq_along_ += along_ * along_;
+      }
+    }
+    const bool in_band = r.error.norm <= options_.settle_threshold_m;
+    if (!in_band) {
+      in_band_since_ = nan();
+    } else if (std::isnan(in_band_since_)) {
+      in_band_since_ = r.t;
+    }
+    if (r.t >= options_.push_end_s - kTimeTolerance_s) {  // false while push_end_s is NaN
+      if (std::isnan(first_after_push_t_)) first_after_push_t_ = r.t;
+      if (!in_band) {
+        in_band_after_push_since_ = nan();
+      } else if (std::isnan(in_band_after_push_since_)) {
+        in_band_after_push_since_ = r.t;
+      }
+    }
+    last_t_ = r.t;
+  }
+
   ++n_;
   max_norm_ = std::max(max_norm_, r.error.norm);
   sum_sq_norm_ += r.error.norm * r.error.norm;
@@ -20,6 +84,16 @@ void MetricsAccumulator::add(const TickRecord& r) {
 
 MetricList MetricsAccumulator::tracking() const {
   const double n = n_ > 0 ? static_cast<double>(n_) : 1.0;
+  // A stretch in the band counts when it lasts to the end of the run (the last tick's end) and
+  // for at least the hold; else the run has not settled (NaN).
+  const double run_end = last_t_ + period_s_;
+  const auto settled_since = [&](double since) {
+    return !std::isnan(since) && run_end - since >= options_.settle_hold_s - kTimeTolerance_s ? since : nan();
+  };
+  // From the push's end: 0 when the robot is in the band from the first tick after it.
+  double recovery = settled_since(in_band_after_push_since_);
+  if (!std::isnan(recovery))
+    recovery = in_band_after_push_since_ == first_after_push_t_ ? 0.0 : recovery - options_.push_end_s;
   return {
       {"max_error_norm_m", max_norm_},
       {"rms_error_m", std::sqrt(sum_sq_norm_ / n)},
@@ -34,6 +108,18 @@ MetricList MetricsAccumulator::tracking() const {
       {"control_effort", effort_},
       {"time_at_speed_limit_s", speed_limited_s_},
       {"time_at_torque_limit_s", torque_limited_s_},
+      {"max_cross_track_m", path_ ? max_or_nan(max_cross_, n_path_) : nan()},
+      {"rms_cross_track_m", path_ ? rms(sum_sq_cross_, n_path_) : nan()},
+      {"max_abs_along_track_m", path_ ? max_or_nan(max_along_, n_path_) : nan()},
+      {"rms_along_track_m", path_ ? rms(sum_sq_along_, n_path_) : nan()},
+      {"window_max_error_norm_m", max_or_nan(w_max_norm_, n_window_)},
+      {"window_rms_error_m", rms(w_sum_sq_norm_, n_window_)},
+      {"window_max_cross_track_m", max_or_nan(w_max_cross_, n_window_path_)},
+      {"window_rms_cross_track_m", rms(w_sum_sq_cross_, n_window_path_)},
+      {"window_max_abs_along_track_m", max_or_nan(w_max_along_, n_window_path_)},
+      {"window_rms_along_track_m", rms(w_sum_sq_along_, n_window_path_)},
+      {"settling_time_s", settled_since(in_band_since_)},
+      {"recovery_time_s", recovery},
   };
 }
 

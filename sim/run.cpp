@@ -164,7 +164,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     }
     return hil_failed(std::move(why));
   }
-  MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s);
+  MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s, &sim.trajectory(), metric_options(scenario));
   Progress progress(options.progress);
   const auto start = std::chrono::steady_clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

@@ -899,6 +899,16 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];
+  const ParamSet& metrics = fixed["metrics"];
+  sc.metrics.window_start_s = metrics.number("window_start_s");
+  sc.metrics.window_end_s = metrics.number("window_end_s");
+  sc.metrics.settle_threshold_m = metrics.number("settle_threshold_m");
+  sc.metrics.settle_hold_s = metrics.number("settle_hold_s");
+  if (sc.metrics.window_start_s >= sc.duration_s) {
+    const YAML::Node at = child_of(child_of(root, "metrics"), "window_start_s");
+    src.fail(at.IsDefined() ? at : root, "metrics.window_start_s",
+             "must be less than duration_s (" + format_value(sc.duration_s) + " s): the window would hold no tick");
+  }
 
   // scenario.resolved.yaml: every key, defaults filled in, file paths absolute and the motor
   // model written out in full, so the run repeats exactly even if a model file changes.

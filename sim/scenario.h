@@ -101,6 +101,13 @@ struct Scenario {
     double start_s = 0.0, duration_s = 0.0;
     double fx_N = 0.0, fy_N = 0.0;
   } push;
+  // What the window_*, settling and recovery metrics measure (`metrics:`, docs/outputs.md).
+  struct MetricSettings {
+    double window_start_s = 0.0;
+    double window_end_s = 0.0;  // 0 or less: the end of the run
+    double settle_threshold_m = 0.05;
+    double settle_hold_s = 1.0;
+  } metrics;
 
   bool write_trajectory = true;
   ParamSet render;  // validated against render::render_param_specs()

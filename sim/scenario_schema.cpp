@@ -239,6 +239,37 @@ std::vector<SectionSpec> build_schema() {
                },
                "", "", {}, {}, {}, {}});
 
+  SectionSpec metrics_section{
+      "metrics",
+      "What the window_*, settling_time_s and recovery_time_s metrics measure (docs/outputs.md); the other "
+      "metrics always cover the whole run.",
+      {
+          ParamSpec::number("window_start_s", 0.0, "s",
+                            "the window_* metrics count the ticks at t >= this, e.g. after the start transient; "
+                            "must be less than duration_s")
+              .at_least(0),
+          ParamSpec::number("window_end_s", 0.0, "s",
+                            "the window_* metrics count the ticks at t <= this; 0 or less: to the end of the run"),
+          ParamSpec::number("settle_threshold_m", 0.05, "m",
+                            "the band of the error norm (e_norm <= this) that settling_time_s and "
+                            "recovery_time_s wait for")
+              .greater_than(0),
+          ParamSpec::number("settle_hold_s", 1.0, "s",
+                            "the robot has settled only if it stays in the band to the end of the run and "
+                            "for at least this long; a run that enters the band for good less than this "
+                            "before its end has not settled (null)")
+              .at_least(0),
+      },
+      "", "", {}, {}, {}, {}};
+  metrics_section.check = [](const ParamSet& p) -> std::string {
+    const double end = p.number("window_end_s");
+    if (end > 0.0 && end <= p.number("window_start_s"))
+      return "window_end_s: must be greater than window_start_s (" + format_value(p.number("window_start_s")) +
+             " s), or 0 for the end of the run";
+    return "";
+  };
+  s.push_back(metrics_section);
+
   s.push_back({"output", "What a run writes.",
                {
                    ParamSpec::boolean("trajectory", true, "write trajectory.csv (metrics.json is always written)"),
