@@ -3,15 +3,20 @@ include(GoogleTest)
 
 # Each area keeps its own tests; trackbench_add_test() makes one GoogleTest binary and registers
 # every TEST in it with ctest.
+# SERIAL: the binary's tests run alone (timing-sensitive ones: a loaded machine would skew them).
 function(trackbench_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TRACKBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
   trackbench_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial})
 endfunction()
 
 set(areas core controllers plugins sim render hil experiments)

@@ -1,5 +1,7 @@
 find_package(Threads REQUIRED)
-trackbench_add_test(hil_tests
+# SERIAL: the loopback and run tests assert stop latencies of tens of milliseconds, which a
+# machine busy with other tests (and this VM's ~100 ms stalls under load) can exceed.
+trackbench_add_test(hil_tests SERIAL
   SOURCES protocol_test.cpp link_test.cpp faults_test.cpp pacer_test.cpp decoder_random_test.cpp
           loopback_test.cpp hil_run_test.cpp
   # hil_run_test.cpp runs whole scenarios through run_scenario: it needs the testbed (sim).
