@@ -30,9 +30,14 @@ inline CliResult run_cli(const std::string& args) {
   return r;
 }
 
-// A fresh folder under the system temp directory, removed first if it exists.
+// A fresh folder, removed first if it exists: under the build folder, so that two builds testing
+// at once on one machine do not share (and clobber) each other's folders.
 inline std::filesystem::path fresh_dir(const std::string& name) {
+#ifdef TRACKBENCH_BINARY_DIR
+  const auto dir = std::filesystem::path(TRACKBENCH_BINARY_DIR) / "test-output" / name;
+#else
   const auto dir = std::filesystem::temp_directory_path() / "trackbench_tests" / name;
+#endif
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
