@@ -10,8 +10,9 @@
 # lib/python3.X/dist-packages, on sys.path for the /usr/local prefix; for another prefix add
 # <prefix>/lib/python3.X/dist-packages to PYTHONPATH).
 # Debian's interpreter unless told otherwise: a python3 earlier on PATH (pyenv) has no numpy.
+# A cache entry, so that tests/python and bench/python see the same interpreter.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python interpreter (Debian's, with numpy)")
 endif()
 find_package(Python 3 COMPONENTS Interpreter Development)
 if(Python_FOUND)
