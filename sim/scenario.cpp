@@ -782,6 +782,16 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     src.fail(motor_key(key).IsDefined() ? motor_key(key) : motor_key("model"), "motor." + key,
              bad.substr(bad.find(": ") + 2) + " (model " + sc.motor_model_path + ")");
   }
+  // An unstable model is almost always a typo in G (the paper's has |eigenvalues| 0.958): refuse
+  // it before it runs off to infinity, unless the scenario says it is meant.
+  if (!motor.boolean("allow_unstable")) {
+    const double radius = sc.motor.G.eigenvalues().cwiseAbs().maxCoeff();
+    if (!(radius < 1.0))
+      src.fail(motor_key("G").IsDefined() ? motor_key("G") : motor_key("model"), "motor.G",
+               "the model is unstable (largest |eigenvalue| " + format_value(radius) +
+                   " >= 1: the wheel speed would grow without bound); set motor.allow_unstable: true to run it "
+                   "anyway (model " + sc.motor_model_path + ")");
+  }
   if (std::abs(sc.motor.Ts_s - sc.period_s) > 1e-12 * sc.period_s)
     src.fail(child_of(child_of(root, "control"), "period_s").IsDefined() ? child_of(child_of(root, "control"), "period_s") : root,
              "control.period_s",

@@ -88,6 +88,9 @@ std::vector<SectionSpec> build_schema() {
                                      "friction (mu = 1) can pass, so wheels can slip in hard reversals; "
                                      "5 N m pitches the robot forward by about 9 degrees")
                        .greater_than(0),
+                   ParamSpec::boolean("allow_unstable", false,
+                                      "run a motor model whose G has an eigenvalue of modulus >= 1 (its speed "
+                                      "grows without bound and the run ends non-finite); refused unless true"),
                },
                "", "", {}, {}, {}, {}});
 

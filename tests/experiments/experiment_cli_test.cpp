@@ -233,7 +233,7 @@ TEST(Experiment, KeepsTheLogsOfTheFailedRunsOnlyWhenAskedTo) {
   // An unstable motor in a third of the trials: its runs go non-finite and stop with non_finite.
   const auto dir = fresh_dir("experiment_keep_failed");
   const std::string path = write_text(dir / "k.yaml",
-                                      "duration_s: 15\ncontroller: {name: polar}\nexperiment:\n  trials: 6\n  seed: 5\n"
+                                      "duration_s: 15\ncontroller: {name: polar}\nmotor: {allow_unstable: true}\nexperiment:\n  trials: 6\n  seed: 5\n"
                                       "  keep_logs: failed\n  draws:\n"
                                       "    motor.G: {dist: choice, values: [[[0.9, 0], [0, 0.9]], [[2, 0], [0, 2]]]}\n"
                                       "    motor.H: {dist: choice, values: [[0.1, 0]]}\n");

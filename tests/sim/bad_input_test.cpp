@@ -84,5 +84,23 @@ TEST(BadInput, AQuotedNumberIsAStringNotANumber) {
   EXPECT_EQ(r.result.exit_code, 0) << r.result.output;
 }
 
+TEST(BadInput, AnUnstableMotorModelIsRefusedUnlessTheScenarioSaysItIsMeant) {
+  // G = 2 I: both eigenvalues 2, the speed doubles every tick; before, the run went on and wrote
+  // null into metrics.json with exit 0.
+  auto r = run_file("unstable_motor", "duration_s: 20\ncontroller: {name: polar}\nmotor:\n  G: [[2, 0], [0, 2]]\n");
+  EXPECT_EQ(r.result.exit_code, 2);
+  EXPECT_NE(r.result.output.find("s.yaml:4: motor.G: the model is unstable (largest |eigenvalue| 2 >= 1: the wheel "
+                                 "speed would grow without bound); set motor.allow_unstable: true to run it anyway"),
+            std::string::npos)
+      << r.result.output;
+  EXPECT_FALSE(fs::exists(r.out_dir));
+  // Meant: it runs, and stops with status non_finite and exit 4 when the state overflows.
+  r = run_file("unstable_motor_meant",
+               "duration_s: 20\ncontroller: {name: polar}\nmotor:\n  G: [[2, 0], [0, 2]]\n  allow_unstable: true\n");
+  EXPECT_EQ(r.result.exit_code, 4) << r.result.output;
+  EXPECT_NE(r.result.output.find("the robot's state went non-finite at tick "), std::string::npos) << r.result.output;
+  EXPECT_NE(testing::read_text(fs::path(r.out_dir) / "metrics.json").find("\"status\": \"non_finite\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace trackbench
