@@ -192,8 +192,11 @@ int main(int argc, char** argv) {
   lqr->add_option("--q", lqr_request.q, "state weight: Q = q I (default 0.98)")->check(CLI::PositiveNumber);
   lqr->add_option("--r", lqr_request.r, "input weight: R = r (servo) or r I2 (tracking) (default 30.2)")
       ->check(CLI::PositiveNumber);
-  lqr->add_option("--v-r", lqr_request.v_r_mps, "tracking form: reference speed [m/s]");
-  lqr->add_option("--omega-r", lqr_request.omega_r_radps, "tracking form: reference yaw rate [rad/s]");
+  // Bounded: beyond these the linearised model is meaningless and the Riccati solve returns K = 0.
+  lqr->add_option("--v-r", lqr_request.v_r_mps, "tracking form: reference speed [m/s], |v_r| <= 100")
+      ->check(CLI::Range(-100.0, 100.0));
+  lqr->add_option("--omega-r", lqr_request.omega_r_radps, "tracking form: reference yaw rate [rad/s], |omega_r| <= 100")
+      ->check(CLI::Range(-100.0, 100.0));
   lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")->check(CLI::PositiveNumber);
 
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");

@@ -129,8 +129,15 @@ RobotModel load_urdf(const std::string& path) {
   model.source_path = path;
 
   // Depth-first from the root so that every parent precedes its children (btMultiBody needs it).
-  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit = [&](const urdf::LinkConstSharedPtr& link,
-                                                                          int parent_joint) {
+  // The recursion is bounded: a wheeled robot is two or three links deep, and a chain of thousands
+  // of links (a corrupt or hostile file) would overflow the stack.
+  std::function<void(const urdf::LinkConstSharedPtr&, int, int)> visit = [&](const urdf::LinkConstSharedPtr& link,
+                                                                               int parent_joint, int depth) {
+    if (depth > kMaxUrdfDepth)
+      fail(path, "link '" + link->name + "': the tree of links is deeper than " + std::to_string(kMaxUrdfDepth) +
+                     " (a wheeled robot needs two or three levels)");
+    if (model.links.size() >= static_cast<std::size_t>(kMaxUrdfLinks))
+      fail(path, "more than " + std::to_string(kMaxUrdfLinks) + " links");
     LinkModel lm;
     lm.name = link->name;
     lm.parent_joint = parent_joint;
@@ -187,10 +194,10 @@ RobotModel load_urdf(const std::string& path) {
       }
       const int joint_index = static_cast<int>(model.joints.size());
       model.joints.push_back(jm);
-      visit(child, joint_index);
+      visit(child, joint_index, depth + 1);
     }
   };
-  visit(urdf->getRoot(), -1);
+  visit(urdf->getRoot(), -1, 0);
   // Child indices are known only once each child has been visited.
   for (size_t li = 0; li < model.links.size(); ++li)
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);

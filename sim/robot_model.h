@@ -68,7 +68,10 @@ struct RobotModel {
 // Parses a URDF file. Throws ConfigError with a one-line message naming the file (and the XML line
 // where TinyXML can tell it) for: a missing or unreadable file, malformed XML, a URDF urdfdom
 // refuses, a link with no inertial or a mass <= 0, a non-positive-definite inertia, a mesh
-// geometry ("not supported"), a floating or planar joint.
+// geometry ("not supported"), a floating or planar joint, a tree deeper than kMaxUrdfDepth links
+// or with more than kMaxUrdfLinks links.
+inline constexpr int kMaxUrdfDepth = 64;
+inline constexpr int kMaxUrdfLinks = 1000;
 RobotModel load_urdf(const std::string& path);
 
 // The wheel geometry the kinematics need, from the two wheel joints: the radius of the wheel

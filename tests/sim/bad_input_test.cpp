@@ -102,5 +102,23 @@ TEST(BadInput, AnUnstableMotorModelIsRefusedUnlessTheScenarioSaysItIsMeant) {
   EXPECT_NE(testing::read_text(fs::path(r.out_dir) / "metrics.json").find("\"status\": \"non_finite\""), std::string::npos);
 }
 
+TEST(BadInput, AUrdfChainOfTenThousandLinksIsRefusedNotAStackOverflow) {
+  // Before, the recursive visit of the link tree ran out of stack (SIGSEGV) on such a file.
+  const auto dir = fresh_dir("urdf_deep");
+  std::string urdf = "<robot name=\"deep\">\n";
+  const char* inertial = "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>";
+  for (int i = 0; i <= 10000; ++i) urdf += "<link name=\"l" + std::to_string(i) + "\">" + inertial + "</link>\n";
+  for (int i = 1; i <= 10000; ++i)
+    urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"fixed\"><parent link=\"l" + std::to_string(i - 1) +
+            "\"/><child link=\"l" + std::to_string(i) + "\"/></joint>\n";
+  const std::string urdf_path = write_text(dir / "deep.urdf", urdf + "</robot>\n");
+  const std::string path = write_text(dir / "s.yaml", "duration_s: 1\nrobot: {urdf: deep.urdf}\n");
+  const auto r = run_cli("run " + path + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, urdf_path + ": link 'l65': the tree of links is deeper than 64 (a wheeled robot needs two or "
+                                  "three levels)\n");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace trackbench

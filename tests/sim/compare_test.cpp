@@ -206,6 +206,14 @@ TEST(LqrCommand, PrintsTheServoGainBesideThePapersK) {
   EXPECT_NE(r.output.find("paper: [-0.7824 0.01]"), std::string::npos);
 }
 
+TEST(LqrCommand, RefusesAnAbsurdReferenceSpeedInsteadOfPrintingAZeroGain) {
+  // Before: --v-r 1e308 printed K = 0 and poles 0 with exit 0.
+  const auto r = run_cli("lqr --tracking --v-r 1e308");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--v-r: Value 1e308 not in range -100.000000 to 100.000000"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("K ="), std::string::npos);
+}
+
 TEST(LqrCommand, RefusesAMissingModelFile) {
   const auto r = run_cli("lqr --model /nonexistent/motor.yaml");
   EXPECT_EQ(r.exit_code, 2);
