@@ -1,11 +1,9 @@
 #include "apps/experiment_command.h"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 
+#include "apps/plot_command.h"
 #include "core/error.h"
 #include "experiments/runner.h"
 
@@ -14,23 +12,6 @@ namespace fs = std::filesystem;
 namespace trackbench {
 
 namespace {
-
-constexpr const char* kPython = "/usr/bin/python3";  // Debian's, with numpy, scipy, matplotlib
-
-int run_process(const std::vector<std::string>& argv) {
-  const pid_t pid = fork();
-  if (pid < 0) return 1;
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
-}
 
 void parse_shard(const std::string& text, std::int64_t& shard, std::int64_t& shards) {
   const auto slash = text.find('/');
@@ -50,13 +31,13 @@ void parse_shard(const std::string& text, std::int64_t& shard, std::int64_t& sha
 }  // namespace
 
 int run_experiment_stats(const std::string& dir, bool quiet) {
-  if (!fs::exists(kPython) || run_process({kPython, "-c", "import numpy, scipy, matplotlib"}) != 0) {
+  if (!fs::exists(kDebianPython) || run_process({kDebianPython, "-c", "import numpy, scipy, matplotlib"}) != 0) {
     std::fprintf(stderr, "trackbench: the statistics need numpy, scipy and matplotlib for %s: apt-get install "
                          "python3-numpy python3-scipy python3-matplotlib (scripts/setup does it); trials.csv is "
-                         "complete\n", kPython);
+                         "complete\n", kDebianPython);
     return 3;
   }
-  std::vector<std::string> argv = {kPython, (fs::path(data_dir()) / "scripts" / "experiment_stats.py").string(), dir};
+  std::vector<std::string> argv = {kDebianPython, (fs::path(data_dir()) / "scripts" / "experiment_stats.py").string(), dir};
   if (quiet) argv.push_back("--quiet");
   return run_process(argv);
 }

@@ -12,10 +12,6 @@ namespace fs = std::filesystem;
 
 namespace trackbench {
 
-namespace {
-// Debian's matplotlib and numpy belong to /usr/bin/python3; a python3 earlier on PATH may lack them.
-constexpr const char* kPython = "/usr/bin/python3";
-
 int run_process(const std::vector<std::string>& argv) {
   const pid_t pid = fork();
   if (pid < 0) return 1;
@@ -30,16 +26,15 @@ int run_process(const std::vector<std::string>& argv) {
   waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
-}  // namespace
 
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
-  if (!fs::exists(kPython) ||
-      run_process({kPython, "-c", "import matplotlib, numpy"}) != 0) {
+  if (!fs::exists(kDebianPython) ||
+      run_process({kDebianPython, "-c", "import matplotlib, numpy"}) != 0) {
     std::fprintf(stderr, "trackbench plot: needs matplotlib and numpy for %s: apt-get install python3-matplotlib "
-                         "python3-numpy (scripts/setup does it)\n", kPython);
+                         "python3-numpy (scripts/setup does it)\n", kDebianPython);
     return 3;
   }
-  std::vector<std::string> argv = {kPython, (fs::path(data_dir()) / "scripts" / "plot.py").string()};
+  std::vector<std::string> argv = {kDebianPython, (fs::path(data_dir()) / "scripts" / "plot.py").string()};
   argv.insert(argv.end(), dirs.begin(), dirs.end());
   if (!out_dir.empty()) {
     argv.push_back("--out");

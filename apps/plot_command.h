@@ -4,6 +4,14 @@
 #include <vector>
 
 namespace trackbench {
+// Debian's interpreter: its python3-numpy, -scipy and -matplotlib belong to it; a python3 earlier
+// on PATH (pyenv) may lack them.
+inline constexpr const char* kDebianPython = "/usr/bin/python3";
+
+// Runs argv[0] (a path) with its arguments and waits: its exit code, 127 if it cannot start, 1 if
+// it did not exit normally.
+int run_process(const std::vector<std::string>& argv);
+
 // Runs scripts/plot.py (matplotlib, with /usr/bin/python3) on run or comparison folders.
 // Returns its exit code; prints what to install when matplotlib is missing (exit code 3).
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir);

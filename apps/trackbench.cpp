@@ -48,6 +48,11 @@ extern "C" void on_stop_signal(int signal_number) {
   g_stop.store(true);
 }
 
+// SIGINT, SIGTERM and SIGHUP all stop a run (or an experiment) at the next tick the same way.
+void stop_on_signals() {
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, on_stop_signal);
+}
+
 const char* signal_name(int signal_number) {
   switch (signal_number) {
     case SIGHUP: return "SIGHUP";
@@ -74,7 +79,7 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
                 const std::vector<Override>& overrides, bool quiet) {
   const Scenario scenario = load_scenario(scenario_path, overrides, entry);
   if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
-  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, on_stop_signal);
+  stop_on_signals();
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
@@ -221,7 +226,7 @@ int main(int argc, char** argv) {
     if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
     if (*experiment) {
-      for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, on_stop_signal);
+      stop_on_signals();
       return run_experiment_command(experiment_path, parse_overrides(sets), experiment_out, jobs, shard, quiet,
                                     !no_stats, &g_stop);
     }

@@ -35,21 +35,6 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char esc[8];
-      std::snprintf(esc, sizeof esc, "\\u%04x", c);
-      out += esc;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
 std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
@@ -146,19 +131,13 @@ bool assemble_trials(const fs::path& dir, std::int64_t cells, const std::vector<
   std::error_code ec;
   for (std::int64_t i = 0; i < cells; ++i)
     if (!fs::is_regular_file(dir / "cells" / (cell_name(i) + ".csv"), ec)) return false;
-  const fs::path temp = dir / ".trials.csv.tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temp.string());
-    out << header_line(columns);
-    for (std::int64_t i = 0; i < cells; ++i) {
-      std::ifstream in(dir / "cells" / (cell_name(i) + ".csv"), std::ios::binary);
-      out << in.rdbuf();
-    }
-    out.close();
-    if (!out) throw std::runtime_error("error writing " + temp.string());
+  AtomicFile trials(dir.string(), "trials.csv");
+  trials.stream() << header_line(columns);
+  for (std::int64_t i = 0; i < cells; ++i) {
+    std::ifstream in(dir / "cells" / (cell_name(i) + ".csv"), std::ios::binary);
+    trials.stream() << in.rdbuf();
   }
-  fs::rename(temp, dir / "trials.csv");
+  trials.commit();
   return true;
 }
 

@@ -130,7 +130,6 @@ std::string number_to_text(double v) {
   return std::string(buf, res.ptr);
 }
 
-namespace {
 std::string json_string(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -151,7 +150,6 @@ std::string json_string(const std::string& s) {
   }
   return out + "\"";
 }
-}  // namespace
 
 std::string metrics_json(const std::vector<std::pair<std::string, std::string>>& strings, const MetricList& numbers) {
   std::string out = "{\n";

@@ -70,6 +70,9 @@ class MetricsAccumulator {
 // Writes {"key": value, ...} with shortest round-trip numbers (null for NaN); strings first.
 std::string metrics_json(const std::vector<std::pair<std::string, std::string>>& strings, const MetricList& numbers);
 
+// `s` as a JSON string literal, quotes and control characters escaped.
+std::string json_string(const std::string& s);
+
 // Shortest text that reads back to the same double ("0.1", "1e-05", "-3").
 std::string number_to_text(double v);
 

@@ -20,34 +20,6 @@ namespace trackbench {
 
 namespace {
 
-// A file that appears under its name only when commit() is called.
-class AtomicFile {
- public:
-  AtomicFile(const std::string& dir, const std::string& name)
-      : final_(fs::path(dir) / name), temp_(fs::path(dir) / ("." + name + ".tmp")) {
-    out_.open(temp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw std::runtime_error("cannot write " + temp_.string());
-  }
-  ~AtomicFile() {
-    if (committed_) return;
-    out_.close();
-    std::error_code ec;
-    fs::remove(temp_, ec);
-  }
-  std::ofstream& stream() { return out_; }
-  void commit() {
-    out_.close();
-    if (!out_) throw std::runtime_error("error writing " + temp_.string());
-    fs::rename(temp_, final_);
-    committed_ = true;
-  }
-
- private:
-  fs::path final_, temp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
-
 void append_row(std::string& line, const TickRecord& r) {
   const double values[] = {r.t,           r.pose.x,          r.pose.y,           r.pose.theta,      r.reference.pose.x,
                            r.reference.pose.y, r.reference.pose.theta, r.reference.twist.v, r.reference.twist.omega,
@@ -112,6 +84,26 @@ std::string non_finite_state(const TickRecord& r) {
 }
 
 }  // namespace
+
+AtomicFile::AtomicFile(const std::string& dir, const std::string& name)
+    : final_(fs::path(dir) / name), temp_(fs::path(dir) / ("." + name + ".tmp")) {
+  out_.open(temp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  out_.close();
+  std::error_code ec;
+  fs::remove(temp_, ec);
+}
+
+void AtomicFile::commit() {
+  out_.close();
+  if (!out_) throw std::runtime_error("error writing " + temp_.string());
+  fs::rename(temp_, final_);
+  committed_ = true;
+}
 
 const char* trajectory_csv_header() {
   return "t,x,y,theta,x_ref,y_ref,theta_ref,v_ref,omega_ref,v_cmd,omega_cmd,wl_cmd,wr_cmd,wl,wr,ul,ur,ex,ey,"

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 
@@ -42,6 +44,23 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
 // The header row of trajectory.csv.
 const char* trajectory_csv_header();
+
+// A file that appears under its name only when commit() is called: written to dir/.NAME.tmp and
+// renamed; removed if never committed (an exception, an interrupted run).
+class AtomicFile {
+ public:
+  AtomicFile(const std::string& dir, const std::string& name);  // throws std::runtime_error
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  std::ofstream& stream() { return out_; }
+  void commit();
+
+ private:
+  std::filesystem::path final_, temp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
 
 // Writes `content` to dir/name through a temporary file and a rename.
 void write_file_atomically(const std::string& dir, const std::string& name, const std::string& content);

@@ -58,6 +58,17 @@ std::string describe(const YAML::Node& n) {
 // A quoted scalar ('0.01') is a string in YAML: never read as a number or a bool.
 bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str"; }
 
+// A run's name is its output folder: letters, digits, '_', '-' and '.' only, and not "." or "..".
+bool folder_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'; }
+
+// What is wrong with `name` as a folder name ("" when nothing is); `why` follows the rule's text.
+std::string folder_name_problem(const std::string& name, const std::string& why = "") {
+  for (char c : name)
+    if (!folder_name_char(c)) return "'" + name + "': use letters, digits, '_', '-' and '.' only" + why;
+  if (name.empty() || name == "." || name == "..") return "'" + name + "' is not a folder name";
+  return "";
+}
+
 bool scalar_number(const YAML::Node& n, double& out) {
   if (!n.IsScalar() || quoted(n)) return false;
   return YAML::convert<double>::decode(n, out);
@@ -457,10 +468,7 @@ ScenarioFile read_scenario_file(const std::string& path, const std::vector<Overr
       if (!name.IsDefined() || !name.IsScalar() || name.Scalar().empty())
         src.fail(entry, where + ".name", "each run needs a name (used as its output folder)");
       const std::string& n = name.Scalar();
-      for (char c : n)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-          src.fail(name, where + ".name", "'" + n + "': use letters, digits, '_', '-' and '.' only");
-      if (n == "." || n == "..") src.fail(name, where + ".name", "'" + n + "' is not a folder name");
+      if (const std::string bad = folder_name_problem(n); !bad.empty()) src.fail(name, where + ".name", bad);
       // `--set NAME.key=value` addresses one run: a run named like a scenario key would be ambiguous.
       if (run_keys().count(n) || is_compare_key(n))
         src.fail(name, where + ".name", "'" + n + "' is a scenario key; give the run another name");
@@ -667,16 +675,12 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
         // The file's name, made a safe folder name.
         std::string stem = fs::path(path).stem().string();
         for (char& c : stem)
-          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) c = '_';
+          if (!folder_name_char(c)) c = '_';
         set.set("name", stem == "." || stem == ".." || stem.empty() ? std::string("scenario") : stem);
       } else {
         // The name is the output folder under runs/: the same rule as a compare entry's name.
-        const std::string& n = set.string("name");
-        const YAML::Node at = child_of(root, "name");
-        for (char c : n)
-          if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
-            src.fail(at, "name", "'" + n + "': use letters, digits, '_', '-' and '.' only (it names the output folder)");
-        if (n == "." || n == ".." || n.empty()) src.fail(at, "name", "'" + n + "' is not a folder name");
+        const std::string bad = folder_name_problem(set.string("name"), " (it names the output folder)");
+        if (!bad.empty()) src.fail(child_of(root, "name"), "name", bad);
       }
       fixed[""] = set;
       continue;

@@ -203,7 +203,7 @@ TEST(Experiment, DrawsFollowTheirDistributions) {
   for (const auto& [value, n] : counts) EXPECT_NEAR(n, 400.0 / 3, 4 * std::sqrt(400 * (1.0 / 3) * (2.0 / 3))) << value;
   std::set<std::string> substeps(cols["physics.substeps"].begin(), cols["physics.substeps"].end());
   EXPECT_EQ(substeps, (std::set<std::string>{"2", "3", "4"}));
-  // The draws are what the runs ran with: the start pose is the first logged x.
+  // Every run took its drawn values (none was refused as invalid).
   EXPECT_EQ(cols["status"], std::vector<std::string>(400, "completed"));
 }
 
