@@ -2,6 +2,7 @@ trackbench_library(trackbench_core core
   kinematics.cpp
   motor_model.cpp
   params.cpp
+  route.cpp
   trajectory.cpp
 )
 target_link_libraries(trackbench_core PUBLIC Eigen3::Eigen)

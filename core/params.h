@@ -69,6 +69,7 @@ class ParamSet {
  public:
   void set(const std::string& key, ParamValue value) { values_[key] = std::move(value); }
   bool has(const std::string& key) const { return values_.count(key) != 0; }
+  void erase(const std::string& key) { values_.erase(key); }
   double number(const std::string& key) const;
   std::int64_t integer(const std::string& key) const;
   bool boolean(const std::string& key) const;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/kinematics.h"
+#include "core/route.h"
 
 namespace trackbench {
 
@@ -323,6 +324,7 @@ std::vector<TrajectoryEntry> build_registry() {
         w.size_m = p.number("size_m");
         return make_waypoints(w);
       }});
+  entries.push_back(route_entry());
   return entries;
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -34,6 +35,9 @@ class Trajectory {
   // The time over which the path's shape changes (one lap for a closed path): sets the search
   // window and the quadrature's step.
   virtual double path_time_scale_s() const { return 10.0; }
+  // When the reference arrives at the end of its path and stops there (a route); infinity for the
+  // paths it drives for ever.
+  virtual double end_time_s() const { return std::numeric_limits<double>::infinity(); }
 };
 
 // The local minimum of the distance from (x, y) to the path, by the time the reference passes it:

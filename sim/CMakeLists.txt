@@ -9,6 +9,7 @@ trackbench_library(trackbench_sim sim
   run_render.cpp
   scenario.cpp
   scenario_schema.cpp
+  waypoint_file.cpp
   simulation.cpp
   world.cpp
 )

@@ -22,6 +22,7 @@ MetricOptions metric_options(const Scenario& scenario) {
       scenario.metrics.window_end_s > 0.0 ? scenario.metrics.window_end_s : std::numeric_limits<double>::infinity();
   o.settle_threshold_m = scenario.metrics.settle_threshold_m;
   o.settle_hold_s = scenario.metrics.settle_hold_s;
+  o.goal_tolerance_m = scenario.metrics.goal_tolerance_m;
   if (scenario.push.duration_s > 0.0) o.push_end_s = scenario.push.start_s + scenario.push.duration_s;
   return o;
 }
@@ -67,6 +68,18 @@ void MetricsAccumulator::add(const TickRecord& r) {
         in_band_after_push_since_ = r.t;
       }
     }
+    if (path_ && std::isfinite(path_->end_time_s())) {
+      const Pose2 end = path_->sample(path_->end_time_s()).pose;
+      goal_distance_ = std::hypot(r.pose.x - end.x, r.pose.y - end.y);
+      if (goal_distance_ > options_.goal_tolerance_m) {
+        at_goal_since_ = nan();
+      } else if (std::isnan(at_goal_since_)) {
+        at_goal_since_ = r.t;
+      }
+    }
+    if (!std::isnan(last_x_)) last_speed_ = std::hypot(r.pose.x - last_x_, r.pose.y - last_y_) / period_s_;
+    last_x_ = r.pose.x;
+    last_y_ = r.pose.y;
     last_t_ = r.t;
   }
 
@@ -94,6 +107,13 @@ MetricList MetricsAccumulator::tracking() const {
   double recovery = settled_since(in_band_after_push_since_);
   if (!std::isnan(recovery))
     recovery = in_band_after_push_since_ == first_after_push_t_ ? 0.0 : recovery - options_.push_end_s;
+  // A route is complete once its reference has stopped at the end, the robot is within the goal
+  // tolerance of the end and has been since (to the last tick), and it stands still (under 1 cm/s
+  // over the last tick). NaN for the paths that have no end.
+  const double route_end = path_ && std::isfinite(path_->end_time_s()) ? path_->end_time_s() : nan();
+  double route_complete = nan();
+  if (!std::isnan(route_end))
+    route_complete = run_end >= route_end - kTimeTolerance_s && !std::isnan(at_goal_since_) && last_speed_ < 0.01 ? 1.0 : 0.0;
   return {
       {"max_error_norm_m", max_norm_},
       {"rms_error_m", std::sqrt(sum_sq_norm_ / n)},
@@ -120,6 +140,10 @@ MetricList MetricsAccumulator::tracking() const {
       {"window_rms_along_track_m", rms(w_sum_sq_along_, n_window_path_)},
       {"settling_time_s", settled_since(in_band_since_)},
       {"recovery_time_s", recovery},
+      {"route_end_s", route_end},
+      {"goal_distance_m", goal_distance_},
+      {"goal_reached_s", at_goal_since_},
+      {"route_complete", route_complete},
   };
 }
 

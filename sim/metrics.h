@@ -20,6 +20,7 @@ struct MetricOptions {
   double window_end_s = std::numeric_limits<double>::infinity();
   double settle_threshold_m = 0.05;  // the band: error norm <= threshold
   double settle_hold_s = 1.0;        // the least time in the band, to the end of the run, that counts
+  double goal_tolerance_m = 0.05;    // a route's end is reached within this distance
   double push_end_s = std::numeric_limits<double>::quiet_NaN();  // NaN: no push, no recovery time
 };
 // The options of a loaded scenario: its metrics: section and the end of its disturbance push.
@@ -65,6 +66,12 @@ class MetricsAccumulator {
   double in_band_since_ = std::numeric_limits<double>::quiet_NaN();
   double first_after_push_t_ = std::numeric_limits<double>::quiet_NaN();
   double in_band_after_push_since_ = std::numeric_limits<double>::quiet_NaN();
+  // A route's end: the distance to it at the last tick, since when the robot has been within the
+  // goal tolerance (NaN while out of it), and the robot's speed over the last tick.
+  double goal_distance_ = std::numeric_limits<double>::quiet_NaN();
+  double at_goal_since_ = std::numeric_limits<double>::quiet_NaN();
+  double last_x_ = std::numeric_limits<double>::quiet_NaN(), last_y_ = std::numeric_limits<double>::quiet_NaN();
+  double last_speed_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Writes {"key": value, ...} with shortest round-trip numbers (null for NaN); strings first.

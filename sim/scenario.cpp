@@ -13,6 +13,7 @@
 #include "controllers/controller.h"
 #include "core/error.h"
 #include "plugins/loader.h"
+#include "sim/waypoint_file.h"
 
 namespace fs = std::filesystem;
 
@@ -206,6 +207,23 @@ std::string resolve_path(const Source& src, const YAML::Node& node, const std::s
   std::string tried;
   for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.lexically_normal().string();
   src.fail(node, key_path, "no such file '" + value + "' (looked for " + tried + ")");
+}
+
+// A route's waypoint file is read into its points (so scenario.resolved.yaml holds the
+// waypoints themselves and repeats the run even if the file changes). Relative to the scenario
+// file, or to where the command runs when given with --set.
+void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set) {
+  if (!set.has("file")) return;
+  const std::string given = set.string("file");
+  const YAML::Node at = child_of(node, "file");
+  if (child_of(node, "points").IsDefined()) src.fail(at, "reference.file", "give the waypoints as points or file, not both");
+  std::error_code ec;
+  const std::string file = src.overrides.count("reference.file") != 0 && fs::path(given).is_relative() &&
+                                   fs::is_regular_file(given, ec)
+                               ? fs::weakly_canonical(fs::absolute(given)).string()
+                               : resolve_path(src, at, "reference.file", given);
+  set.set("points", read_waypoint_csv(file));
+  set.erase("file");
 }
 
 // yaml-cpp keeps the first of two equal keys and drops the second without a word: refuse them.
@@ -731,6 +749,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
                             ": " + choice + "}'");
         }
       ParamSet set = load_keys(src, node, prefix, *keys, section.selector);
+      if (section.name == "reference" && choice == "route") read_route_file(src, node, set);
       run_check(src, node, prefix, section.check_for(choice), set);
       SelectedSection picked{choice, set};
       if (section.name == "reference") sc.reference = picked;
@@ -918,6 +937,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.metrics.window_end_s = metrics.number("window_end_s");
   sc.metrics.settle_threshold_m = metrics.number("settle_threshold_m");
   sc.metrics.settle_hold_s = metrics.number("settle_hold_s");
+  sc.metrics.goal_tolerance_m = metrics.number("goal_tolerance_m");
   if (sc.metrics.window_start_s >= sc.duration_s) {
     const YAML::Node at = child_of(child_of(root, "metrics"), "window_start_s");
     src.fail(at.IsDefined() ? at : root, "metrics.window_start_s",

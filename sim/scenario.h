@@ -107,6 +107,7 @@ struct Scenario {
     double window_end_s = 0.0;  // 0 or less: the end of the run
     double settle_threshold_m = 0.05;
     double settle_hold_s = 1.0;
+    double goal_tolerance_m = 0.05;
   } metrics;
 
   bool write_trajectory = true;

@@ -262,6 +262,10 @@ std::vector<SectionSpec> build_schema() {
                             "for at least this long; a run that enters the band for good less than this "
                             "before its end has not settled (null)")
               .at_least(0),
+          ParamSpec::number("goal_tolerance_m", 0.05, "m",
+                            "a route is complete when the robot comes within this of its end point, stays "
+                            "there to the end of the run and stands still (docs/outputs.md)")
+              .greater_than(0),
       },
       "", "", {}, {}, {}, {}};
   metrics_section.check = [](const ParamSet& p) -> std::string {
