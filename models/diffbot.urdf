@@ -95,13 +95,15 @@
     </collision>
   </link>
 
-  <!-- Positive wheel speed about +y drives the robot forward (+x). -->
+  <!-- Positive wheel speed about +y drives the robot forward (+x). The effort limit is the wheel
+       motor's torque limit (motor.max_torque_Nm when a scenario does not set it): 2 N m, as the
+       first version used; 5 N m pitches the robot forward by about 9 degrees. -->
   <joint name="left_wheel_joint" type="continuous">
     <parent link="base_link"/>
     <child link="left_wheel"/>
     <origin xyz="0 0.275 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit effort="5" velocity="30"/>
+    <limit effort="2" velocity="30"/>
   </joint>
 
   <joint name="right_wheel_joint" type="continuous">
@@ -109,7 +111,7 @@
     <child link="right_wheel"/>
     <origin xyz="0 -0.275 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit effort="5" velocity="30"/>
+    <limit effort="2" velocity="30"/>
   </joint>
 
   <!-- A ball caster, fixed to the chassis; it slides on the ground without friction

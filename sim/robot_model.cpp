@@ -191,6 +191,7 @@ RobotModel load_urdf(const std::string& path) {
         jm.lower = j.limits->lower;
         jm.upper = j.limits->upper;
         jm.effort_limit = j.limits->effort;
+        jm.velocity_limit = j.limits->velocity;
       }
       const int joint_index = static_cast<int>(model.joints.size());
       model.joints.push_back(jm);

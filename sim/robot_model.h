@@ -51,6 +51,7 @@ struct JointModel {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();           // in the joint (= child) frame
   double lower = 0.0, upper = 0.0;                           // [rad] or [m], kRevolute/kPrismatic
   double effort_limit = 0.0;                                 // [N m] or [N], 0 if not given
+  double velocity_limit = 0.0;                               // [rad/s] or [m/s], 0 if not given
 };
 
 // Links in tree order: the root first, every parent before its children.

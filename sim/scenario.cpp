@@ -350,11 +350,14 @@ void emit_value(YAML::Emitter& out, const ParamValue& v) {
   }
 }
 
-void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const ParamSet& set) {
+// `notes`: a comment after a key, by its full name ("motor.max_torque_Nm").
+void emit_set(YAML::Emitter& out, const std::vector<ParamSpec>& specs, const ParamSet& set,
+              const std::string& prefix = "", const std::map<std::string, std::string>& notes = {}) {
   for (const auto& spec : specs) {
     if (!set.has(spec.key)) continue;
     out << YAML::Key << spec.key << YAML::Value;
     emit_value(out, set.values().at(spec.key));
+    if (const auto note = notes.find(prefix + spec.key); note != notes.end()) out << YAML::Comment(note->second);
   }
 }
 
@@ -767,7 +770,6 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
 
   const ParamSet& control = fixed["control"];
   sc.period_s = control.number("period_s");
-  sc.max_wheel_speed_radps = control.number("max_wheel_speed_radps");
   const double ticks = sc.duration_s / sc.period_s;
   if (std::abs(ticks - std::round(ticks)) > 1e-9 * std::max(1.0, ticks) || std::round(ticks) < 1)
     src.fail(child_of(root, "duration_s"), "duration_s", "must be a whole number (>= 1) of control.period_s (" +
@@ -831,7 +833,31 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.physics.caster_friction = physics.number("caster_friction");
   sc.physics.body_friction = physics.number("body_friction");
   sc.physics.wheel_sphere_collision = physics.string("wheel_collision") == "sphere";
-  sc.physics.max_wheel_torque_Nm = motor.number("max_torque_Nm");
+  // The wheels' limits: the scenario's, else the URDF's <limit> on the wheel joints (the smaller
+  // of the two), else the built-in default; scenario.resolved.yaml notes which.
+  std::map<std::string, std::string> resolved_notes;
+  const auto wheel_limit = [&](ParamSet& section, const std::string& key, double JointModel::*urdf_field,
+                               const char* urdf_attribute, double fallback) {
+    const std::string name = (&section == &fixed["motor"] ? "motor." : "control.") + key;
+    if (section.has(key)) {
+      resolved_notes[name] = "from the scenario";
+      return section.number(key);
+    }
+    const double left = sc.robot.joints[sc.wheels.left_joint].*urdf_field;
+    const double right = sc.robot.joints[sc.wheels.right_joint].*urdf_field;
+    double value = fallback;
+    if (left > 0.0 || right > 0.0) {
+      value = left > 0.0 && right > 0.0 ? std::min(left, right) : std::max(left, right);
+      resolved_notes[name] = std::string("from the URDF: <limit ") + urdf_attribute + "> of the wheel joints";
+    } else {
+      resolved_notes[name] = std::string("default: the URDF's wheel joints give no <limit ") + urdf_attribute + ">";
+    }
+    section.set(key, value);
+    return value;
+  };
+  sc.physics.max_wheel_torque_Nm = wheel_limit(fixed["motor"], "max_torque_Nm", &JointModel::effort_limit, "effort", 2.0);
+  sc.max_wheel_speed_radps =
+      wheel_limit(fixed["control"], "max_wheel_speed_radps", &JointModel::velocity_limit, "velocity", 30.0);
   sc.physics.caster_link = caster == "none" ? "" : caster;
 
   // Model-based designs (the LQR gains) are solved here, once, so that an impossible design is a
@@ -974,7 +1000,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     }
     out << YAML::Key << section.name << YAML::Value << YAML::BeginMap;
     if (section.selector.empty()) {
-      emit_set(out, section.keys, fixed[section.name]);
+      emit_set(out, section.keys, fixed[section.name], section.name + ".", resolved_notes);
     } else {
       for (const auto& r : resolved_sections) {
         if (r.section != &section) continue;

@@ -82,12 +82,15 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::number("Ts_s", std::nullopt, "s", "sample time; must equal control.period_s")
                        .greater_than(0)
                        .optional_key(),
-                   ParamSpec::number("max_torque_Nm", 2.0, "N m",
-                                     "torque limit of each wheel's joint velocity motor. 2 N m gives the "
+                   ParamSpec::number("max_torque_Nm", std::nullopt, "N m",
+                                     "torque limit of each wheel's joint velocity motor; when not given, the "
+                                     "smaller <limit effort> of the URDF's wheel joints, or 2 N m when they "
+                                     "give none (scenario.resolved.yaml says which). 2 N m gives the "
                                      "2.95 kg robot about 11 m/s^2 of traction on two wheels, more than the "
                                      "friction (mu = 1) can pass, so wheels can slip in hard reversals; "
                                      "5 N m pitches the robot forward by about 9 degrees")
-                       .greater_than(0),
+                       .greater_than(0)
+                       .optional_key(),
                    ParamSpec::boolean("allow_unstable", false,
                                       "run a motor model whose G has an eigenvalue of modulus >= 1 (its speed "
                                       "grows without bound and the run ends non-finite); refused unless true"),
@@ -197,9 +200,12 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::number("period_s", 0.01, "s", "control period (the paper's myRIO runs at 10 ms)")
                        .greater_than(0)
                        .at_most(1),
-                   ParamSpec::number("max_wheel_speed_radps", 30.0, "rad/s",
-                                     "desired wheel speeds are clamped to +-this before the inner loop")
-                       .greater_than(0),
+                   ParamSpec::number("max_wheel_speed_radps", std::nullopt, "rad/s",
+                                     "desired wheel speeds are clamped to +-this before the inner loop; when "
+                                     "not given, the smaller <limit velocity> of the URDF's wheel joints, or "
+                                     "30 rad/s when they give none (scenario.resolved.yaml says which)")
+                       .greater_than(0)
+                       .optional_key(),
                },
                "", "", {}, {}, {}, {}});
 

@@ -2,6 +2,8 @@
 // code 2, and nothing written.
 #include <gtest/gtest.h>
 
+#include <regex>
+
 #include "cli_helpers.h"
 #include "core/error.h"
 #include "sim/scenario.h"
@@ -128,7 +130,11 @@ TEST(ScenarioLoader, MotorParametersFromYamlRoundTrip) {
   EXPECT_EQ(again.motor.G, sc.motor.G);
   EXPECT_EQ(again.motor.H, sc.motor.H);
   EXPECT_EQ(again.motor.C, sc.motor.C);
-  EXPECT_EQ(again.resolved_yaml, sc.resolved_yaml);
+  // The same keys and values; only the notes of where a limit came from change, since the
+  // resolved file sets every limit itself ("# from the URDF: ..." becomes "# from the scenario").
+  const auto without_notes = [](std::string yaml) { return std::regex_replace(yaml, std::regex("  # [^\n]*"), ""); };
+  EXPECT_EQ(without_notes(again.resolved_yaml), without_notes(sc.resolved_yaml));
+  EXPECT_NE(again.resolved_yaml.find("max_torque_Nm: 2  # from the scenario\n"), std::string::npos);
 }
 
 TEST(ScenarioLoader, PaperMotorFileAndBuiltInModelAgree) {
