@@ -2,17 +2,21 @@
 # the gl* calls to libGL, GL_VERSION comes back null and frames are black.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
+# Labels: FreeType rasterises the glyphs; the font file is found at run time (render/text.h).
+pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_package(Threads REQUIRED)
 
 trackbench_library(trackbench_render render
   camera.cpp
   image.cpp
   mesh.cpp
+  overlay.cpp
   recorder.cpp
   renderer.cpp
   settings.cpp
+  text.cpp
 )
-# GL and libpng stay private: no public header of render/ includes them.
+# GL, libpng and FreeType stay private: no public header of render/ includes them.
 target_link_libraries(trackbench_render
   PUBLIC trackbench_core Eigen3::Eigen Threads::Threads
-  PRIVATE PkgConfig::OSMESA PNG::PNG)
+  PRIVATE PkgConfig::OSMESA PNG::PNG PkgConfig::FREETYPE)

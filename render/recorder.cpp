@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "render/renderer.h"
+#include "render/text.h"
 
 extern char** environ;
 
@@ -145,6 +146,8 @@ struct RunRecorder::Impl {
   PngOptions png;
   std::vector<Eigen::Vector2d> reference;
   std::filesystem::path out_dir, frames_dir;
+  std::string run_name;
+  std::filesystem::path font_file;  // empty when settings.text is false
   double margin_m = 0.5;
   BoundedQueue<RenderJob> render_queue{2};
   BoundedQueue<EncodeJob> encode_queue;
@@ -160,12 +163,14 @@ struct RunRecorder::Impl {
   std::vector<Image> free_images;  // pixel buffers coming back from the encoders
 
   Impl(const RenderSettings& s, const RobotVisual& robot, std::vector<Eigen::Vector2d> ref,
-       std::filesystem::path out)
+       std::filesystem::path out, std::string name)
       : settings(s),
         png{s.png_compression, png_filter_from(s.png_filter)},
         reference(std::move(ref)),
         out_dir(std::move(out)),
         frames_dir(out_dir / "frames"),
+        run_name(std::move(name)),
+        font_file(s.text ? find_font() : std::filesystem::path{}),
         margin_m(robot_radius(robot) * 1.2),
         // Two images per encoder keep them busy while the next frame renders; more would
         // only hold memory (0.9 MB per 640x480 frame).
@@ -220,7 +225,7 @@ struct RunRecorder::Impl {
   void render_loop(const RobotVisual& robot, std::promise<void> ready) {
     std::optional<Renderer> renderer;
     try {
-      renderer.emplace(robot, settings.msaa_samples, settings.raster_threads);
+      renderer.emplace(robot, settings.msaa_samples, settings.raster_threads, font_file);
       ready.set_value();
     } catch (...) {
       ready.set_exception(std::current_exception());
@@ -236,8 +241,7 @@ struct RunRecorder::Impl {
           continue;
         }
         EncodeJob out{frames_dir / frame_name(job->index), take_image()};
-        DrawOptions opts;
-        opts.legend = settings.legend;
+        DrawOptions opts = base_options();
         renderer->render(job->frame, camera_for(job->frame, settings.width, settings.height), settings.width,
                          settings.height, opts, &out.image);
         encode_queue.push(std::move(out));
@@ -260,9 +264,16 @@ struct RunRecorder::Impl {
     }
   }
 
-  void write_trajectory(Renderer& renderer, const SceneFrame& f, std::optional<PoseMarker> first) {
+  DrawOptions base_options() const {
     DrawOptions opts;
     opts.legend = settings.legend;
+    opts.text = settings.text;
+    opts.run_name = run_name;
+    return opts;
+  }
+
+  void write_trajectory(Renderer& renderer, const SceneFrame& f, std::optional<PoseMarker> first) {
+    DrawOptions opts = base_options();
     opts.draw_robot = false;  // the poses are the arrows; the robot would hide the path's end
     // One image for a report: anti-alias it whatever the frames use (4x costs ~3x the render
     // time under llvmpipe, a few tens of milliseconds once).
@@ -280,10 +291,11 @@ struct RunRecorder::Impl {
       s.position = f.link_poses.front().translation().head<2>();
     }
     s.colour = palette::kStart;
+    s.label = "start";
     opts.markers.push_back(s);
     if (!f.link_poses.empty())
       opts.markers.push_back(
-          {f.link_poses.front().translation().head<2>(), yaw_of(f.link_poses.front()), palette::kEnd});
+          {f.link_poses.front().translation().head<2>(), yaw_of(f.link_poses.front()), palette::kEnd, "end"});
     const int w = settings.trajectory_width, h = settings.trajectory_height;
     const Camera cam = fit_top_camera(scene_points(f), static_cast<double>(w) / h, margin_m);
     // One image, kept: worth the smaller file of level 6 with adaptive filters.
@@ -328,13 +340,15 @@ struct RunRecorder::Impl {
 };
 
 RunRecorder::RunRecorder(const RenderSettings& settings, const RobotVisual& robot,
-                         std::vector<Eigen::Vector2d> reference_path, std::filesystem::path out_dir) {
+                         std::vector<Eigen::Vector2d> reference_path, std::filesystem::path out_dir,
+                         std::string run_name) {
   if (!(settings.every_s > 0.0)) throw std::invalid_argument("render.every_s: expected a number > 0");
+  if (settings.text) (void)find_font();  // a missing font fails before any folder is made
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (!ec && settings.enabled) std::filesystem::create_directories(out_dir / "frames", ec);
   if (ec) throw std::runtime_error("cannot create " + (out_dir / "frames").string() + ": " + ec.message());
-  impl_ = std::make_unique<Impl>(settings, robot, std::move(reference_path), std::move(out_dir));
+  impl_ = std::make_unique<Impl>(settings, robot, std::move(reference_path), std::move(out_dir), std::move(run_name));
 }
 
 RunRecorder::~RunRecorder() = default;
@@ -355,7 +369,7 @@ void RunRecorder::add_frame(const SceneFrame& frame) {
   r.throw_if_failed();
   if (!r.start && !frame.link_poses.empty())
     r.start = PoseMarker{frame.link_poses.front().translation().head<2>(), yaw_of(frame.link_poses.front()),
-                         palette::kStart};
+                         palette::kStart, "start"};
   // The copy is the only cost on the simulation thread (a few microseconds for paths of
   // thousands of points); rendering and encoding happen on the recorder's threads.
   r.render_queue.push(RenderJob{frame, r.frames, false, std::nullopt});

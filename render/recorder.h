@@ -36,10 +36,13 @@ struct RecorderSummary {
 
 class RunRecorder {
  public:
-  // Creates out_dir/frames (for frames) and the OpenGL context; throws std::runtime_error
-  // if either fails. reference_path is drawn when a frame's own reference_path is empty.
+  // Creates out_dir/frames (for frames) and the OpenGL context, and finds the font when
+  // settings.text (find_font()); throws std::runtime_error if any fails, before a frame is
+  // written. reference_path is drawn when a frame's own reference_path is empty. run_name
+  // labels the driven path and heads every picture.
   RunRecorder(const RenderSettings& settings, const RobotVisual& robot,
-              std::vector<Eigen::Vector2d> reference_path, std::filesystem::path out_dir);
+              std::vector<Eigen::Vector2d> reference_path, std::filesystem::path out_dir,
+              std::string run_name = {});
   ~RunRecorder();  // joins the encoder threads; files already queued are still written
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;

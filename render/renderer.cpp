@@ -14,12 +14,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "render/mesh.h"
+#include "render/overlay.h"
+#include "render/text.h"
 
 namespace trackbench::render {
 
@@ -365,6 +368,16 @@ struct Renderer::Impl {
   Framebuffer ms_fbo, resolve_fbo;
   Renderbuffer ms_color, ms_depth, resolve_color, resolve_depth;
   Triangles scratch;
+  std::vector<Eigen::Vector3f> shape_colours;  // URDF colour, or kRobot when close to a path's
+  Eigen::Vector3f main_colour = palette::kRobot;
+  std::filesystem::path font_file;             // empty until the first text (find_font())
+  std::map<int, Font> fonts;                   // by pixel height
+
+  Font& font(int pixel_height) {
+    if (auto it = fonts.find(pixel_height); it != fonts.end()) return it->second;
+    if (font_file.empty()) font_file = find_font();
+    return fonts.emplace(pixel_height, Font(font_file, pixel_height)).first->second;
+  }
 
   void ensure_framebuffers(int w, int h, int wanted_samples) {
     const int n = std::min(wanted_samples < 0 ? default_samples : wanted_samples, max_samples);
@@ -430,7 +443,7 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads) {
+Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std::filesystem::path font_file) {
   // llvmpipe reads LP_NUM_THREADS when its screen is created (the first context). Its
   // default, the core count, competes with the physics and encoder threads.
   if (raster_threads >= 0) setenv("LP_NUM_THREADS", std::to_string(raster_threads).c_str(), /*overwrite=*/0);
@@ -443,6 +456,22 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads) {
   impl_ = std::make_unique<Impl>();
   Impl& r = *impl_;
   r.robot = std::move(robot);
+  r.font_file = std::move(font_file);
+  if (!r.font_file.empty()) r.font(13);  // a bad font file fails here, before any frame
+  // The robot must not be read as a path: a body colour near a path's or marker's becomes
+  // kRobot (the demo URDF's blue deck is near the reference's blue).
+  double largest = -1.0;
+  for (const auto& shape : r.robot.shapes) {
+    Eigen::Vector3f c = shape.rgba.head<3>();
+    for (const auto& path : {palette::kReference, palette::kDriven, palette::kStart, palette::kEnd})
+      if ((c - path).norm() < palette::kRobotMinDistance) c = palette::kRobot;
+    r.shape_colours.push_back(c);
+    const double volume = shape.size.prod();
+    if (volume > largest) {
+      largest = volume;
+      r.main_colour = c;
+    }
+  }
   r.context.make_current();
   const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
@@ -489,6 +518,7 @@ Renderer::~Renderer() {
 
 const std::string& Renderer::gl_renderer() const { return impl_->renderer_name; }
 const std::string& Renderer::gl_version() const { return impl_->version; }
+Eigen::Vector3f Renderer::robot_colour() const { return impl_->main_colour; }
 
 Image Renderer::render(const SceneFrame& frame, const Camera& camera, int width, int height,
                        const DrawOptions& options) {
@@ -558,10 +588,30 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
                                 ? 1e9
                                 : std::clamp(std::sqrt(focal_px * std::max(camera.eye.z(), 0.05) / 8.0), 3.0, 60.0);
   const double piece = camera.orthographic ? 1e9 : 0.25;
-  for (double x = area.lo.x(); x <= area.hi.x() + 1e-9; x += 1.0)
-    add_line(t, {x, area.lo.y()}, {x, area.hi.y()}, lw, 1.2, 0.004, piece, grid_range);
-  for (double y = area.lo.y(); y <= area.hi.y() + 1e-9; y += 1.0)
-    add_line(t, {area.lo.x(), y}, {area.hi.x(), y}, lw, 1.2, 0.004, piece, grid_range);
+  // Only lines in view, and a bounded number of them whatever the coordinates: the top view
+  // puts them at its tick step (4-10 across, labelled by the overlay); perspective keeps 1 m
+  // inside grid_range of the eye (at most 121 lines of 480 pieces).
+  Rect grid = area;
+  double step = 1.0;
+  if (camera.orthographic) {
+    grid = {camera.eye.head<2>() - Eigen::Vector2d(1.0 / camera.projection(0, 0), camera.half_height_m),
+            camera.eye.head<2>() + Eigen::Vector2d(1.0 / camera.projection(0, 0), camera.half_height_m)};
+    step = tick_step(grid.hi.x() - grid.lo.x());
+  } else {
+    const Eigen::Vector2d eye = camera.eye.head<2>();
+    grid.lo = grid.lo.cwiseMax(eye - Eigen::Vector2d::Constant(grid_range));
+    grid.hi = grid.hi.cwiseMin(eye + Eigen::Vector2d::Constant(grid_range));
+  }
+  const double gx0 = std::ceil(grid.lo.x() / step), gx1 = std::floor(grid.hi.x() / step);
+  const double gy0 = std::ceil(grid.lo.y() / step), gy1 = std::floor(grid.hi.y() / step);
+  for (int i = 0; i < 256 && gx0 + i <= gx1; ++i) {
+    const double x = (gx0 + i) * step;
+    add_line(t, {x, grid.lo.y()}, {x, grid.hi.y()}, lw, 1.2, 0.004, piece, grid_range);
+  }
+  for (int i = 0; i < 256 && gy0 + i <= gy1; ++i) {
+    const double y = (gy0 + i) * step;
+    add_line(t, {grid.lo.x(), y}, {grid.hi.x(), y}, lw, 1.2, 0.004, piece, grid_range);
+  }
   r.draw_flat(t, vp, palette::kGridLine);
 
   // World axes at the origin, 0.3 m long (REP-103: x red, y green).
@@ -604,29 +654,11 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
       const Eigen::Affine3d model = pose * Eigen::Scaling(s.size);
       const Eigen::Matrix3d normal = model.linear().inverse().transpose();
       const GpuMesh& mesh = r.mesh_of(s.kind);
-      r.set_uniforms(vp * model.matrix(), normal, s.rgba.head<3>(), true);
+      r.set_uniforms(vp * model.matrix(), normal, r.shape_colours[i], true);
       glBindVertexArray(mesh.vao.get());
       glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
     }
     glDisable(GL_DEPTH_TEST);
-  }
-
-  if (options.legend) {
-    // Text-free legend in the top-left corner, in pixels mapped to clip space: a pale card
-    // with a blue (reference) bar above an orange (driven) bar.
-    auto ndc = [&](double x_px, double y_px) {
-      return Eigen::Vector2d(2.0 * x_px / width - 1.0, 1.0 - 2.0 * y_px / height);
-    };
-    auto card = [&](double x0, double y0, double x1, double y1, const Eigen::Vector3f& c) {
-      t.clear();
-      add_quad(t, ndc(x0, y1), ndc(x1, y1), ndc(x1, y0), ndc(x0, y0), 0.0);  // counter-clockwise
-      r.draw_flat(t, Eigen::Matrix4d::Identity(), c);
-    };
-    const double u = std::max(1.0, height / 480.0);  // scale with the image
-    card(8 * u, 8 * u, 58 * u, 40 * u, Eigen::Vector3f(0.55f, 0.55f, 0.55f));
-    card(9 * u, 9 * u, 57 * u, 39 * u, Eigen::Vector3f(1.0f, 1.0f, 1.0f));
-    card(15 * u, 15 * u, 51 * u, 20 * u, palette::kReference);
-    card(15 * u, 28 * u, 51 * u, 33 * u, palette::kDriven);
   }
 
   if (r.samples > 1) {
@@ -649,6 +681,33 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   }
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + hex(err) + " while rendering");
+
+  // Legend, title, scale bar and ticks: laid out and painted on the CPU into the read-back
+  // image (render/overlay.h).
+  OverlayInput in;
+  in.width = width;
+  in.height = height;
+  in.text = options.text;
+  if (options.legend) {
+    in.legend.push_back({"reference", palette::kReference});
+    in.legend.push_back({options.run_name.empty() ? "driven" : options.run_name, palette::kDriven});
+    if (options.draw_robot && !r.robot.shapes.empty()) in.legend.push_back({"robot", r.main_colour});
+    for (const auto& m : options.markers)
+      if (!m.label.empty()) in.legend.push_back({m.label, m.colour});
+    if (!options.text)
+      for (auto& e : in.legend) e.label.clear();
+  }
+  if (options.text) {
+    if (!options.run_name.empty()) in.title.push_back(options.run_name);
+    if (options.show_time) {
+      char t_text[48];
+      std::snprintf(t_text, sizeof t_text, "t = %.2f s", frame.t_s);
+      in.title.push_back(t_text);
+    }
+    if (camera.orthographic) in.top = TopViewFrame{camera.eye.head<2>(), px};
+  }
+  const FontFor font = [&r](int pixel_height) -> Font& { return r.font(pixel_height); };
+  paint_overlay(layout_overlay(in, font), font, out);
 }
 
 }  // namespace trackbench::render

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,10 @@ inline const Eigen::Vector3f kStart{0.10f, 0.65f, 0.25f};      // green
 inline const Eigen::Vector3f kEnd{0.50f, 0.20f, 0.70f};        // purple (not the x axis' red)
 inline const Eigen::Vector3f kAxisX{0.85f, 0.15f, 0.15f};      // REP-103 / RViz: x red
 inline const Eigen::Vector3f kAxisY{0.15f, 0.70f, 0.20f};      //                 y green
+// The robot's body when its URDF colour is too close to a path's (closer than
+// kRobotMinDistance in RGB, 0-1 per channel): slate, far from every path and marker colour.
+inline const Eigen::Vector3f kRobot{0.30f, 0.32f, 0.36f};
+inline constexpr float kRobotMinDistance = 0.3f;
 }  // namespace palette
 
 // Planar pose markers for the trajectory image: an arrow on the ground at a pose.
@@ -31,10 +36,16 @@ struct PoseMarker {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // [m] world
   double heading_rad = 0.0;
   Eigen::Vector3f colour = palette::kStart;
+  std::string label;  // its legend entry ("start"); empty: none
 };
 
 struct DrawOptions {
-  bool legend = true;                  // colour swatches, top-left corner
+  bool legend = true;                  // a swatch per path (and robot, markers), top-left corner
+  // Labels from the font: names in the legend, run name and time at the top right and, in
+  // the top view, a scale bar and axis ticks. Off: the legend has swatches only.
+  bool text = true;
+  std::string run_name;                // the driven path's legend label and the title; empty: "driven"
+  bool show_time = true;               // "t = 12.30 s" from SceneFrame::t_s under the run name
   std::vector<PoseMarker> markers;     // start / end poses
   bool draw_robot = true;
   int msaa_samples = -1;               // -1: the renderer's default; 0 or 1: off
@@ -46,8 +57,11 @@ class Renderer {
   // msaa_samples is the default anti-aliasing (clamped to GL_MAX_SAMPLES). Warns on
   // stderr when the driver is softpipe. raster_threads sets LP_NUM_THREADS unless the
   // environment already has it; it only takes effect for the first context of the process.
-  // Throws std::runtime_error if no context can be created.
-  explicit Renderer(RobotVisual robot, int msaa_samples = 4, int raster_threads = 0);
+  // font_file is the TrueType font of the labels; empty: find_font() (render/text.h) on the
+  // first frame that has text. Throws std::runtime_error if no context can be created or
+  // the font cannot be loaded.
+  explicit Renderer(RobotVisual robot, int msaa_samples = 4, int raster_threads = 0,
+                    std::filesystem::path font_file = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -61,6 +75,9 @@ class Renderer {
 
   const std::string& gl_renderer() const;  // GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
   const std::string& gl_version() const;
+  // The colour each path is drawn in, and the robot's main colour (its largest shape, after
+  // the kRobot substitution): distinct from both paths by construction.
+  Eigen::Vector3f robot_colour() const;
 
  private:
   struct Impl;

@@ -45,7 +45,12 @@ std::vector<ParamSpec> render_param_specs() {
       "Multisample anti-aliasing of the frames (0 or 1: off). 2 or 4 remove the stair-steps on "
       "lines and edges but triple llvmpipe's render time; trajectory.png always uses 4.").at_least(0).at_most(16));
   s.push_back(ParamSpec::boolean("legend", d.legend,
-      "Draw a text-free legend: colour swatches of the reference (blue) and driven (orange) paths."));
+      "Draw the legend, top left: a swatch and a name for the reference (blue), the driven path "
+      "(orange, named after the run) and the robot; without text, swatches only."));
+  s.push_back(ParamSpec::boolean("text", d.text,
+      "Labels from a TrueType font (TRACKBENCH_FONT, else DejaVu Sans from fonts-dejavu-core): "
+      "legend names, run name and simulated time, and in the top view a scale bar and axis ticks. "
+      "false draws no text and needs no font."));
   s.push_back(ParamSpec::integer("png_compression", d.png_compression,
       "zlib level of the PNG frames, 0 (none, ~900 kB per 640x480 frame) to 9 (slowest). "
       "1 is the measured sweet spot: half the time of 6 for files about 1.7x larger (18-26 kB).")
@@ -101,6 +106,7 @@ RenderSettings render_settings_from(const ParamSet& p) {
   s.chase_height_m = p.number("chase_height_m");
   s.msaa_samples = to_int(p.integer("msaa_samples"));
   s.legend = p.boolean("legend");
+  s.text = p.boolean("text");
   s.png_compression = to_int(p.integer("png_compression"));
   s.png_filter = p.string("png_filter");
   s.encode_threads = to_int(p.integer("encode_threads"));

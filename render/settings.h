@@ -32,7 +32,8 @@ struct RenderSettings {
   // Anti-aliasing of the frames (trajectory.png always gets 4x). Off by default: under
   // llvmpipe 2x and 4x both cost about 3x the render time, which breaks 100 frames/s.
   int msaa_samples = 0;
-  bool legend = true;                                // colour swatches: reference / driven
+  bool legend = true;                                // swatch + name per path, top left
+  bool text = true;  // labels (legend names, run name, time, scale bar, ticks); needs a font
   // zlib level 0-9 and PNG row filter, chosen by measurement (bench/render, docs/rendering.md):
   // level 1 without filtering encodes a 640x480 frame in about 1.5 ms of CPU for 18-26 kB;
   // level 6 doubles the time, any filter costs more than it saves on these flat-coloured

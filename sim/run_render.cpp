@@ -54,7 +54,8 @@ render::RobotVisual robot_visual(const RobotModel& model) {
 RunFrames::RunFrames(const Scenario& scenario, const Trajectory& trajectory, const std::string& out_dir)
     : recorder_(std::make_unique<render::RunRecorder>(render::render_settings_from(scenario.render),
                                                       robot_visual(scenario.robot),
-                                                      reference_polyline(trajectory, scenario.duration_s), out_dir)) {
+                                                      reference_polyline(trajectory, scenario.duration_s), out_dir,
+                                                      scenario.name)) {
   driven_.emplace_back(scenario.initial_pose.x, scenario.initial_pose.y);
 }
 

@@ -3,8 +3,15 @@ if(NOT TARGET trackbench_render)
 endif()
 find_package(PNG REQUIRED)
 trackbench_add_test(render_tests
-  SOURCES settings_test.cpp camera_test.cpp mesh_test.cpp renderer_test.cpp recorder_test.cpp
+  SOURCES settings_test.cpp camera_test.cpp mesh_test.cpp renderer_test.cpp recorder_test.cpp text_test.cpp
   LIBS trackbench_render PNG::PNG)
+
+# The pictures through the CLI (trackbench compare --frames), decoded and searched for labels.
+if(TARGET trackbench)
+  trackbench_add_test(render_cli_tests SOURCES render_cli_test.cpp LIBS trackbench_render PNG::PNG)
+  add_dependencies(render_cli_tests trackbench)
+  target_compile_definitions(render_cli_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+endif()
 
 # The plot script on a synthetic run and comparison (the test writes its own fixtures).
 add_test(NAME render.plot_script

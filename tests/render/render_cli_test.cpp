@@ -1,0 +1,102 @@
+// The pictures as a user gets them from `trackbench compare --frames`: the legend names the
+// reference and the run, the time is written, frames are the same bytes run to run, and a
+// missing font is one line and a non-zero exit.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "render/renderer.h"
+#include "render/text.h"
+#include "tests/render/png_decode.h"
+#include "tests/render/text_match.h"
+#include "tests/sim/cli_helpers.h"
+
+namespace trackbench::render {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::find_label;
+using testing::render_label;
+
+const std::string kTable1 = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/table1.yaml";
+const std::string kCircle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+const Eigen::Vector3f kWhite{1.0f, 1.0f, 1.0f};
+
+Font& font(int px) {
+  static std::map<int, Font> fonts;
+  if (auto it = fonts.find(px); it != fonts.end()) return it->second;
+  return fonts.emplace(px, Font(find_font(), px)).first->second;
+}
+
+// Table I for 2 s with a frame every second: frames at t = 0, 1, 2 for polar and lqr.
+const fs::path& table1_run() {
+  static const fs::path dir = [] {
+    const fs::path d = trackbench::testing::fresh_dir("render_cli_table1");
+    const auto r = trackbench::testing::run_cli("compare " + kTable1 + " --out " + d.string() +
+                                                " --quiet --frames --no-plots --no-report -j 1 --set duration_s=2 "
+                                                "--set render.every_s=1");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return d;
+  }();
+  return dir;
+}
+
+TEST(RenderCli, Table1FrameLegendReadsReferenceAndTheRunNameWithTheTime) {
+  // 640 x 480 frames: 13 px labels on the white legend and title cards.
+  for (const std::string run : {"polar", "lqr"}) {
+    const Image frame = testing::read_png(table1_run() / run / "frames" / "frame_000001.png");
+    ASSERT_EQ(frame.width, 640);
+    EXPECT_TRUE(find_label(frame, render_label(font(13), "reference", kWhite), 0, 0, 240, 120)) << run;
+    EXPECT_TRUE(find_label(frame, render_label(font(13), run, kWhite), 0, 0, 240, 120)) << run;
+    EXPECT_TRUE(find_label(frame, render_label(font(13), run, kWhite), 400, 0, 640, 80)) << run << " title";
+    EXPECT_TRUE(find_label(frame, render_label(font(13), "t = 1.00 s", kWhite), 400, 0, 640, 80)) << run;
+  }
+}
+
+TEST(RenderCli, Table1TrajectoryImageHasTheLegendScaleBarAndEndTime) {
+  // trajectory.png is 1200 x 900: labels scale with the height, 13 * 900 / 480 = 24 px.
+  const Image img = testing::read_png(table1_run() / "polar" / "trajectory.png");
+  ASSERT_EQ(img.height, 900);
+  EXPECT_TRUE(find_label(img, render_label(font(24), "reference", kWhite), 0, 0, 400, 250));
+  EXPECT_TRUE(find_label(img, render_label(font(24), "polar", kWhite), 0, 0, 400, 250));
+  EXPECT_TRUE(find_label(img, render_label(font(24), "t = 2.00 s", kWhite), 800, 0, 1200, 150));
+  // The scale bar's label ends in " m", bottom right; its length depends on the view, so
+  // look for the unit alone.
+  EXPECT_TRUE(find_label(img, render_label(font(24), "m", kWhite), 900, 600, 1200, 900));
+}
+
+TEST(RenderCli, FramesAreTheSameBytesWhenTheSameScenarioRunsAgain) {
+  const fs::path again = trackbench::testing::fresh_dir("render_cli_table1_again");
+  const auto r = trackbench::testing::run_cli("compare " + kTable1 + " --out " + again.string() +
+                                              " --quiet --frames --no-plots --no-report -j 2 --set duration_s=2 "
+                                              "--set render.every_s=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const std::string f : {"polar/frames/frame_000000.png", "polar/frames/frame_000002.png",
+                              "lqr/frames/frame_000001.png", "polar/trajectory.png"})
+    EXPECT_EQ(trackbench::testing::read_text(table1_run() / f), trackbench::testing::read_text(again / f)) << f;
+}
+
+TEST(RenderCli, AMissingFontIsOneLineAndANonZeroExitBeforeAnyFrame) {
+  const fs::path dir = trackbench::testing::fresh_dir("render_cli_no_font");
+  const auto r = trackbench::testing::run_cli("run " + kCircle + " --out " + dir.string() +
+                                              " --quiet --frames --set duration_s=1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;  // the control: with the font it works
+  const fs::path bad = trackbench::testing::fresh_dir("render_cli_no_font_bad");
+  const auto missing = trackbench::testing::run_cli("run " + kCircle + " --out " + (bad / "run").string() +
+                                                    " --quiet --frames --set duration_s=1",
+                                                    "TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf");
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_EQ(missing.output, "trackbench: error: TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf: no such font file\n");
+  EXPECT_FALSE(fs::exists(bad / "run" / "frames"));
+  // Without text no font is needed.
+  const auto no_text = trackbench::testing::run_cli("run " + kCircle + " --out " + (bad / "plain").string() +
+                                                    " --quiet --frames --set duration_s=1 --set render.text=false",
+                                                    "TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf");
+  EXPECT_EQ(no_text.exit_code, 0) << no_text.output;
+  EXPECT_TRUE(fs::exists(bad / "plain" / "trajectory.png"));
+}
+
+}  // namespace
+}  // namespace trackbench::render
