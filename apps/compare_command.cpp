@@ -64,6 +64,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   std::vector<std::string> base_names, sweep_values;  // per run, for sweep.csv
   std::vector<bool> in_sweep;                          // per run: the swept value reached it
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper;
+  std::string title_name, title_description;  // of the first file: comparison.json, plot titles
   const std::vector<std::string> sweep_list = sweep.key.empty() ? std::vector<std::string>{""} : sweep.values;
   for (const auto& path : scenario_paths) {
     for (std::size_t v = 0; v < sweep_list.size(); ++v) {
@@ -71,6 +72,8 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
       std::vector<Override> with_value = overrides;
       if (!sweep.key.empty()) with_value.push_back({sweep.key, value});
       ComparePlan plan = load_compare(path, with_value);
+      if (title_name.empty()) title_name = plan.name;
+      if (title_description.empty()) title_description = plan.description;
       for (std::size_t i = 0; i < plan.runs.size(); ++i) {
         Scenario& r = plan.runs[i];
         const auto& applied = plan.applied_overrides[i];
@@ -159,7 +162,8 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   }
 
   // comparison.json: the same, plus the paper's values, for the plot script.
-  std::string json = "{\n  \"runs\": [\n";
+  std::string json = "{\n  \"name\": " + json_string(title_name) + ",\n  \"description\": " +
+                     json_string(title_description) + ",\n  \"runs\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
     json += "    {\"name\": \"" + runs[i].name + "\", \"dir\": \"" + runs[i].name + "\", \"controller\": \"" +
             runs[i].controller.choice + "\", \"inner_loop\": \"" + runs[i].inner_loop.choice + "\", \"metrics\": {";

@@ -576,6 +576,8 @@ ComparePlan load_compare(const std::string& path, const std::vector<Override>& o
   const ScenarioFile f = read_scenario_file(path, overrides);
   const Source& src = f.src;
   ComparePlan plan;
+  for (auto [key, field] : {std::pair{"name", &plan.name}, std::pair{"description", &plan.description}})
+    if (const YAML::Node n = child_of(f.root, key); n && n.IsScalar()) *field = n.Scalar();
   const std::size_t n_runs = f.list.IsDefined() ? f.names.size() : 1;
   for (std::size_t i = 0; i < n_runs; ++i) {
     plan.applied_overrides.emplace_back();

@@ -153,6 +153,7 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 // given. `--set key=value` reaches every run (and each must accept it: a key one run's controller
 // lacks is an error, not skipped); `--set NAME.key=value` reaches the run named NAME only.
 struct ComparePlan {
+  std::string name, description;  // the file's top-level name: and description: (titles of plots)
   std::vector<Scenario> runs;
   // Per run, the indices (into the overrides given) of the overrides that reached it.
   std::vector<std::vector<std::size_t>> applied_overrides;

@@ -23,17 +23,18 @@ HEADER = "t,x,y,theta,x_ref,y_ref,theta_ref,v_cmd,omega_cmd,wl_cmd,wr_cmd,wl,wr,
 STEMS = ["xy", "position_error", "heading_error", "wheels", "metrics"]
 
 
-def write_run(path, offset, gain):
-    """A robot converging onto a 1 m circle from `offset` metres outside it, 20 s at 10 ms."""
+def write_run(path, offset, gain, radius=1.0):
+    """A robot converging onto a circle of `radius` metres from `offset` metres outside it, 20 s
+    at 10 ms."""
     os.makedirs(path, exist_ok=True)
     r, b, w = 0.06, 0.275, 2 * math.pi / 20.0
     rows, emax, ex_max, ey_max, sq = [], 0.0, 0.0, 0.0, 0.0
     for k in range(2001):
         t = k * 0.01
         a = w * t
-        xr, yr, thr = math.sin(a), 1 - math.cos(a), a
-        rad = 1 + offset * math.exp(-gain * t)
-        x, y, th = rad * math.sin(a), 1 - rad * math.cos(a), a - 0.2 * math.exp(-gain * t)
+        xr, yr, thr = radius * math.sin(a), radius * (1 - math.cos(a)), a
+        rad = radius + offset * math.exp(-gain * t)
+        x, y, th = rad * math.sin(a), radius - rad * math.cos(a), a - 0.2 * math.exp(-gain * t)
         v, om = w * 1.0, w
         wl_c, wr_c = (v - b * om) / r, (v + b * om) / r
         wl, wr = wl_c * (1 - math.exp(-5 * t)), wr_c * (1 - math.exp(-5 * t))
@@ -74,6 +75,94 @@ def expect_files(out, stems):
     return bad
 
 
+def load_plot_module():
+    sys.path.insert(0, os.path.dirname(os.path.abspath(PLOT)))
+    import plot  # noqa: E402  (scripts/plot.py, as a notebook would import it)
+    return plot
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def check_radius_sweep():
+    """A sweep of the circle's radius (0.5, 1, 1.5 m): xy shows the three references, each where
+    its runs are, not only the first run's."""
+    bad = []
+    comp = os.path.join(WORK, "radius_sweep")
+    runs = []
+    radii = (0.5, 1.0, 1.5)
+    for radius in radii:
+        name = f"polar@{radius:g}"
+        runs.append({"name": name, "dir": name, "metrics": write_run(os.path.join(comp, name), 0.1, 0.4, radius)})
+    with open(os.path.join(comp, "comparison.json"), "w") as f:
+        json.dump({"name": "circle_radius", "description": "", "runs": runs}, f)
+    with open(os.path.join(comp, "sweep.csv"), "w") as f:
+        keys = list(runs[0]["metrics"])
+        f.write("run,reference.radius_m," + ",".join(keys) + "\n")
+        for radius, r in zip(radii, runs):
+            f.write(f"polar,{radius:g}," + ",".join(f"{r['metrics'][k]:.6g}" for k in keys) + "\n")
+    out = os.path.join(WORK, "radius_sweep_plots")
+    if run_plot(comp, "--out", out).returncode != 0:
+        return ["radius sweep: plot.py failed"]
+    bad += expect_files(out, STEMS + ["sweep"])
+    # In the SVG: a legend entry per reference, and the title from the comparison's name.
+    with open(os.path.join(out, "xy.svg")) as f:
+        svg = f.read()
+    for radius in radii:
+        if f"reference of polar@{radius:g}" not in svg:
+            bad.append(f"radius sweep: xy.svg has no reference of polar@{radius:g}")
+    if "circle_radius" not in svg or "Table I" in svg:
+        bad.append("radius sweep: xy.svg is not titled after the comparison (circle_radius)")
+    # In the figure: three dashed lines whose tops are at y = 2 r (the circles' highest points).
+    plot = load_plot_module()
+    _, np = plot.load_matplotlib()
+    fig = plot.xy_figure(plot.load_inputs([comp], np)[0], "circle_radius")
+    dashed = [ln for ln in fig.axes[0].lines if ln.get_linestyle() == "--"]
+    tops = sorted(round(float(np.max(ln.get_ydata())), 3) for ln in dashed)
+    if tops != [1.0, 2.0, 3.0]:
+        bad.append(f"radius sweep: reference lines reach y = {tops}, expected [1.0, 2.0, 3.0]")
+    # The same reference twice is drawn once.
+    same = plot.load_inputs([os.path.join(comp, "polar@1"), os.path.join(comp, "polar@1")], np)[0]
+    if len(plot.distinct_references(same, np)) != 1:
+        bad.append("two runs of one reference: not deduplicated")
+    return bad
+
+
+def check_many_runs():
+    """Eight runs: wheels stays one fixed size (six runs overlaid per page, so two pages) and the
+    metrics panels form a grid instead of a strip; the functions return figures."""
+    bad = []
+    comp = os.path.join(WORK, "eight_runs")
+    runs = []
+    for i in range(8):
+        name = f"controller_{i}"
+        runs.append({"name": name, "dir": name, "metrics": write_run(os.path.join(comp, name), 0.05 + 0.02 * i, 0.5)})
+    with open(os.path.join(comp, "comparison.json"), "w") as f:
+        json.dump({"name": "eight", "runs": runs}, f)
+    out = os.path.join(WORK, "eight_runs_plots")
+    if run_plot(comp, "--out", out).returncode != 0:
+        return ["eight runs: plot.py failed"]
+    bad += expect_files(out, STEMS + ["wheels_2"])
+    one = png_size(os.path.join(WORK, "single_run", "plots", "wheels.png"))
+    for page in ("wheels.png", "wheels_2.png"):
+        if png_size(os.path.join(out, page)) != one:
+            bad.append(f"eight runs: {page} is {png_size(os.path.join(out, page))}, one run's is {one}")
+    plot = load_plot_module()
+    _, np = plot.load_matplotlib()
+    fig = plot.metrics_figure(plot.load_inputs([comp], np)[0], None, "eight")
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    rows = len({round(ax.get_position().y0, 3) for ax in visible})
+    w, h = fig.get_size_inches()
+    if len(visible) != 6 or rows < 2 or w > 16.5:
+        bad.append(f"eight runs: metrics has {len(visible)} panels in {rows} row(s), {w:.1f} x {h:.1f} in")
+    if any("Table I" in ax.get_title() for ax in visible):
+        bad.append("eight runs (no paper values): a panel is titled Table I")
+    return bad
+
+
 def main():
     shutil.rmtree(WORK, ignore_errors=True)
     failures = []
@@ -111,6 +200,9 @@ def main():
     p = run_plot(os.path.join(WORK, "nope"))
     if p.returncode == 0 or "no such folder" not in p.stderr or "Traceback" in p.stderr:
         failures.append("a missing folder should give one clear line, got: " + p.stderr.strip())
+
+    failures += check_radius_sweep()
+    failures += check_many_runs()
 
     for f in failures:
         print("FAIL:", f)
