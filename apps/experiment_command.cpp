@@ -42,8 +42,17 @@ int run_experiment_stats(const std::string& dir, bool quiet) {
   return run_process(argv);
 }
 
+// The statistics, then report.html from them (a missing jinja2 is said, the experiment stands).
+static int stats_and_report(const std::string& dir, bool quiet, bool report) {
+  const int rc = run_experiment_stats(dir, quiet);
+  if (rc == 0 && report && run_report(dir) != 0)
+    std::fprintf(stderr, "trackbench experiment: the statistics are complete; report.html failed (see above)\n");
+  return rc;
+}
+
 int run_experiment_command(const std::string& path, const std::vector<Override>& overrides, std::string out_dir,
-                           int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop) {
+                           int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop,
+                           bool report) {
   const experiments::ExperimentSpec spec = experiments::load_experiment(path, overrides);
   experiments::RunnerOptions options;
   if (!shard.empty()) parse_shard(shard, options.shard, options.shards);
@@ -69,13 +78,14 @@ int run_experiment_command(const std::string& path, const std::vector<Override>&
                    shard.c_str());
     return 0;
   }
-  return stats ? run_experiment_stats(out_dir, quiet) : 0;
+  return stats ? stats_and_report(out_dir, quiet, report) : 0;
 }
 
-int run_merge_command(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet, bool stats) {
+int run_merge_command(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet, bool stats,
+                      bool report) {
   experiments::merge_experiment(dirs, out_dir);
   if (!quiet) std::fprintf(stderr, "trackbench merge: %zu folders into %s\n", dirs.size(), out_dir.c_str());
-  return stats ? run_experiment_stats(out_dir, quiet) : 0;
+  return stats ? stats_and_report(out_dir, quiet, report) : 0;
 }
 
 }  // namespace trackbench

@@ -43,4 +43,13 @@ int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
   return run_process(argv);
 }
 
+int run_report(const std::string& dir) {
+  if (!fs::exists(kDebianPython) || run_process({kDebianPython, "-c", "import jinja2"}) != 0) {
+    std::fprintf(stderr, "trackbench report: needs jinja2 for %s: apt-get install python3-jinja2 (scripts/setup "
+                         "does it)\n", kDebianPython);
+    return 3;
+  }
+  return run_process({kDebianPython, (fs::path(data_dir()) / "scripts" / "report.py").string(), dir});
+}
+
 }  // namespace trackbench

@@ -15,4 +15,8 @@ int run_process(const std::vector<std::string>& argv);
 // Runs scripts/plot.py (matplotlib, with /usr/bin/python3) on run or comparison folders.
 // Returns its exit code; prints what to install when matplotlib is missing (exit code 3).
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir);
+
+// Runs scripts/report.py (jinja2, with /usr/bin/python3): DIR/report.html of a comparison or
+// experiment folder. Returns its exit code; prints what to install when jinja2 is missing (3).
+int run_report(const std::string& dir);
 }  // namespace trackbench

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
 
   std::string scenario_path, out_dir;
   std::vector<std::string> sets;
-  bool quiet = false, frames = false, video = false, no_plots = false;
+  bool quiet = false, frames = false, video = false, no_plots = false, no_report = false;
   CLI::App* run = app.add_subcommand("run", "run one scenario and write trajectory.csv, metrics.json, "
                                             "scenario.resolved.yaml");
   run->add_option("scenario", scenario_path, "scenario file (YAML)")->required();
@@ -150,6 +150,7 @@ int main(int argc, char** argv) {
   compare->add_flag("--frames", frames, "write PNG frames and trajectory.png of every run");
   compare->add_flag("--video", video, "also write run.mp4 of every run, if ffmpeg is installed");
   compare->add_flag("--no-plots", no_plots, "do not run scripts/plot.py on the comparison");
+  compare->add_flag("--no-report", no_report, "do not write report.html (scripts/report.py) after the plots");
   std::string sweep_text;
   compare->add_option("--sweep", sweep_text,
                       "repeat the runs the key reaches for each value: --sweep reference.period_s=50,100,200,400, "
@@ -169,7 +170,8 @@ int main(int argc, char** argv) {
   experiment->add_option("--shard", shard, "run only shard I of N (cells with index % N == I): --shard 0/4; "
                                            "combine with `trackbench merge`");
   experiment->add_flag("--quiet,-q", quiet, "no progress line and no verdict on stdout");
-  experiment->add_flag("--no-stats", no_stats, "only trials.csv: no summary, statistics or plots");
+  experiment->add_flag("--no-stats", no_stats, "only trials.csv: no summary, statistics, plots or report");
+  experiment->add_flag("--no-report", no_report, "do not write report.html after the statistics");
 
   std::vector<std::string> merge_dirs;
   std::string merge_out;
@@ -179,12 +181,18 @@ int main(int argc, char** argv) {
   merge->add_option("--out", merge_out, "output folder")->required();
   merge->add_flag("--quiet,-q", quiet, "no verdict on stdout");
   merge->add_flag("--no-stats", no_stats, "only trials.csv");
+  merge->add_flag("--no-report", no_report, "do not write report.html after the statistics");
 
   std::vector<std::string> plot_dirs;
   std::string plot_out;
   CLI::App* plot = app.add_subcommand("plot", "plot runs or a comparison (PNG and SVG, with matplotlib)");
   plot->add_option("dirs", plot_dirs, "run folders, or one comparison folder")->required();
   plot->add_option("--out", plot_out, "output folder (default DIR/plots)");
+
+  std::string report_dir;
+  CLI::App* report_cmd = app.add_subcommand("report", "write report.html of a comparison or experiment folder: one "
+                                                  "self-contained page (compare and experiment do it themselves)");
+  report_cmd->add_option("dir", report_dir, "a comparison or experiment folder")->required();
 
   LqrReportRequest lqr_request;
   std::string lqr_model = "models/motor_paper.yaml";
@@ -225,20 +233,24 @@ int main(int argc, char** argv) {
   try {
     if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
+    if (*report_cmd) return run_report(report_dir);
     if (*experiment) {
       stop_on_signals();
       return run_experiment_command(experiment_path, parse_overrides(sets), experiment_out, jobs, shard, quiet,
-                                    !no_stats, &g_stop);
+                                    !no_stats, &g_stop, !no_report);
     }
-    if (*merge) return run_merge_command(merge_dirs, merge_out, quiet, !no_stats);
+    if (*merge) return run_merge_command(merge_dirs, merge_out, quiet, !no_stats, !no_report);
     if (*compare) {
       const Sweep sweep = sweep_text.empty() ? Sweep{} : parse_sweep(sweep_text);
       const int rc =
           run_compare(compare_paths, overrides_with_flags(sets, frames, video), compare_out, jobs, quiet, sweep);
-      if (rc != 0 || no_plots) return rc;
-      // The plots are part of a comparison, but a machine without matplotlib still gets its tables.
-      if (run_plot({compare_out}, "") != 0)
+      if (rc != 0) return rc;
+      // The plots and the report are part of a comparison, but a machine without matplotlib or
+      // jinja2 still gets its tables. The report comes after the plots: it embeds them.
+      if (!no_plots && run_plot({compare_out}, "") != 0)
         std::cerr << "trackbench compare: the comparison is complete; plotting failed (see above)\n";
+      if (!no_report && run_report(compare_out) != 0)
+        std::cerr << "trackbench compare: the comparison is complete; report.html failed (see above)\n";
       return 0;
     }
     if (*lqr) {

@@ -11,6 +11,13 @@ if(TARGET trackbench)
   trackbench_add_test(render_cli_tests SOURCES render_cli_test.cpp LIBS trackbench_render PNG::PNG)
   add_dependencies(render_cli_tests trackbench)
   target_compile_definitions(render_cli_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+
+  # report.html of Table I and of an experiment in headless Chromium: no console message, and a
+  # screenshot showing the table, the plots and the pictures. Exit 77: chromium or jinja2 missing.
+  add_test(NAME render.report_browser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py $<TARGET_FILE:trackbench>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-output/report_browser)
+  set_tests_properties(render.report_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 
 # The plot script on a synthetic run and comparison (the test writes its own fixtures).
