@@ -113,6 +113,25 @@ Camera chase_camera(const Eigen::Isometry3d& base, double distance_m, double hei
   return Camera::look_at(eye, target, fov_deg, aspect);
 }
 
+Eigen::Isometry3d ChaseFollower::follow(const Eigen::Isometry3d& base, double t_s) {
+  const Eigen::Vector3d x = base.linear().col(0);
+  const double target = std::atan2(x.y(), x.x());
+  if (!started_ || tau_s_ <= 0.0) {
+    heading_ = target;
+  } else {
+    // h += (1 - exp(-dt / tau)) * wrap(target - h): the exact step of dh/dt = (target - h) / tau
+    // for a target held over the interval.
+    const double dt = std::max(t_s - t_s_, 0.0);
+    const double a = 1.0 - std::exp(-dt / tau_s_);
+    const double d = std::remainder(target - heading_, 2.0 * kPi);
+    heading_ = std::remainder(heading_ + a * d, 2.0 * kPi);
+  }
+  started_ = true;
+  t_s_ = t_s;
+  return Eigen::Translation3d(base.translation()) * Eigen::AngleAxisd(heading_, Eigen::Vector3d::UnitZ()) *
+         Eigen::Isometry3d::Identity();
+}
+
 bool project_to_pixel(const Camera& camera, const Eigen::Vector3d& world, int width, int height,
                       Eigen::Vector2d* pixel) {
   const Eigen::Vector4d clip = camera.view_projection() * world.homogeneous();

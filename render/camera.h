@@ -37,6 +37,23 @@ Camera fit_top_camera(const std::vector<Eigen::Vector2d>& points, double aspect,
 Camera chase_camera(const Eigen::Isometry3d& base, double distance_m, double height_m, double fov_deg,
                     double aspect);
 
+// The chase camera's heading, smoothed: a first-order lag of time constant tau_s on the
+// robot's heading (the shortest way round), so a robot that turns sharply or wobbles does
+// not swing the picture; the position follows exactly, so the robot stays in view. Fed the
+// frames in order; deterministic (it depends only on the poses and times it is given).
+class ChaseFollower {
+ public:
+  explicit ChaseFollower(double tau_s) : tau_s_(tau_s) {}
+  // The pose to hand to chase_camera() for the base link at `base` at time t_s: base's
+  // position, the smoothed heading, level (no pitch or roll).
+  Eigen::Isometry3d follow(const Eigen::Isometry3d& base, double t_s);
+
+ private:
+  double tau_s_;
+  bool started_ = false;
+  double heading_ = 0.0, t_s_ = 0.0;  // [rad], [s] of the last frame
+};
+
 // Where a world point lands in a width x height image, in pixels from the top-left corner
 // (x right, y down; pixel (i, j) covers [i, i+1) x [j, j+1)). Returns false if the point is
 // behind the camera or outside the clip volume.

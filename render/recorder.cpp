@@ -155,6 +155,7 @@ struct RunRecorder::Impl {
   std::vector<std::thread> encoders;
   std::size_t frames = 0;
   std::optional<PoseMarker> start;
+  ChaseFollower chase{settings.chase_smoothing_s};  // render thread only: frames come in order
   bool finished = false;
   std::atomic<bool> cancelled{false};
 
@@ -242,6 +243,7 @@ struct RunRecorder::Impl {
         }
         EncodeJob out{frames_dir / frame_name(job->index), take_image()};
         DrawOptions opts = base_options();
+        opts.path_fade_s = settings.path_fade_s;
         renderer->render(job->frame, camera_for(job->frame, settings.width, settings.height), settings.width,
                          settings.height, opts, &out.image);
         encode_queue.push(std::move(out));
@@ -302,13 +304,13 @@ struct RunRecorder::Impl {
     write_png(out_dir / "trajectory.png", renderer.render(f, cam, w, h, opts), {6, PngFilter::kAdaptive});
   }
 
-  Camera camera_for(const SceneFrame& f, int w, int h) const {
+  Camera camera_for(const SceneFrame& f, int w, int h) {
     const double aspect = static_cast<double>(w) / h;
     switch (settings.camera) {
       case CameraKind::kTop: return fit_top_camera(scene_points(f), aspect, margin_m);
       case CameraKind::kChase: {
         const Eigen::Isometry3d base = f.link_poses.empty() ? Eigen::Isometry3d::Identity() : f.link_poses.front();
-        return chase_camera(base, settings.chase_distance_m, settings.chase_height_m, settings.fov_deg, aspect);
+        return chase_camera(chase.follow(base, f.t_s), settings.chase_distance_m, settings.chase_height_m, settings.fov_deg, aspect);
       }
       case CameraKind::kFixed:
         return Camera::look_at(settings.camera_position, settings.camera_target, settings.fov_deg, aspect);

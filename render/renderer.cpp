@@ -627,9 +627,35 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   t.clear();
   add_polyline(t, frame.reference_path, lw, 3.0, path_min_m, 0.0);
   r.draw_flat(t, vp, palette::kReference);
-  t.clear();
-  add_polyline(t, frame.driven_path, lw, 3.0, path_min_m, 0.0);
-  r.draw_flat(t, vp, palette::kDriven);
+  if (options.path_fade_s > 0.0 && frame.driven_t_s.size() == frame.driven_path.size()) {
+    // Fading with age: the path cut where its fade level (one of kLevels) changes, oldest
+    // first, each piece in kDriven mixed towards the ground by its level. The boundary point
+    // belongs to both pieces so the ribbon has no gap.
+    constexpr int kLevels = 8;
+    const auto level = [&](std::size_t i) {
+      const double age = frame.t_s - frame.driven_t_s[i];
+      const double f = std::clamp((age - options.path_fade_s) / options.path_fade_s, 0.0, 1.0);
+      return static_cast<int>(std::lround(f * kLevels));
+    };
+    std::vector<Eigen::Vector2d> piece_points;
+    std::size_t i = 0;
+    while (i < frame.driven_path.size()) {
+      const int lv = level(i);
+      piece_points.clear();
+      std::size_t j = i;
+      while (j < frame.driven_path.size() && level(j) == lv) piece_points.push_back(frame.driven_path[j++]);
+      if (j < frame.driven_path.size()) piece_points.push_back(frame.driven_path[j]);
+      const float w = 0.75f * static_cast<float>(lv) / kLevels;
+      t.clear();
+      add_polyline(t, piece_points, lw, 3.0, path_min_m, 0.0);
+      r.draw_flat(t, vp, (1.0f - w) * palette::kDriven + w * palette::kGround);
+      i = j;
+    }
+  } else {
+    t.clear();
+    add_polyline(t, frame.driven_path, lw, 3.0, path_min_m, 0.0);
+    r.draw_flat(t, vp, palette::kDriven);
+  }
 
   const double marker = camera.orthographic ? std::max(30.0 * px, 0.06) : 0.15;
   for (const auto& m : options.markers) {

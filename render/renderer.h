@@ -47,6 +47,9 @@ struct DrawOptions {
   std::string run_name;                // the driven path's legend label and the title; empty: "driven"
   bool show_time = true;               // "t = 12.30 s" from SceneFrame::t_s under the run name
   std::vector<PoseMarker> markers;     // start / end poses
+  // [s] > 0: driven path older than this fades towards the ground colour, to 75 % at twice
+  // the age (needs SceneFrame::driven_t_s); 0: drawn in full colour (trajectory.png).
+  double path_fade_s = 0.0;
   bool draw_robot = true;
   int msaa_samples = -1;               // -1: the renderer's default; 0 or 1: off
 };

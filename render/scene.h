@@ -33,6 +33,9 @@ struct SceneFrame {
   std::vector<Eigen::Isometry3d> link_poses;  // world pose of each link of RobotVisual
   std::vector<Eigen::Vector2d> reference_path;
   std::vector<Eigen::Vector2d> driven_path;
+  // [s] when the robot was at each driven_path point (same size, or empty): the frames fade
+  // the older part of the path (DrawOptions::path_fade_s).
+  std::vector<double> driven_t_s;
 };
 
 }  // namespace trackbench::render

@@ -41,6 +41,14 @@ std::vector<ParamSpec> render_param_specs() {
       "How far behind the robot the chase camera sits.").greater_than(0.0));
   s.push_back(ParamSpec::number("chase_height_m", d.chase_height_m, "m",
       "How high above the ground the chase camera sits.").greater_than(0.0));
+  s.push_back(ParamSpec::number("chase_smoothing_s", d.chase_smoothing_s, "s",
+      "Time constant of the chase camera's heading lag: the camera turns after the robot instead "
+      "of with it, so sharp turns and heading wobble do not swing the picture. 0: rigidly behind.")
+      .at_least(0.0));
+  s.push_back(ParamSpec::number("path_fade_s", d.path_fade_s, "s",
+      "In the frames, the driven path older than this fades towards the ground colour (75 % at "
+      "twice the age), so a long run's latest laps read clearly. 0: never fades. trajectory.png "
+      "always shows the whole path in full colour.").at_least(0.0));
   s.push_back(ParamSpec::integer("msaa_samples", d.msaa_samples,
       "Multisample anti-aliasing of the frames (0 or 1: off). 2 or 4 remove the stair-steps on "
       "lines and edges but triple llvmpipe's render time; trajectory.png always uses 4.").at_least(0).at_most(16));
@@ -104,6 +112,8 @@ RenderSettings render_settings_from(const ParamSet& p) {
   s.fov_deg = p.number("fov_deg");
   s.chase_distance_m = p.number("chase_distance_m");
   s.chase_height_m = p.number("chase_height_m");
+  s.chase_smoothing_s = p.number("chase_smoothing_s");
+  s.path_fade_s = p.number("path_fade_s");
   s.msaa_samples = to_int(p.integer("msaa_samples"));
   s.legend = p.boolean("legend");
   s.text = p.boolean("text");

@@ -29,6 +29,8 @@ struct RenderSettings {
   double fov_deg = 45.0;                             // vertical field of view, perspective cameras
   double chase_distance_m = 1.8;                     // chase camera: behind the robot
   double chase_height_m = 1.0;                       // chase camera: above the ground
+  double chase_smoothing_s = 0.5;  // [s] time constant of the chase camera's heading; 0: rigid
+  double path_fade_s = 30.0;       // [s] frames fade the driven path older than this; 0: never
   // Anti-aliasing of the frames (trajectory.png always gets 4x). Off by default: under
   // llvmpipe 2x and 4x both cost about 3x the render time, which breaks 100 frames/s.
   int msaa_samples = 0;

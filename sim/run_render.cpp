@@ -57,6 +57,7 @@ RunFrames::RunFrames(const Scenario& scenario, const Trajectory& trajectory, con
                                                       reference_polyline(trajectory, scenario.duration_s), out_dir,
                                                       scenario.name)) {
   driven_.emplace_back(scenario.initial_pose.x, scenario.initial_pose.y);
+  driven_t_.push_back(0.0);
 }
 
 render::SceneFrame RunFrames::frame_of(const Simulation& sim, double t_s) const {
@@ -64,6 +65,7 @@ render::SceneFrame RunFrames::frame_of(const Simulation& sim, double t_s) const 
   frame.t_s = t_s;
   if (sim.bullet()) frame.link_poses = sim.bullet()->world().link_poses();
   frame.driven_path = driven_;
+  frame.driven_t_s = driven_t_;
   return frame;
 }
 
@@ -76,6 +78,7 @@ void RunFrames::after_tick(const Simulation& sim, const TickRecord& rec) {
   if (sim.bullet()) {
     const Pose2 p = sim.bullet()->world().pose();
     driven_.emplace_back(p.x, p.y);
+    driven_t_.push_back(sim.time_s());
   }
   const double t = sim.time_s();  // the world now stands at the end of the tick
   if (recorder_->frame_due(t)) recorder_->add_frame(frame_of(sim, t));

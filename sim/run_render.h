@@ -28,6 +28,7 @@ class RunFrames {
   render::SceneFrame frame_of(const Simulation& sim, double t_s) const;
   std::unique_ptr<render::RunRecorder> recorder_;
   std::vector<Eigen::Vector2d> driven_;
+  std::vector<double> driven_t_;  // [s] of each driven_ point
 };
 
 }  // namespace trackbench
