@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <unistd.h>
@@ -14,6 +15,14 @@
 namespace trackbench {
 
 namespace {
+
+// CPU time of the whole process (every thread: physics, render, encoders) [s]. Under load the
+// wall times scatter; the CPU spent per frame stays comparable.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -31,11 +40,13 @@ double bare_loop_seconds(const Scenario& sc) {
   return seconds_since(t0);
 }
 
-double testbed_seconds(const Scenario& sc, const std::string& out_dir) {
+double testbed_seconds(const Scenario& sc, const std::string& out_dir, double* cpu_s = nullptr) {
   RunOptions options;
   options.out_dir = out_dir;  // empty: no files at all
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = process_cpu_s();
   run_scenario(sc, options);
+  if (cpu_s) *cpu_s = std::min(*cpu_s, process_cpu_s() - c0);
   return seconds_since(t0);
 }
 
@@ -50,18 +61,22 @@ double kinematic_seconds(const Scenario& sc) {
   return seconds_since(t0);
 }
 
-// The same run with a 640x480 frame every 0.1 s of simulated time written to disk.
-double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64_t* frames) {
+// The same run with a 640x480 frame every 0.1 s of simulated time written to disk, with or
+// without the labels (legend names, time, scale bar, ticks).
+double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64_t* frames, bool text, double* cpu_s) {
   Scenario framed = sc;
   framed.render.set("enabled", true);
+  framed.render.set("text", text);
   framed.render.set("every_s", 0.1);
   framed.render.set("width", std::int64_t{640});
   framed.render.set("height", std::int64_t{480});
   RunOptions options;
   options.out_dir = out_dir;
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = process_cpu_s();
   const RunResult r = run_scenario(framed, options);
   const double s = seconds_since(t0);
+  *cpu_s = std::min(*cpu_s, process_cpu_s() - c0);
   for (const auto& [k, v] : r.metrics)
     if (k == "frames_written") *frames = static_cast<std::int64_t>(v);
   return s;
@@ -72,15 +87,18 @@ double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64
 int run_bench(const Scenario& sc, int repeats) {
   const auto log_dir = std::filesystem::temp_directory_path() / "trackbench_bench_log";
   const auto frames_dir = std::filesystem::temp_directory_path() / "trackbench_bench_frames";
-  double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300, kinematic = 1e300;
+  double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300, plain = 1e300, kinematic = 1e300;
+  double logged_cpu = 1e300, framed_cpu = 1e300, plain_cpu = 1e300;  // [s] process CPU, best of the repeats
   std::int64_t frames = 0;
   // Interleaved repetitions, best of each: the least disturbed by whatever else runs.
   for (int r = 0; r < repeats; ++r) {
     bare = std::min(bare, bare_loop_seconds(sc));
     quiet = std::min(quiet, testbed_seconds(sc, ""));
     kinematic = std::min(kinematic, kinematic_seconds(sc));
-    logged = std::min(logged, testbed_seconds(sc, log_dir.string()));
-    framed = std::min(framed, framed_seconds(sc, frames_dir.string(), &frames));
+    logged = std::min(logged, testbed_seconds(sc, log_dir.string(), &logged_cpu));
+    framed = std::min(framed, framed_seconds(sc, frames_dir.string(), &frames, true, &framed_cpu));
+    std::filesystem::remove_all(frames_dir);
+    plain = std::min(plain, framed_seconds(sc, frames_dir.string(), &frames, false, &plain_cpu));
     std::filesystem::remove_all(frames_dir);
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rrepetition %d / %d", r + 1, repeats);
   }
@@ -101,13 +119,24 @@ int run_bench(const Scenario& sc, int repeats) {
   row("testbed, no logging", quiet);
   row("testbed, with logging", logged);
   row("testbed, logging + frames", framed);
+  row("  frames without text", plain);
   row("kinematic plant, no logging", kinematic);
   std::printf("ratio testbed/bare (speed): no logging %.3f, with logging %.3f\n", bare / quiet, bare / logged);
   std::printf("kinematic plant: %.0f ticks/s against Bullet's %.0f ticks/s: %.1fx faster\n", ticks / kinematic,
               ticks / quiet, quiet / kinematic);
-  std::printf("frames: %lld PNG files of 640x480 (one per 0.1 s); the run with them takes %.2fx the time of the "
-              "run without (%.0f frames/s written)\n",
-              static_cast<long long>(frames), framed / logged, static_cast<double>(frames) / framed);
+  const double n = static_cast<double>(frames);
+  std::printf("frames: %lld PNG files of 640x480 (one per 0.1 s simulated), written while the physics runs:\n",
+              static_cast<long long>(frames));
+  std::printf("  with text:    %.0f frames/s; the run takes %.2fx the run without frames\n", n / framed,
+              framed / logged);
+  std::printf("  without text: %.0f frames/s; the run takes %.2fx the run without frames\n", n / plain,
+              plain / logged);
+  std::printf("  text costs %+.1f %% of the framed run's wall time (%+.2f ms per frame)\n",
+              100.0 * (framed - plain) / plain, 1e3 * (framed - plain) / n);
+  // CPU per frame over the run without frames: render + read-back + text + PNG encode + write.
+  const double cpu_text = 1e3 * (framed_cpu - logged_cpu) / n, cpu_plain = 1e3 * (plain_cpu - logged_cpu) / n;
+  std::printf("  CPU per frame (all threads, over the run without frames): %.2f ms with text, %.2f ms without: "
+              "text %+.1f %%\n", cpu_text, cpu_plain, 100.0 * (cpu_text - cpu_plain) / cpu_plain);
   return 0;
 }
 

@@ -43,21 +43,24 @@ Camera camera_for(int view, const SceneFrame& f, int w, int h) {
 void BM_RenderAndReadBack(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   const int msaa = static_cast<int>(state.range(2)), view = static_cast<int>(state.range(3));
+  DrawOptions opts;
+  opts.text = state.range(4) != 0;  // labels: legend names, title, scale bar, ticks
+  opts.run_name = "polar";
   const SceneFrame f = typical_frame();
   const Camera cam = camera_for(view, f, w, h);
   Image img;
-  renderer(msaa).render(f, cam, w, h, {}, &img);  // compile shaders outside the timing
+  renderer(msaa).render(f, cam, w, h, opts, &img);  // compile shaders, load glyphs outside the timing
   for (auto _ : state) {
-    renderer(msaa).render(f, cam, w, h, {}, &img);
+    renderer(msaa).render(f, cam, w, h, opts, &img);
     benchmark::DoNotOptimize(img.rgb.data());
   }
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderAndReadBack)
-    ->ArgNames({"w", "h", "msaa", "view"})
-    ->ArgsProduct({{640}, {480}, {0, 2, 4}, {0, 1}})
-    ->Args({1280, 720, 0, 0})
-    ->Args({1280, 720, 4, 0})
+    ->ArgNames({"w", "h", "msaa", "view", "text"})
+    ->ArgsProduct({{640}, {480}, {0, 2, 4}, {0, 1}, {0, 1}})
+    ->Args({1280, 720, 0, 0, 1})
+    ->Args({1280, 720, 4, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
