@@ -3,6 +3,9 @@
 // missing font is one line and a non-zero exit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -65,6 +68,29 @@ TEST(RenderCli, Table1TrajectoryImageHasTheLegendScaleBarAndEndTime) {
   // The scale bar's label ends in " m", bottom right; its length depends on the view, so
   // look for the unit alone.
   EXPECT_TRUE(find_label(img, render_label(font(24), "m", kWhite), 900, 600, 1200, 900));
+}
+
+TEST(RenderCli, Table1RobotIsDrawnInAColourOfItsOwn) {
+  // Frame 0: the robot at the start, in the middle of the view, covers most of the centre.
+  // The URDF paints its deck (0.15, 0.35, 0.75), next to the reference's blue (31, 97, 217);
+  // the commonest colour there that is not ground or grid must be far from both paths'.
+  const Image frame = testing::read_png(table1_run() / "polar" / "frames" / "frame_000000.png");
+  std::map<std::array<int, 3>, int> count;
+  for (int y = 160; y < 320; ++y)
+    for (int x = 220; x < 420; ++x) {
+      const auto* p = frame.pixel(x, y);
+      const std::array<int, 3> c{p[0], p[1], p[2]};
+      if (c[0] > 150 && c[1] > 150 && c[2] > 150) continue;  // ground (245, 245, 240), grid (184, 186, 191)
+      ++count[c];
+    }
+  ASSERT_FALSE(count.empty());
+  const auto body = std::max_element(count.begin(), count.end(), [](const auto& a, const auto& b) {
+                      return a.second < b.second;
+                    })->first;
+  const auto dist = [&](int r, int g, int b) { return std::hypot(body[0] - r, body[1] - g, body[2] - b); };
+  EXPECT_GT(count.at(body), 2000) << "the robot should fill much of the centre";
+  EXPECT_GT(dist(31, 97, 217), 80.0) << body[0] << " " << body[1] << " " << body[2];
+  EXPECT_GT(dist(242, 128, 13), 80.0);
 }
 
 TEST(RenderCli, FramesAreTheSameBytesWhenTheSameScenarioRunsAgain) {
