@@ -34,7 +34,8 @@ void paint_overlay(const Overlay& overlay, const FontFor& font, Image* image) {
     const int y0 = std::max(r.rect.y0, 0), y1 = std::min(r.rect.y1, image->height);
     for (int y = y0; y < y1; ++y) {
       std::uint8_t* p = image->rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(image->width) +
-                                             static_cast<std::size_t>(std::max(x0, 0))) * 3;
+                                             static_cast<std::size_t>(std::max(x0, 0))) *
+                                                3;
       for (int x = x0; x < x1; ++x, p += 3) std::copy(c, c + 3, p);
     }
   }
@@ -105,8 +106,8 @@ Overlay layout_overlay(const OverlayInput& in, const FontFor& font) {
     add_card(o, card, border);
     for (std::size_t i = 0; i < in.title.size(); ++i) {
       const int lw = label_font.measure(in.title[i]).width;
-      o.texts.push_back({card.x1 - pad - lw, card.y0 + pad + static_cast<int>(i) * line_h, o.label_px, in.title[i],
-                         kText});
+      o.texts.push_back(
+          {card.x1 - pad - lw, card.y0 + pad + static_cast<int>(i) * line_h, o.label_px, in.title[i], kText});
     }
     o.title_box = PixelRect{card.x0 - border, card.y0 - border, card.x1 + border, card.y1 + border};
     taken.push_back(*o.title_box);
@@ -130,13 +131,14 @@ Overlay layout_overlay(const OverlayInput& in, const FontFor& font) {
     const TextBox box = label_font.measure(label);
     const int bar_h = scaled(3.0, u), end_h = scaled(8.0, u);
     const int inner_w = std::max(bar_px, box.width);
-    const PixelRect card{in.width - margin - inner_w - 2 * pad, in.height - bottom_strip - margin - 2 * pad -
-                                                                    box.height() - scaled(2.0, u) - end_h,
+    const PixelRect card{in.width - margin - inner_w - 2 * pad,
+                         in.height - bottom_strip - margin - 2 * pad - box.height() - scaled(2.0, u) - end_h,
                          in.width - margin, in.height - bottom_strip - margin};
     add_card(o, card, border);
     const int bar_x0 = card.x0 + pad + (inner_w - bar_px) / 2, bar_bottom = card.y1 - pad;
-    o.rects.push_back({{bar_x0, bar_bottom - end_h / 2 - bar_h / 2, bar_x0 + bar_px, bar_bottom - end_h / 2 - bar_h / 2 + bar_h},
-                       kText});
+    o.rects.push_back(
+        {{bar_x0, bar_bottom - end_h / 2 - bar_h / 2, bar_x0 + bar_px, bar_bottom - end_h / 2 - bar_h / 2 + bar_h},
+         kText});
     o.rects.push_back({{bar_x0, bar_bottom - end_h, bar_x0 + bar_h, bar_bottom}, kText});
     o.rects.push_back({{bar_x0 + bar_px - bar_h, bar_bottom - end_h, bar_x0 + bar_px, bar_bottom}, kText});
     o.texts.push_back({card.x0 + pad + (inner_w - box.width) / 2, card.y0 + pad, o.label_px, label, kText});
@@ -181,8 +183,10 @@ Overlay layout_overlay(const OverlayInput& in, const FontFor& font) {
     o.rects.push_back({{0, py, tick_len, py + tick_w}, kText});
     const std::string value = format_tick(k * step, step);
     const int x = tick_len + scaled(2.0, u), top = py - tick_text_h / 2;
-    if (!y_unit) y_unit = place(value + " m", x, top);
-    else place(value, x, top);
+    if (!y_unit)
+      y_unit = place(value + " m", x, top);
+    else
+      place(value, x, top);
   }
   return o;
 }

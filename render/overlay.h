@@ -44,7 +44,7 @@ struct TopViewFrame {
 };
 
 struct OverlayInput {
-  int width = 640, height = 480;  // [px]
+  int width = 640, height = 480;    // [px]
   std::vector<LegendEntry> legend;  // empty: no legend
   std::vector<std::string> title;   // lines at the top right (run name, time); may be empty
   std::optional<TopViewFrame> top;  // set: scale bar and axis ticks
@@ -52,9 +52,9 @@ struct OverlayInput {
 };
 
 struct Overlay {
-  std::vector<OverlayRect> rects;  // drawn in order
-  std::vector<OverlayText> texts;  // drawn after the rects
-  int label_px = 0, tick_px = 0;   // the two font sizes used
+  std::vector<OverlayRect> rects;                             // drawn in order
+  std::vector<OverlayText> texts;                             // drawn after the rects
+  int label_px = 0, tick_px = 0;                              // the two font sizes used
   std::optional<PixelRect> legend_box, title_box, scale_box;  // where they went (tests, docs)
 };
 

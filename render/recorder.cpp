@@ -310,7 +310,8 @@ struct RunRecorder::Impl {
       case CameraKind::kTop: return fit_top_camera(scene_points(f), aspect, margin_m);
       case CameraKind::kChase: {
         const Eigen::Isometry3d base = f.link_poses.empty() ? Eigen::Isometry3d::Identity() : f.link_poses.front();
-        return chase_camera(chase.follow(base, f.t_s), settings.chase_distance_m, settings.chase_height_m, settings.fov_deg, aspect);
+        return chase_camera(chase.follow(base, f.t_s), settings.chase_distance_m, settings.chase_height_m,
+                            settings.fov_deg, aspect);
       }
       case CameraKind::kFixed:
         return Camera::look_at(settings.camera_position, settings.camera_target, settings.fov_deg, aspect);

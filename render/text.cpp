@@ -58,9 +58,9 @@ char32_t next_code_point(const std::string& s, std::size_t* i) {
 }
 
 struct Glyph {
-  int width = 0, rows = 0;  // [px] bitmap
-  int left = 0, top = 0;    // [px] bitmap origin from the pen position (top: up from baseline)
-  int advance = 0;          // [px]
+  int width = 0, rows = 0;             // [px] bitmap
+  int left = 0, top = 0;               // [px] bitmap origin from the pen position (top: up from baseline)
+  int advance = 0;                     // [px]
   std::vector<std::uint8_t> coverage;  // rows x width, 0-255
 };
 
@@ -84,8 +84,10 @@ std::filesystem::path find_font() {
     if (std::filesystem::is_regular_file(p, ec)) return p;
     tried += (tried.empty() ? "" : ", ") + p.string();
   }
-  throw std::runtime_error("no font for the picture labels: install fonts-dejavu-core or set TRACKBENCH_FONT to a "
-                           ".ttf file (looked for " + tried + ")");
+  throw std::runtime_error(
+      "no font for the picture labels: install fonts-dejavu-core or set TRACKBENCH_FONT to a "
+      ".ttf file (looked for " +
+      tried + ")");
 }
 
 struct Font::Impl {
@@ -155,7 +157,8 @@ TextBox Font::measure(const std::string& utf8) {
 
 void Font::draw(Image* image, int x, int top, const std::string& utf8, const Eigen::Vector3f& colour) {
   const int baseline = top + impl_->ascent;
-  const int c[3] = {static_cast<int>(std::lround(colour.x() * 255.0f)), static_cast<int>(std::lround(colour.y() * 255.0f)),
+  const int c[3] = {static_cast<int>(std::lround(colour.x() * 255.0f)),
+                    static_cast<int>(std::lround(colour.y() * 255.0f)),
                     static_cast<int>(std::lround(colour.z() * 255.0f))};
   int pen = x;
   for (std::size_t i = 0; i < utf8.size();) {
@@ -169,8 +172,9 @@ void Font::draw(Image* image, int x, int top, const std::string& utf8, const Eig
         if (px < 0 || px >= image->width) continue;
         const int a = g.coverage[static_cast<std::size_t>(gy * g.width + gx)];
         if (a == 0) continue;
-        std::uint8_t* p = image->rgb.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(image->width) +
-                                               static_cast<std::size_t>(px)) * 3;
+        std::uint8_t* p =
+            image->rgb.data() +
+            (static_cast<std::size_t>(y) * static_cast<std::size_t>(image->width) + static_cast<std::size_t>(px)) * 3;
         // Straight alpha blend of 8-bit values in integers, rounded: exact on every platform.
         for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>((c[k] * a + p[k] * (255 - a) + 127) / 255);
       }

@@ -110,15 +110,15 @@ TEST(RenderCli, AMissingFontIsOneLineAndANonZeroExitBeforeAnyFrame) {
                                               " --quiet --frames --set duration_s=1");
   ASSERT_EQ(r.exit_code, 0) << r.output;  // the control: with the font it works
   const fs::path bad = trackbench::testing::fresh_dir("render_cli_no_font_bad");
-  const auto missing = trackbench::testing::run_cli("run " + kCircle + " --out " + (bad / "run").string() +
-                                                    " --quiet --frames --set duration_s=1",
-                                                    "TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf");
+  const auto missing = trackbench::testing::run_cli(
+      "run " + kCircle + " --out " + (bad / "run").string() + " --quiet --frames --set duration_s=1",
+      "TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf");
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_EQ(missing.output, "trackbench: error: TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf: no such font file\n");
   EXPECT_FALSE(fs::exists(bad / "run" / "frames"));
   // Without text no font is needed.
   const auto no_text = trackbench::testing::run_cli("run " + kCircle + " --out " + (bad / "plain").string() +
-                                                    " --quiet --frames --set duration_s=1 --set render.text=false",
+                                                        " --quiet --frames --set duration_s=1 --set render.text=false",
                                                     "TRACKBENCH_FONT=/nonexistent/DejaVuSans.ttf");
   EXPECT_EQ(no_text.exit_code, 0) << no_text.output;
   EXPECT_TRUE(fs::exists(bad / "plain" / "trajectory.png"));

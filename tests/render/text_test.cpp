@@ -1,6 +1,8 @@
 // Text in the pictures: the font lookup, the overlay layout and, in rendered frames, each
 // label found pixel for pixel where it belongs (rendered alone with the same font and
 // matched), the scale bar's length and the robot's colour.
+#include "render/text.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 
 #include "render/overlay.h"
 #include "render/renderer.h"
-#include "render/text.h"
 #include "tests/render/test_scene.h"
 #include "tests/render/text_match.h"
 
@@ -30,8 +31,10 @@ class ScopedEnv {
     setenv(name, value, 1);
   }
   ~ScopedEnv() {
-    if (old_) setenv(name_, old_->c_str(), 1);
-    else unsetenv(name_);
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
   }
 
  private:
