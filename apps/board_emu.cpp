@@ -10,6 +10,7 @@
 #include <iostream>
 #include <thread>
 
+#include "apps/cli_checks.h"
 #include "hil/board_emulator.h"
 
 namespace {
@@ -19,6 +20,7 @@ extern "C" void on_signal(int) { g_interrupted.store(true); }
 
 int main(int argc, char** argv) {
   using namespace trackbench::hil;
+  using trackbench::cli::finite_in;
   CLI::App app{"trackbench board emulator: speaks the board's side of the HIL protocol"};
   std::string mode = "controller_on_board";
   std::string bind_address = "127.0.0.1";
@@ -49,32 +51,44 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--controller", controller, "controller_on_board: registry name")
       ->capture_default_str();
-  app.add_option("--loss", loss_pct, "fault: packet loss [%]")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--delay-ms", delay_ms, "fault: fixed extra delay [ms]")->check(CLI::NonNegativeNumber);
+  // Every number is finite and bounded (NaN passed CLI11's own checks): a delay of 10 s is far
+  // beyond any watchdog (the testbed's is at most a few hundred ms), and a day is longer than
+  // any emulated session.
+  constexpr double kMaxDelayMs = 10000.0;
+  constexpr double kDayS = 86400.0;
+  app.add_option("--loss", loss_pct, "fault: packet loss [%]")->check(finite_in(0.0, 100.0));
+  app.add_option("--delay-ms", delay_ms, "fault: fixed extra delay [ms]")->check(finite_in(0.0, kMaxDelayMs));
   app.add_option("--jitter-ms", jitter_ms, "fault: extra delay uniform in [0, jitter] [ms]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_in(0.0, kMaxDelayMs));
   app.add_option("--duplicate", duplicate_pct, "fault: datagrams sent twice [%]")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(finite_in(0.0, 100.0));
   app.add_option("--reorder", reorder_pct, "fault: datagrams held back 15 ms [%]")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(finite_in(0.0, 100.0));
   app.add_option("--corrupt", corrupt_pct, "fault: datagrams with 1-3 bit flips [%]")
-      ->check(CLI::Range(0.0, 100.0));
-  app.add_option("--stall-after", stall_after_s, "fault: stop sending after this many seconds...");
+      ->check(finite_in(0.0, 100.0));
+  app.add_option("--stall-after", stall_after_s, "fault: stop sending after this many seconds... (-1: never)")
+      ->check(finite_in(-1.0, kDayS, "-1: never"));
   app.add_option("--stall-for", stall_for_s, "...for this long, then resume [s]")
+      ->check(finite_in(0.0, kDayS))
       ->capture_default_str();
-  app.add_option("--stop-after", stop_after_s, "fault: stop sending for good after [s]");
+  app.add_option("--stop-after", stop_after_s, "fault: stop sending for good after [s] (-1: never)")
+      ->check(finite_in(-1.0, kDayS, "-1: never"));
   app.add_option("--seed", seed, "seed of the fault injector")->capture_default_str();
   app.add_option("--duration", duration_s, "exit after this long [s]")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_in(0.001, 30 * kDayS))
       ->capture_default_str();
   app.add_option("--session-timeout", session_timeout_s,
                  "a session ends after this long without a valid datagram from its testbed [s]")
-      ->check(CLI::Range(0.01, 3600.0))
+      ->check(finite_in(0.01, 3600.0))
       ->capture_default_str();
   app.add_flag("--no-odometry", no_odometry, "plant_on_board: send NaN ('none') as odometry pose");
   app.add_option("--counts-per-rev", counts_per_rev, "plant_on_board: encoder resolution")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return trackbench::cli::report_parse_error(app, e, "trackbench-board-emu");
+  }
 
   BoardEmulatorConfig c;
   c.mode = *parse_board_mode(mode);

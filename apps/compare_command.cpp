@@ -105,6 +105,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
       try {
         RunOptions options;
         options.out_dir = (fs::path(out_dir) / runs[i].name).string();
+        options.quiet = quiet;
         results[i] = run_scenario(runs[i], options);
       } catch (const std::exception& e) {
         errors[i] = e.what();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/error.h"
 #include "sim/scenario.h"
 
 namespace fs = std::filesystem;
@@ -28,6 +29,12 @@ int run_process(const std::vector<std::string>& argv) {
 }
 
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  // Bad input before anything starts, so that it is exit code 2 with or without matplotlib.
+  for (const auto& dir : dirs) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+      throw ConfigError(dir + ": no such folder (trackbench plot takes run folders or one comparison folder)");
+  }
   if (!fs::exists(kDebianPython) ||
       run_process({kDebianPython, "-c", "import matplotlib, numpy"}) != 0) {
     std::fprintf(stderr, "trackbench plot: needs matplotlib and numpy for %s: apt-get install python3-matplotlib "

@@ -13,6 +13,7 @@ inline constexpr const char* kDebianPython = "/usr/bin/python3";
 int run_process(const std::vector<std::string>& argv);
 
 // Runs scripts/plot.py (matplotlib, with /usr/bin/python3) on run or comparison folders.
-// Returns its exit code; prints what to install when matplotlib is missing (exit code 3).
+// Returns its exit code (2 for a folder that is not a run's); prints what to install when
+// matplotlib is missing (exit code 3). Throws ConfigError for a folder that does not exist.
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir);
 }  // namespace trackbench

@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "apps/bench_command.h"
+#include "apps/cli_checks.h"
 #include "apps/compare_command.h"
 #include "apps/experiment_command.h"
 #include "apps/plot_command.h"
@@ -83,6 +84,7 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
   RunOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
+  options.quiet = quiet;
   options.stop = &g_stop;
   const RunResult result = run_scenario(scenario, options);
   if (result.status == "interrupted") {
@@ -194,15 +196,17 @@ int main(int argc, char** argv) {
   lqr->add_option("--model", lqr_model, "motor model file (default models/motor_paper.yaml)");
   lqr->add_flag("--servo", "per-wheel speed servo with integral action (the paper's LQR; the default)");
   lqr->add_flag("--tracking", lqr_tracking, "the unicycle tracking-error form instead");
-  lqr->add_option("--q", lqr_request.q, "state weight: Q = q I (default 0.98)")->check(CLI::PositiveNumber);
+  // CLI11's PositiveNumber and Range let NaN through (it fails every comparison): these do not.
+  lqr->add_option("--q", lqr_request.q, "state weight: Q = q I (default 0.98)")->check(cli::finite_positive(1e12));
   lqr->add_option("--r", lqr_request.r, "input weight: R = r (servo) or r I2 (tracking) (default 30.2)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::finite_positive(1e12));
   // Bounded: beyond these the linearised model is meaningless and the Riccati solve returns K = 0.
   lqr->add_option("--v-r", lqr_request.v_r_mps, "tracking form: reference speed [m/s], |v_r| <= 100")
-      ->check(CLI::Range(-100.0, 100.0));
+      ->check(cli::finite_in(-100.0, 100.0));
   lqr->add_option("--omega-r", lqr_request.omega_r_radps, "tracking form: reference yaw rate [rad/s], |omega_r| <= 100")
-      ->check(CLI::Range(-100.0, 100.0));
-  lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")->check(CLI::PositiveNumber);
+      ->check(cli::finite_in(-100.0, 100.0));
+  lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")
+      ->check(cli::finite_positive(60.0));
 
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
   std::vector<std::string> key_plugins;
@@ -220,7 +224,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return cli::report_parse_error(app, e, "trackbench");
   }
   try {
     if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);

@@ -1,4 +1,5 @@
 trackbench_library(trackbench_core core
+  input_file.cpp
   kinematics.cpp
   motor_model.cpp
   params.cpp

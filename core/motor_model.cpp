@@ -17,6 +17,9 @@ std::string shape(const Eigen::MatrixXd& m) {
 std::string MotorModelParams::check() const {
   const auto n = G.rows();
   if (n < 1 || G.cols() != n) return "G: expected a square matrix, got " + shape(G);
+  if (n > kMaxMotorOrder)
+    return "G: a model of order " + std::to_string(n) + " (G is " + shape(G) + "); at most " +
+           std::to_string(kMaxMotorOrder) + " states (a DC motor has 1 or 2)";
   if (H.rows() != n || H.cols() != 1)
     return "H: expected " + std::to_string(n) + " x 1, got " + shape(H);
   if (C.rows() != 1 || C.cols() != n)

@@ -10,6 +10,11 @@
 
 namespace trackbench {
 
+// The largest state order a motor model may have (docs/outputs.md, Limits). A DC motor is
+// order 1 or 2 (the paper's is 2); every tick costs n^2 per wheel and the checks at load
+// (eigenvalues, LQR) n^3, so a 1500 x 1500 G ran for minutes.
+inline constexpr int kMaxMotorOrder = 8;
+
 struct MotorModelParams {
   Eigen::MatrixXd G;  // n x n
   Eigen::MatrixXd H;  // n x 1
@@ -17,8 +22,9 @@ struct MotorModelParams {
   Eigen::MatrixXd D;  // 1 x 1
   double Ts_s = 0.01;
 
-  // Empty string if the dimensions fit together and every entry is finite, otherwise the name
-  // of the offending matrix and why ("H: expected 2 x 1, got 3 x 1").
+  // Empty string if the dimensions fit together, the order is at most kMaxMotorOrder and every
+  // entry is finite, otherwise the name of the offending matrix and why ("H: expected 2 x 1, got
+  // 3 x 1").
   std::string check() const;
   int order() const { return static_cast<int>(G.rows()); }
   // Steady-state output for a unit constant input: C (I - G)^-1 H + D.

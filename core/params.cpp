@@ -99,6 +99,12 @@ ParamSpec&& ParamSpec::at_most(double v) && {
   max_exclusive = false;
   return std::move(*this);
 }
+ParamSpec&& ParamSpec::world_coordinate() && {
+  min = -kMaxWorldCoordinate_m;
+  max = kMaxWorldCoordinate_m;
+  min_exclusive = max_exclusive = false;
+  return std::move(*this);
+}
 ParamSpec&& ParamSpec::one_of(std::vector<std::string> allowed) && {
   choices = std::move(allowed);
   return std::move(*this);

@@ -22,6 +22,11 @@ using ParamValue = std::variant<double, std::int64_t, bool, std::string, NumberL
 
 const char* to_string(ParamType type);
 
+// How far from the world origin a position may be given, in metres (docs/outputs.md, Limits):
+// 10 km holds any floor or field a small robot runs on. Far beyond it the renderer drew a grid
+// line per metre (a minute per frame at 1e6 m) and past 2^53 m its loop could not advance.
+inline constexpr double kMaxWorldCoordinate_m = 1e4;
+
 struct ParamSpec {
   std::string key;  // relative to its section, e.g. "k_rho"
   ParamType type = ParamType::kNumber;
@@ -49,6 +54,8 @@ struct ParamSpec {
   ParamSpec&& less_than(double v) &&;
   ParamSpec&& at_most(double v) &&;
   ParamSpec&& one_of(std::vector<std::string> allowed) &&;
+  // A position (or each element of one): in [-kMaxWorldCoordinate_m, kMaxWorldCoordinate_m].
+  ParamSpec&& world_coordinate() &&;
   ParamSpec&& with_length(int n) &&;
   ParamSpec&& with_shape(int rows, int cols) &&;
   ParamSpec&& optional_key() &&;

@@ -221,9 +221,12 @@ std::vector<TrajectoryEntry> build_registry() {
       "circle",
       "circle of given radius and centre, one lap per period",
       {
-          ParamSpec::number("radius_m", 1.0, "m", "radius; also the base of the *_pct metrics").greater_than(0),
+          ParamSpec::number("radius_m", 1.0, "m", "radius; also the base of the *_pct metrics")
+              .greater_than(0)
+              .at_most(kMaxWorldCoordinate_m),
           ParamSpec::number_list("center", NumberList{0.0, 0.0}, "m", "centre (x, y) in the world frame")
-              .with_length(2),
+              .with_length(2)
+              .world_coordinate(),
           ParamSpec::number("period_s", 200.0, "s",
                             "time for one lap; the reference speed is 2 pi radius / period")
               .greater_than(0),
@@ -247,10 +250,12 @@ std::vector<TrajectoryEntry> build_registry() {
       "line",
       "straight line at constant speed",
       {
-          ParamSpec::number_list("start", NumberList{0.0, 0.0}, "m", "position (x, y) at t = 0").with_length(2),
+          ParamSpec::number_list("start", NumberList{0.0, 0.0}, "m", "position (x, y) at t = 0")
+              .with_length(2)
+              .world_coordinate(),
           ParamSpec::number("heading_rad", 0.0, "rad", "direction of travel, from world x"),
-          ParamSpec::number("speed_mps", 0.1, "m/s", "reference speed along the line").at_least(0),
-          ParamSpec::number("size_m", 1.0, "m", "base of the *_pct metrics").greater_than(0),
+          ParamSpec::number("speed_mps", 0.1, "m/s", "reference speed along the line").at_least(0).at_most(100),
+          ParamSpec::number("size_m", 1.0, "m", "base of the *_pct metrics").greater_than(0).at_most(kMaxWorldCoordinate_m),
       },
       {},
       [](const ParamSet& p) {
@@ -268,9 +273,11 @@ std::vector<TrajectoryEntry> build_registry() {
           ParamSpec::number("half_width_m", 1.0, "m",
                             "a: the eight spans 2a along its axis and a across; also the base of the "
                             "*_pct metrics")
-              .greater_than(0),
+              .greater_than(0)
+              .at_most(kMaxWorldCoordinate_m),
           ParamSpec::number_list("center", NumberList{0.0, 0.0}, "m", "crossing point (x, y) in the world frame")
-              .with_length(2),
+              .with_length(2)
+              .world_coordinate(),
           ParamSpec::number("rotation_rad", 0.0, "rad", "direction of the eight's long axis, from world x"),
           ParamSpec::number("period_s", 200.0, "s",
                             "time for one lap (both lobes); the peak speed is about 2 pi a sqrt(2) / period")
@@ -296,7 +303,8 @@ std::vector<TrajectoryEntry> build_registry() {
           ParamSpec::number_matrix("points",
                                    NumberMatrix{{1.0, 0.0}, {0.4, 0.8}, {-0.6, 0.6}, {-1.0, -0.3}, {0.1, -0.8}},
                                    "m", "waypoints [x, y] in order; the path closes from the last to the first")
-              .with_shape(-1, 2),
+              .with_shape(-1, 2)
+              .world_coordinate(),
           ParamSpec::number("period_s", 200.0, "s", "time for one lap; the speed is about perimeter / period")
               .greater_than(0),
           ParamSpec::number("size_m", 0.0, "m",

@@ -252,11 +252,11 @@ std::int64_t ExperimentSpec::grid_points() const {
 }
 
 ExperimentSpec load_experiment(const std::string& path, const std::vector<Override>& overrides) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(path + ": no such file");
+  // Within the limits of any scenario file (size, nodes) before yaml-cpp builds a node.
+  const std::string file_text = read_yaml_text(path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(file_text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }

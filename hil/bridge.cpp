@@ -139,8 +139,9 @@ BoardBridge::BoardBridge(const BridgeConfig& config)
   // supervisor still checks the source, for a socket that is not connected (the emulator's).
   socket_.connect_to(config_.board);
   if (config_.pacing == Pacing::kWallClock)
-    pacer_ = std::make_unique<Pacer>(std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(config_.period_s)));
+    pacer_ = std::make_unique<Pacer>(
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.period_s)),
+        config_.log_missed_deadlines ? Pacer::Log{} : [](const std::string&) {});
 }
 
 double BoardBridge::now_s() const {

@@ -41,6 +41,7 @@ struct BridgeConfig {
   Pacing pacing = Pacing::kWallClock;
   double arm_timeout_s = 1.0;     // how long arm() waits for the board's ACK
   CommandKind plant_command = CommandKind::kMotorInputs;  // what plant_on_board sends
+  bool log_missed_deadlines = true;  // a line on stderr per missed deadline (off: --quiet)
 };
 
 // The scenario's `hil:` section. Keys: mode, board_address, board_port, bind_address,

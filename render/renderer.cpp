@@ -25,6 +25,10 @@ namespace trackbench::render {
 
 namespace {
 
+// Grid lines per axis at most: a frame 1000 lines wide shows them a pixel apart already, and
+// every line costs two triangles. A top view of a run up to 1 km across keeps lines 1 m apart.
+constexpr int kMaxGridLines = 1000;
+
 // ---- RAII --------------------------------------------------------------------------------------
 
 class OsMesaContext {
@@ -275,10 +279,23 @@ Eigen::Vector2d ground_normal(const Eigen::Vector2d& a, const Eigen::Vector2d& b
 void add_line(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const LineWidth& lw,
               double pixels, double min_m, double piece, double max_range_m = 1e9) {
   const double len = (b - a).norm();
-  const int pieces = std::max(1, static_cast<int>(std::ceil(len / piece)));
+  if (!std::isfinite(len)) return;
+  // Counted in doubles below 2^53, where they are exact: a line over a far-flung scene has more
+  // pieces than an int holds.
+  const double pieces = std::clamp(std::ceil(len / piece), 1.0, 9.0e15);
+  // Only the pieces that can be within max_range_m of the eye are visited (the test below skips
+  // the others): a chase view's grid line across a 10 km scene has 40,000 pieces, a few hundred
+  // of them near the eye.
+  double first = 0.0, last = pieces;
+  if (max_range_m < 1e9 && len > 0.0) {
+    const double along = (lw.eye.head<2>() - a).dot(b - a) / (len * len);  // the eye's foot, 0 at a, 1 at b
+    const double reach = max_range_m / len;
+    first = std::clamp(std::floor((along - reach) * pieces) - 1.0, 0.0, pieces);
+    last = std::clamp(std::ceil((along + reach) * pieces) + 1.0, 0.0, pieces);
+  }
   const Eigen::Vector2d normal = ground_normal(a, b);
-  for (int i = 0; i < pieces; ++i) {
-    const Eigen::Vector2d p0 = a + (b - a) * (double(i) / pieces), p1 = a + (b - a) * (double(i + 1) / pieces);
+  for (double i = first; i < last; i += 1.0) {
+    const Eigen::Vector2d p0 = a + (b - a) * (i / pieces), p1 = a + (b - a) * ((i + 1.0) / pieces);
     if ((0.5 * (p0 + p1) - lw.eye.head<2>()).norm() > max_range_m) continue;
     add_segment(t, p0, p1, lw.at(p0, normal, pixels, min_m), lw.at(p1, normal, pixels, min_m), 0.0);
   }
@@ -558,10 +575,29 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
                                 ? 1e9
                                 : std::clamp(std::sqrt(focal_px * std::max(camera.eye.z(), 0.05) / 8.0), 3.0, 60.0);
   const double piece = camera.orthographic ? 1e9 : 0.25;
-  for (double x = area.lo.x(); x <= area.hi.x() + 1e-9; x += 1.0)
-    add_line(t, {x, area.lo.y()}, {x, area.hi.y()}, lw, 1.2, 0.004, piece, grid_range);
-  for (double y = area.lo.y(); y <= area.hi.y() + 1e-9; y += 1.0)
-    add_line(t, {area.lo.x(), y}, {area.hi.x(), y}, lw, 1.2, 0.004, piece, grid_range);
+  // Lines 1 m apart, or 10, 100, ... m when the area would need more than kMaxGridLines of them
+  // (a top view of a path kilometres long), and in perspective only those within grid_range of
+  // the eye (the farther ones have no piece in range). Counted with integers: past 2^53 m,
+  // x += 1.0 no longer moves x, and a robot at x = 1e20 hung the renderer here.
+  const Eigen::Vector2d extent = area.hi - area.lo;
+  if (extent.allFinite() && camera.eye.allFinite()) {
+    double spacing = 1.0;
+    while (extent.maxCoeff() / spacing > kMaxGridLines) spacing *= 10.0;
+    for (int axis = 0; axis < 2; ++axis) {
+      const double lo = area.lo[axis];
+      double first = 0.0, last = std::floor(extent[axis] / spacing + 1e-9);
+      if (!camera.orthographic) {
+        first = std::max(first, std::ceil((camera.eye[axis] - grid_range - lo) / spacing));
+        last = std::min(last, std::floor((camera.eye[axis] + grid_range - lo) / spacing));
+      }
+      const int count = last < first ? 0 : static_cast<int>(std::min(last - first, double(kMaxGridLines))) + 1;
+      for (int i = 0; i < count; ++i) {
+        const double c = lo + (first + i) * spacing;
+        if (axis == 0) add_line(t, {c, area.lo.y()}, {c, area.hi.y()}, lw, 1.2, 0.004, piece, grid_range);
+        else add_line(t, {area.lo.x(), c}, {area.hi.x(), c}, lw, 1.2, 0.004, piece, grid_range);
+      }
+    }
+  }
   r.draw_flat(t, vp, palette::kGridLine);
 
   // World axes at the origin, 0.3 m long (REP-103: x red, y green).

@@ -31,16 +31,16 @@ std::vector<ParamSpec> render_param_specs() {
       "fixed: from camera_position towards camera_target.").one_of({"top", "chase", "fixed"}));
   s.push_back(ParamSpec::number_list("camera_position",
       NumberList{d.camera_position.x(), d.camera_position.y(), d.camera_position.z()}, "m",
-      "World position of the fixed camera (x forward, y left, z up).").with_length(3));
+      "World position of the fixed camera (x forward, y left, z up).").with_length(3).world_coordinate());
   s.push_back(ParamSpec::number_list("camera_target",
       NumberList{d.camera_target.x(), d.camera_target.y(), d.camera_target.z()}, "m",
-      "World point the fixed camera looks at; must differ from camera_position.").with_length(3));
+      "World point the fixed camera looks at; must differ from camera_position.").with_length(3).world_coordinate());
   s.push_back(ParamSpec::number("fov_deg", d.fov_deg, "deg",
       "Vertical field of view of the chase and fixed cameras.").greater_than(1.0).less_than(170.0));
   s.push_back(ParamSpec::number("chase_distance_m", d.chase_distance_m, "m",
-      "How far behind the robot the chase camera sits.").greater_than(0.0));
+      "How far behind the robot the chase camera sits.").greater_than(0.0).at_most(kMaxWorldCoordinate_m));
   s.push_back(ParamSpec::number("chase_height_m", d.chase_height_m, "m",
-      "How high above the ground the chase camera sits.").greater_than(0.0));
+      "How high above the ground the chase camera sits.").greater_than(0.0).at_most(kMaxWorldCoordinate_m));
   s.push_back(ParamSpec::integer("msaa_samples", d.msaa_samples,
       "Multisample anti-aliasing of the frames (0 or 1: off). 2 or 4 remove the stair-steps on "
       "lines and edges but triple llvmpipe's render time; trajectory.png always uses 4.").at_least(0).at_most(16));

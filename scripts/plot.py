@@ -55,12 +55,19 @@ def load_matplotlib():
     return plt, np
 
 
+def refuse(message):
+    """Bad input (a missing folder, a file that is not a run's): one line and exit code 2, as
+    trackbench itself says it; 1 is left for a bug."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
+
+
 def read_json(path):
     try:
         with open(path) as f:
             return json.load(f)
     except json.JSONDecodeError as e:
-        raise SystemExit(f"plot.py: {path}:{e.lineno}: not valid JSON: {e.msg}")
+        refuse(f"plot.py: {path}:{e.lineno}: not valid JSON: {e.msg}")
 
 
 class Run:
@@ -68,22 +75,22 @@ class Run:
         self.name, self.path = name, path
         csv_path = os.path.join(path, "trajectory.csv")
         if not os.path.isfile(csv_path):
-            raise SystemExit(f"plot.py: {csv_path}: no such file (is {path} a run folder?)")
+            refuse(f"plot.py: {csv_path}: no such file (is {path} a run folder?)")
         with open(csv_path, newline="") as f:
             reader = csv.reader(f)
             header = [h.strip() for h in next(reader)]
             rows = [r for r in reader if r]
         missing = [c for c in REQUIRED_COLUMNS if c not in header]
         if missing:
-            raise SystemExit(f"plot.py: {csv_path}: missing column(s) {', '.join(missing)}")
+            refuse(f"plot.py: {csv_path}: missing column(s) {', '.join(missing)}")
         try:
             # An empty cell is a value the run did not have (a real robot without odometry).
             data = np.array([[float(v) if v != "" else math.nan for v in r] for r in rows],
                             dtype=float).reshape(-1, len(header))
         except ValueError as e:
-            raise SystemExit(f"plot.py: {csv_path}: {e}")
+            refuse(f"plot.py: {csv_path}: {e}")
         if len(data) == 0:
-            raise SystemExit(f"plot.py: {csv_path}: no rows")
+            refuse(f"plot.py: {csv_path}: no rows")
         self.col = {h: data[:, i] for i, h in enumerate(header)}
         self.metrics = metrics
         if self.metrics is None:
@@ -115,9 +122,9 @@ def load_inputs(dirs, np):
         elif os.path.isdir(d):
             runs.append(Run(os.path.basename(os.path.normpath(d)), d, np))
         else:
-            raise SystemExit(f"plot.py: {d}: no such folder")
+            refuse(f"plot.py: {d}: no such folder")
     if not runs:
-        raise SystemExit("plot.py: no runs found")
+        refuse("plot.py: no runs found")
     return runs, paper
 
 

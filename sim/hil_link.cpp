@@ -4,15 +4,17 @@
 
 namespace trackbench {
 
-HilLink::HilLink(const Scenario& scenario)
-    : scenario_(scenario), mode_(*hil::parse_hil_mode(scenario.hil.string("mode"))) {}
+HilLink::HilLink(const Scenario& scenario, bool quiet)
+    : scenario_(scenario), mode_(*hil::parse_hil_mode(scenario.hil.string("mode"))), quiet_(quiet) {}
 
 bool HilLink::on() const { return mode_ != hil::HilMode::kOff; }
 
 std::string HilLink::open() {
   if (!on()) return "";
   try {
-    bridge_ = std::make_unique<hil::BoardBridge>(hil::bridge_config(scenario_.hil, scenario_.period_s));
+    hil::BridgeConfig config = hil::bridge_config(scenario_.hil, scenario_.period_s);
+    config.log_missed_deadlines = !quiet_;
+    bridge_ = std::make_unique<hil::BoardBridge>(config);
   } catch (const std::exception& e) {
     return std::string("hil: ") + e.what();
   }

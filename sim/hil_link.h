@@ -23,7 +23,8 @@ namespace trackbench {
 // The bridge's exchange paces every tick, so nothing here sleeps.
 class HilLink {
  public:
-  explicit HilLink(const Scenario& scenario);
+  // `quiet`: no line on stderr per missed deadline (they are still counted in the metrics).
+  HilLink(const Scenario& scenario, bool quiet);
   bool on() const;
 
   // Binds the socket and makes the remote controller or plant, unarmed. "" or why not.
@@ -46,6 +47,7 @@ class HilLink {
  private:
   const Scenario& scenario_;
   hil::HilMode mode_;
+  bool quiet_;
   std::unique_ptr<hil::BoardBridge> bridge_;
   std::unique_ptr<hil::RemoteController> controller_;  // until the Simulation takes it
   std::unique_ptr<hil::RemotePlant> plant_;

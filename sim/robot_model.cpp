@@ -6,13 +6,19 @@
 
 #include <console_bridge/console.h>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/input_file.h"
+#include "sim/metrics.h"
 
 namespace trackbench {
 
@@ -36,14 +42,14 @@ double RobotModel::total_mass_kg() const {
 
 namespace {
 
-// urdfdom reports its reasons through console_bridge; keep the last error so the exception can
-// carry it instead of a bare "failed to parse".
+// urdfdom reports its reasons through console_bridge; keep them so the exception can carry the
+// first instead of a bare "failed to parse", and the names they mention can give its line.
 class CaptureErrors : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first_error.empty()) first_error = text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
   }
-  std::string first_error;
+  std::vector<std::string> errors;
 };
 
 Eigen::Isometry3d to_eigen(const urdf::Pose& p) {
@@ -55,19 +61,177 @@ Eigen::Isometry3d to_eigen(const urdf::Pose& p) {
   return t;
 }
 
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw ConfigError(path + ": " + what);
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw ConfigError(where + ": " + what);
 }
 
-Geometry to_geometry(const std::string& path, const std::string& where, const urdf::GeometrySharedPtr& g) {
-  if (!g) fail(path, where + ": no geometry");
+// "FILE:LINE", or "FILE" when the line is not known.
+std::string at_line(const std::string& path, int line) {
+  return line > 0 ? path + ":" + std::to_string(line) : path;
+}
+std::string at_line(const std::string& path, const TiXmlElement* element) {
+  return at_line(path, element ? element->Row() : 0);
+}
+
+// Where each link and joint of the file is written: urdfdom keeps no line numbers, TinyXML does.
+struct UrdfElements {
+  const TiXmlElement* robot = nullptr;
+  std::map<std::string, const TiXmlElement*> links, joints;
+
+  const TiXmlElement* link(const std::string& name) const {
+    const auto it = links.find(name);
+    return it == links.end() ? nullptr : it->second;
+  }
+  const TiXmlElement* joint(const std::string& name) const {
+    const auto it = joints.find(name);
+    return it == joints.end() ? nullptr : it->second;
+  }
+};
+
+UrdfElements index_elements(const TiXmlDocument& doc) {
+  UrdfElements e;
+  e.robot = doc.RootElement();
+  if (!e.robot) return e;
+  for (auto* l = e.robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link"))
+    if (const char* name = l->Attribute("name")) e.links.emplace(name, l);
+  for (auto* j = e.robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+    if (const char* name = j->Attribute("name")) e.joints.emplace(name, j);
+  return e;
+}
+
+// The i-th child element called `tag` (urdfdom keeps a link's collisions and visuals in the
+// file's order), or null.
+const TiXmlElement* nth_child(const TiXmlElement* parent, const char* tag, std::size_t i) {
+  const TiXmlElement* e = parent ? parent->FirstChildElement(tag) : nullptr;
+  for (; e && i > 0; --i) e = e->NextSiblingElement(tag);
+  return e;
+}
+
+// An attribute's text as written, "" when absent: messages quote what they found.
+std::string attribute_text(const TiXmlElement* e, const char* name) {
+  const char* v = e ? e->Attribute(name) : nullptr;
+  return v ? v : "";
+}
+
+// A number written the way urdfdom reads one (an optional sign, decimal or exponent form,
+// nothing after it), or nothing for "abc", "2kg" or "". "nan", "inf" and "1e400" are numbers here
+// (not finite), so that the caller can say so.
+std::optional<double> number_in(const std::string& text) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) return std::nullopt;
+  const char* begin = text.data() + first;
+  const char* end = text.data() + text.find_last_not_of(" \t\r\n") + 1;
+  if (*begin == '+') ++begin;
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (ptr != end || begin == end) return std::nullopt;
+  if (ec == std::errc::result_out_of_range) return std::numeric_limits<double>::infinity();
+  if (ec != std::errc()) return std::nullopt;
+  return v;
+}
+
+// The whitespace-separated numbers of an attribute (origin xyz="0 0.1 0"), each checked as
+// number_in() reads it: "FILE:LINE: WHERE: WHAT 'TEXT' is not a (finite) number".
+void check_numbers(const std::string& path, const std::string& where, const TiXmlElement* e, const char* attribute,
+                   const std::string& what) {
+  if (!e || !e->Attribute(attribute)) return;
+  const std::string text = attribute_text(e, attribute);
+  std::istringstream words(text);
+  for (std::string word; words >> word;) {
+    const auto v = number_in(word);
+    const std::string quoted = what + " '" + text + "'";
+    if (!v) fail(at_line(path, e), where + quoted + " is not a number" + (word == text ? "" : " ('" + word + "')"));
+    if (!std::isfinite(*v))
+      fail(at_line(path, e), where + quoted + " is not a finite number" + (word == text ? "" : " ('" + word + "')"));
+  }
+}
+
+// urdfdom reads some numbers of NaN or garbage without a word, and of others drops the element
+// they are in (a collision with radius="nan" vanished, and the wheel "had no collision"): every
+// number of a link or joint is read here first, to say which attribute holds what.
+void check_number_text(const std::string& path, const UrdfElements& elements) {
+  const auto origin = [&](const std::string& where, const TiXmlElement* parent) {
+    const TiXmlElement* o = parent ? parent->FirstChildElement("origin") : nullptr;
+    check_numbers(path, where, o, "xyz", "origin xyz");
+    check_numbers(path, where, o, "rpy", "origin rpy");
+  };
+  if (!elements.robot) return;
+  for (auto* link = elements.robot->FirstChildElement("link"); link; link = link->NextSiblingElement("link")) {
+    const std::string where = "link '" + attribute_text(link, "name") + "': ";
+    origin(where, link->FirstChildElement("inertial"));
+    for (const char* tag : {"collision", "visual"}) {
+      std::size_t i = 0;
+      for (auto* e = link->FirstChildElement(tag); e; e = e->NextSiblingElement(tag), ++i) {
+        const std::string part = where + tag + " " + std::to_string(i) + ": ";
+        origin(part, e);
+        const TiXmlElement* geometry = e->FirstChildElement("geometry");
+        const TiXmlElement* shape = geometry ? geometry->FirstChildElement() : nullptr;
+        if (!shape) continue;
+        const std::string kind = shape->Value();
+        for (const char* attribute : {"size", "radius", "length"}) check_numbers(path, part, shape, attribute, kind + " " + attribute);
+      }
+    }
+  }
+  for (auto* joint = elements.robot->FirstChildElement("joint"); joint; joint = joint->NextSiblingElement("joint")) {
+    const std::string where = "joint '" + attribute_text(joint, "name") + "': ";
+    origin(where, joint);
+    check_numbers(path, where, joint->FirstChildElement("axis"), "xyz", "axis xyz");
+    for (const char* attribute : {"lower", "upper", "effort", "velocity"})
+      check_numbers(path, where, joint->FirstChildElement("limit"), attribute, std::string("limit ") + attribute);
+  }
+}
+
+// urdfdom turns a mass of "abc", "nan" or "inf" into a number without a word (every such file
+// said "mass must be > 0, got 0.000000"): the attributes' own text says what is wrong, and where.
+void check_inertial_text(const std::string& path, const TiXmlElement* link) {
+  const TiXmlElement* inertial = link->FirstChildElement("inertial");
+  if (!inertial) return;  // said below, with the link's name
+  const std::string where = "link '" + attribute_text(link, "name") + "': ";
+  const auto check = [&](const TiXmlElement* e, const char* attribute, const std::string& what) {
+    if (!e->Attribute(attribute)) return false;
+    const std::string text = attribute_text(e, attribute);
+    const auto v = number_in(text);
+    if (!v) fail(at_line(path, e), where + what + " value '" + text + "' is not a number");
+    if (!std::isfinite(*v)) fail(at_line(path, e), where + what + " value '" + text + "' is not a finite number");
+    return *v > 0.0;
+  };
+  if (const TiXmlElement* mass = inertial->FirstChildElement("mass")) {
+    if (!mass->Attribute("value")) fail(at_line(path, mass), where + "<mass> has no value attribute");
+    if (!check(mass, "value", "mass"))
+      fail(at_line(path, mass), where + "mass must be > 0, got '" + attribute_text(mass, "value") + "'");
+  }
+  if (const TiXmlElement* inertia = inertial->FirstChildElement("inertia"))
+    for (const char* k : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) check(inertia, k, std::string("inertia ") + k);
+}
+
+// urdfdom's messages name the element in brackets ("child link [ghost] of joint [j] not found"):
+// the first bracketed name that is a joint or a link of the file gives the line, else <robot>'s.
+const TiXmlElement* element_named_in(const std::vector<std::string>& messages, const UrdfElements& elements) {
+  for (const auto& m : messages) {
+    for (auto open = m.find('['); open != std::string::npos; open = m.find('[', open + 1)) {
+      const auto close = m.find(']', open);
+      if (close == std::string::npos) break;
+      const std::string name = m.substr(open + 1, close - open - 1);
+      if (const TiXmlElement* j = elements.joint(name)) return j;
+      if (const TiXmlElement* l = elements.link(name)) return l;
+    }
+  }
+  return elements.robot;
+}
+
+// `shape` is the <box>, <cylinder>, <sphere> or <mesh> element, for the text of its attributes.
+Geometry to_geometry(const std::string& where, const std::string& what, const urdf::GeometrySharedPtr& g,
+                     const TiXmlElement* shape) {
+  if (!g) fail(where, what + ": no geometry");
   Geometry out;
+  const auto got = [shape](const char* attribute) { return "'" + attribute_text(shape, attribute) + "'"; };
   switch (g->type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(*g);
       out.kind = Geometry::Kind::kBox;
       out.box_size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
-      if (!(out.box_size.minCoeff() > 0.0)) fail(path, where + ": box size must be > 0");
+      if (!(out.box_size.minCoeff() > 0.0) || !out.box_size.allFinite())
+        fail(where, what + ": box size must be 3 finite numbers > 0, got " + got("size"));
       break;
     }
     case urdf::Geometry::CYLINDER: {
@@ -75,53 +239,61 @@ Geometry to_geometry(const std::string& path, const std::string& where, const ur
       out.kind = Geometry::Kind::kCylinder;
       out.radius_m = c.radius;
       out.length_m = c.length;
-      if (!(c.radius > 0.0 && c.length > 0.0)) fail(path, where + ": cylinder radius and length must be > 0");
+      if (!(c.radius > 0.0 && c.length > 0.0) || !std::isfinite(c.radius) || !std::isfinite(c.length))
+        fail(where, what + ": cylinder radius and length must be finite and > 0, got radius " + got("radius") +
+                        ", length " + got("length"));
       break;
     }
     case urdf::Geometry::SPHERE: {
       const auto& s = static_cast<const urdf::Sphere&>(*g);
       out.kind = Geometry::Kind::kSphere;
       out.radius_m = s.radius;
-      if (!(s.radius > 0.0)) fail(path, where + ": sphere radius must be > 0");
+      if (!(s.radius > 0.0) || !std::isfinite(s.radius))
+        fail(where, what + ": sphere radius must be finite and > 0, got " + got("radius"));
       break;
     }
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(*g);
-      fail(path, where + ": mesh geometry ('" + m.filename +
-                     "') is not supported; use box, cylinder or sphere");
+      fail(where, what + ": mesh geometry ('" + m.filename + "') is not supported; use box, cylinder or sphere");
     }
   }
   return out;
 }
 
-std::string read_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// The shape element (<box>, <cylinder>, ...) of a link's i-th <collision> or <visual>.
+const TiXmlElement* shape_of(const TiXmlElement* link, const char* tag, std::size_t i) {
+  const TiXmlElement* e = nth_child(link, tag, i);
+  const TiXmlElement* geometry = e ? e->FirstChildElement("geometry") : nullptr;
+  return geometry ? geometry->FirstChildElement() : nullptr;
 }
 
 }  // namespace
 
 RobotModel load_urdf(const std::string& path) {
-  const std::string xml = read_file(path);
+  const std::string xml = read_input_file(path, kMaxUrdfFileBytes, "a URDF file");
 
-  // TinyXML first: it knows the line of an XML syntax error, which urdfdom does not pass on.
+  // TinyXML first: it knows the line of an XML syntax error, which urdfdom does not pass on, and
+  // the line of every element, for the messages below.
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
     fail(path + ":" + std::to_string(doc.ErrorRow()), std::string("malformed XML: ") + doc.ErrorDesc());
   }
+  const UrdfElements elements = index_elements(doc);
+  for (auto* l = elements.robot ? elements.robot->FirstChildElement("link") : nullptr; l; l = l->NextSiblingElement("link"))
+    check_inertial_text(path, l);
+  check_number_text(path, elements);
+  const auto link_at = [&](const std::string& name) { return at_line(path, elements.link(name)); };
+  const auto joint_at = [&](const std::string& name) { return at_line(path, elements.joint(name)); };
+  const auto line_of = [](const TiXmlElement* e) { return e ? e->Row() : 0; };
 
   CaptureErrors capture;
   console_bridge::useOutputHandler(&capture);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   console_bridge::restorePreviousOutputHandler();
   if (!urdf) {
-    fail(path, "not a valid URDF" + (capture.first_error.empty() ? std::string() : ": " + capture.first_error));
+    fail(at_line(path, element_named_in(capture.errors, elements)),
+         "not a valid URDF" + (capture.errors.empty() ? std::string() : ": " + capture.errors.front()));
   }
 
   RobotModel model;
@@ -133,33 +305,45 @@ RobotModel load_urdf(const std::string& path) {
   // of links (a corrupt or hostile file) would overflow the stack.
   std::function<void(const urdf::LinkConstSharedPtr&, int, int)> visit = [&](const urdf::LinkConstSharedPtr& link,
                                                                                int parent_joint, int depth) {
+    const std::string at = link_at(link->name);
     if (depth > kMaxUrdfDepth)
-      fail(path, "link '" + link->name + "': the tree of links is deeper than " + std::to_string(kMaxUrdfDepth) +
-                     " (a wheeled robot needs two or three levels)");
+      fail(at, "link '" + link->name + "': the tree of links is deeper than " + std::to_string(kMaxUrdfDepth) +
+                   " (a wheeled robot needs two or three levels)");
     if (model.links.size() >= static_cast<std::size_t>(kMaxUrdfLinks))
-      fail(path, "more than " + std::to_string(kMaxUrdfLinks) + " links");
+      fail(at, "link '" + link->name + "': more than " + std::to_string(kMaxUrdfLinks) + " links");
+    const TiXmlElement* element = elements.link(link->name);
     LinkModel lm;
     lm.name = link->name;
     lm.parent_joint = parent_joint;
+    lm.source_line = line_of(element);
     const std::string where = "link '" + link->name + "'";
-    if (!link->inertial) fail(path, where + ": no <inertial>; every link needs a mass > 0 and an inertia");
+    if (!link->inertial) fail(at, where + ": no <inertial>; every link needs a mass > 0 and an inertia");
     const auto& in = *link->inertial;
-    if (!(in.mass > 0.0) || !std::isfinite(in.mass))
-      fail(path, where + ": mass must be > 0, got " + std::to_string(in.mass));
+    // Read from the file's text above; this holds for a model urdfdom filled in some other way.
+    if (!(in.mass > 0.0) || !std::isfinite(in.mass)) fail(at, where + ": mass must be > 0, got " + std::to_string(in.mass));
     lm.mass_kg = in.mass;
     lm.inertial_origin = to_eigen(in.origin);
     lm.inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(lm.inertia);
-    if (!lm.inertia.allFinite() || eig.eigenvalues().minCoeff() <= 0.0)
-      fail(path, where + ": inertia must be positive definite");
+    const TiXmlElement* inertial = element ? element->FirstChildElement("inertial") : nullptr;
+    const TiXmlElement* inertia = inertial ? inertial->FirstChildElement("inertia") : nullptr;
+    if (!lm.inertia.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(lm.inertia).eigenvalues().minCoeff() <= 0.0) {
+      const auto value = [&](const char* k) { return std::string(k) + "=\"" + attribute_text(inertia, k) + "\""; };
+      fail(inertia ? at_line(path, inertia) : at, where + ": inertia must be positive definite, got " + value("ixx") +
+                                                      " " + value("ixy") + " " + value("ixz") + " " + value("iyy") + " " +
+                                                      value("iyz") + " " + value("izz"));
+    }
     for (size_t i = 0; i < link->collision_array.size(); ++i) {
       const auto& c = link->collision_array[i];
-      lm.collisions.push_back(
-          {to_eigen(c->origin), to_geometry(path, where + " collision " + std::to_string(i), c->geometry)});
+      const TiXmlElement* shape = shape_of(element, "collision", i);
+      lm.collisions.push_back({to_eigen(c->origin), to_geometry(shape ? at_line(path, shape) : at,
+                                                                where + " collision " + std::to_string(i), c->geometry, shape)});
     }
     for (size_t i = 0; i < link->visual_array.size(); ++i) {
       const auto& v = link->visual_array[i];
-      VisualElement ve{to_eigen(v->origin), to_geometry(path, where + " visual " + std::to_string(i), v->geometry), {}};
+      const TiXmlElement* shape = shape_of(element, "visual", i);
+      VisualElement ve{to_eigen(v->origin),
+                       to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape),
+                       {}};
       if (v->material) {
         const auto& c = v->material->color;
         ve.rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a);
@@ -171,9 +355,11 @@ RobotModel load_urdf(const std::string& path) {
 
     for (const auto& child : link->child_links) {
       const auto& j = *child->parent_joint;
+      const std::string joint_where = joint_at(j.name);
       JointModel jm;
       jm.name = j.name;
       jm.parent_link = link_index;
+      jm.source_line = line_of(elements.joint(j.name));
       jm.origin = to_eigen(j.parent_to_joint_origin_transform);
       jm.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
       switch (j.type) {
@@ -181,12 +367,15 @@ RobotModel load_urdf(const std::string& path) {
         case urdf::Joint::REVOLUTE: jm.kind = JointModel::Kind::kRevolute; break;
         case urdf::Joint::CONTINUOUS: jm.kind = JointModel::Kind::kContinuous; break;
         case urdf::Joint::PRISMATIC: jm.kind = JointModel::Kind::kPrismatic; break;
-        default: fail(path, "joint '" + j.name + "': only fixed, revolute, continuous and prismatic joints are supported");
+        default:
+          fail(joint_where, "joint '" + j.name + "': only fixed, revolute, continuous and prismatic joints are supported");
       }
       if (jm.kind != JointModel::Kind::kFixed) {
-        if (!(jm.axis.norm() > 0.0)) fail(path, "joint '" + j.name + "': axis must be non-zero");
+        if (!(jm.axis.norm() > 0.0) || !jm.axis.allFinite())
+          fail(joint_where, "joint '" + j.name + "': axis must be non-zero and finite");
         jm.axis.normalize();
       }
+      if (!jm.origin.matrix().allFinite()) fail(joint_where, "joint '" + j.name + "': origin must be finite");
       if (j.limits) {
         jm.lower = j.limits->lower;
         jm.upper = j.limits->upper;
@@ -215,12 +404,13 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
     const int j = model.find_joint(names[side]);
     if (j < 0) fail(path, "no joint named '" + names[side] + "' (robot.left_wheel_joint / robot.right_wheel_joint)");
     const JointModel& jm = model.joints[j];
+    const std::string at = at_line(path, jm.source_line);
     if (jm.kind != JointModel::Kind::kContinuous && jm.kind != JointModel::Kind::kRevolute)
-      fail(path, "joint '" + jm.name + "': a wheel joint must be continuous or revolute");
-    if (jm.parent_link != 0) fail(path, "joint '" + jm.name + "': a wheel must hang directly from the root link");
+      fail(at, "joint '" + jm.name + "': a wheel joint must be continuous or revolute");
+    if (jm.parent_link != 0) fail(at, "joint '" + jm.name + "': a wheel must hang directly from the root link");
     const Eigen::Vector3d axis_in_root = jm.origin.linear() * jm.axis;
     if (std::abs(std::abs(axis_in_root.y()) - 1.0) > 1e-6)
-      fail(path, "joint '" + jm.name + "': a wheel axis must be the root's lateral (y) axis");
+      fail(at, "joint '" + jm.name + "': a wheel axis must be the root's lateral (y) axis");
     signs[side] = axis_in_root.y() > 0 ? 1.0 : -1.0;
     const LinkModel& wheel = model.links[jm.child_link];
     for (const auto& c : wheel.collisions) {
@@ -228,14 +418,16 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
         wheel_radius[side] = std::max(wheel_radius[side], c.geometry.radius_m);
     }
     if (!(wheel_radius[side] > 0.0))
-      fail(path, "link '" + wheel.name + "': a wheel needs a cylinder or sphere collision");
+      fail(at_line(path, wheel.source_line), "link '" + wheel.name + "': a wheel needs a cylinder or sphere collision");
     centre[side] = jm.origin.translation();
     (side == 0 ? w.left_joint : w.right_joint) = j;
   }
   if (std::abs(wheel_radius[0] - wheel_radius[1]) > 1e-9)
-    fail(path, "the two wheels have different radii");
+    fail(at_line(path, model.joints[w.right_joint].source_line),
+         "joint '" + right_joint + "': its wheel's radius " + number_to_text(wheel_radius[1]) + " m differs from '" +
+             left_joint + "''s " + number_to_text(wheel_radius[0]) + " m");
   if (!(centre[0].y() > centre[1].y()))
-    fail(path, "joint '" + left_joint + "' is not on the left (+y) of '" + right_joint + "'");
+    fail(at_line(path, model.joints[w.left_joint].source_line), "joint '" + left_joint + "' is not on the left (+y) of '" + right_joint + "'");
   w.left_sign = signs[0];
   w.right_sign = signs[1];
   w.geometry.wheel_radius_m = wheel_radius[0];

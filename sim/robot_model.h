@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,7 @@ struct LinkModel {
   std::vector<CollisionElement> collisions;
   std::vector<VisualElement> visuals;
   int parent_joint = -1;  // index into RobotModel::joints, -1 for the root
+  int source_line = 0;    // line of its <link> in the URDF, for messages (0: not from a file)
 };
 
 struct JointModel {
@@ -51,6 +53,7 @@ struct JointModel {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();           // in the joint (= child) frame
   double lower = 0.0, upper = 0.0;                           // [rad] or [m], kRevolute/kPrismatic
   double effort_limit = 0.0;                                 // [N m] or [N], 0 if not given
+  int source_line = 0;  // line of its <joint> in the URDF, for messages (0: not from a file)
 };
 
 // Links in tree order: the root first, every parent before its children.
@@ -65,13 +68,15 @@ struct RobotModel {
   double total_mass_kg() const;
 };
 
-// Parses a URDF file. Throws ConfigError with a one-line message naming the file (and the XML line
-// where TinyXML can tell it) for: a missing or unreadable file, malformed XML, a URDF urdfdom
-// refuses, a link with no inertial or a mass <= 0, a non-positive-definite inertia, a mesh
-// geometry ("not supported"), a floating or planar joint, a tree deeper than kMaxUrdfDepth links
-// or with more than kMaxUrdfLinks links.
+// Parses a URDF file. Throws ConfigError with a one-line message "FILE:LINE: link 'NAME': what"
+// (the line of the element at fault, from TinyXML; urdfdom keeps none) for: a missing, unreadable
+// or too large file (kMaxUrdfFileBytes), malformed XML, a URDF urdfdom refuses, a link with no
+// inertial, a mass or inertia that is not a finite number (the text found is quoted) or a mass
+// <= 0, a non-positive-definite inertia, a mesh geometry ("not supported"), a floating or planar
+// joint, a tree deeper than kMaxUrdfDepth links or with more than kMaxUrdfLinks links.
 inline constexpr int kMaxUrdfDepth = 64;
 inline constexpr int kMaxUrdfLinks = 1000;
+inline constexpr std::uintmax_t kMaxUrdfFileBytes = 4 * 1024 * 1024;
 RobotModel load_urdf(const std::string& path);
 
 // The wheel geometry the kinematics need, from the two wheel joints: the radius of the wheel

@@ -5,11 +5,13 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -83,7 +85,46 @@ std::string non_finite_state(const TickRecord& r) {
   return bad;
 }
 
+bool is_frame_name(const std::string& name) {
+  // frame_NNNNNN.png, or its temporary frame_NNNNNN.png.tmp
+  const std::string stem = "frame_", ext = ".png";
+  std::size_t i = stem.size();
+  if (name.compare(0, stem.size(), stem) != 0) return false;
+  while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) ++i;
+  if (i == stem.size()) return false;
+  const std::string rest = name.substr(i);
+  return rest == ext || rest == ext + ".tmp";
+}
+
+// Removes the files of `names` in `dir` that `is_output` accepts, then `dir` if that left it
+// empty; a folder holding anything else is the user's and stays.
+void remove_outputs_in(const fs::path& dir, const std::function<bool(const std::string&)>& is_output) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.is_regular_file(ec) && is_output(entry.path().filename().string())) fs::remove(entry.path(), ec);
+  if (fs::is_empty(dir, ec)) fs::remove(dir, ec);
+}
+
 }  // namespace
+
+void remove_earlier_run_outputs(const std::string& dir) {
+  static const std::set<std::string> files = {
+      "trajectory.csv", "metrics.json", "scenario.resolved.yaml", "trajectory.png", "run.mp4",
+      // the temporaries of an interrupted or crashed run
+      ".trajectory.csv.tmp", ".metrics.json.tmp", ".scenario.resolved.yaml.tmp", "trajectory.png.tmp",
+      "run.tmp.mp4", "ffmpeg.log"};
+  // What `trackbench plot DIR` writes into DIR/plots: plots of the earlier run.
+  static const std::set<std::string> plots = {"xy",    "position_error", "heading_error",
+                                              "wheels", "metrics",        "sweep"};
+  std::error_code ec;
+  for (const auto& name : files) fs::remove(fs::path(dir) / name, ec);
+  remove_outputs_in(fs::path(dir) / "frames", is_frame_name);
+  remove_outputs_in(fs::path(dir) / "plots", [](const std::string& name) {
+    const fs::path p(name);
+    return plots.count(p.stem().string()) != 0 && (p.extension() == ".png" || p.extension() == ".svg");
+  });
+}
 
 AtomicFile::AtomicFile(const std::string& dir, const std::string& name)
     : final_(fs::path(dir) / name), temp_(fs::path(dir) / ("." + name + ".tmp")) {
@@ -118,7 +159,10 @@ void write_file_atomically(const std::string& dir, const std::string& name, cons
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   const bool write = !options.out_dir.empty();
-  if (write) fs::create_directories(options.out_dir);
+  if (write) {
+    fs::create_directories(options.out_dir);
+    remove_earlier_run_outputs(options.out_dir);
+  }
   std::unique_ptr<AtomicFile> csv;
   if (write && options.log_trajectory && scenario.write_trajectory) {
     csv = std::make_unique<AtomicFile>(options.out_dir, "trajectory.csv");
@@ -128,7 +172,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   // Hardware in the loop: the remote controller or plant exists (unarmed) before the Simulation
   // is built with it; the board is armed only once everything slow is done, right before the
   // first tick, so building the world or the first frame never eats the link's watchdog.
-  HilLink hil(scenario);
+  HilLink hil(scenario, options.quiet);
   const auto hil_failed = [&hil](std::string why) {
     hil.finish();
     RunResult failed;
@@ -140,19 +184,16 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   Simulation sim(scenario, hil.take_plant(), hil.take_controller());
   // Frames only read the simulation: trajectory.csv is the same with and without them.
   std::unique_ptr<RunFrames> frames;
-  const fs::path frames_dir = fs::path(options.out_dir) / "frames";
-  const bool frames_dir_existed = write && fs::exists(frames_dir);
   if (write && scenario.render.boolean("enabled")) {
     frames = std::make_unique<RunFrames>(scenario, sim.trajectory(), options.out_dir);
     frames->start(sim);
   }
   // A board that does not answer ends the run here (bounded by hil.arm_timeout_s) with nothing
-  // written: the first frame goes too, unless its folder was there before this run.
+  // written: the first frame goes too (and frames/, unless it holds files of the user's).
   if (std::string why = hil.arm(); !why.empty()) {
     if (frames) {
       frames.reset();
-      std::error_code ec;
-      if (!frames_dir_existed) fs::remove_all(frames_dir, ec);
+      remove_earlier_run_outputs(options.out_dir);
     }
     return hil_failed(std::move(why));
   }

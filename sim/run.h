@@ -21,6 +21,7 @@ namespace trackbench {
 struct RunOptions {
   std::string out_dir;         // empty: write no files (benchmarks, some tests)
   bool progress = false;       // a progress line on stderr
+  bool quiet = false;          // no notices on stderr either (a HIL run's missed deadlines)
   bool log_trajectory = true;  // write trajectory.csv (also needs scenario.write_trajectory)
   const std::atomic<bool>* stop = nullptr;  // checked every tick; set by the SIGINT handler
   // Called after every tick (frames, HIL); must not change the simulation.
@@ -61,6 +62,12 @@ class AtomicFile {
   std::ofstream out_;
   bool committed_ = false;
 };
+
+// Removes from a run folder what an earlier run wrote there (trajectory.csv, metrics.json,
+// scenario.resolved.yaml, trajectory.png, run.mp4, frames/frame_NNNNNN.png, the plots of
+// `trackbench plot`, and their temporaries), so that the folder holds one run's outputs only.
+// Every other file is the user's and is left alone (docs/outputs.md, "One run per folder").
+void remove_earlier_run_outputs(const std::string& dir);
 
 // Writes `content` to dir/name through a temporary file and a rename.
 void write_file_atomically(const std::string& dir, const std::string& name, const std::string& content);

@@ -1,5 +1,6 @@
 #include "sim/scenario.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
@@ -8,10 +9,12 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "controllers/controller.h"
 #include "core/error.h"
+#include "core/input_file.h"
 #include "plugins/loader.h"
 
 namespace fs = std::filesystem;
@@ -61,10 +64,26 @@ bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml
 // A run's name is its output folder: letters, digits, '_', '-' and '.' only, and not "." or "..".
 bool folder_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'; }
 
+// A name as it can be printed on one line: control bytes (a NUL, a newline) as \xHH.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (std::iscntrl(static_cast<unsigned char>(c))) {
+      static const char* const kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[(static_cast<unsigned char>(c) >> 4) & 0xF];
+      out += kHex[static_cast<unsigned char>(c) & 0xF];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 // What is wrong with `name` as a folder name ("" when nothing is); `why` follows the rule's text.
 std::string folder_name_problem(const std::string& name, const std::string& why = "") {
   for (char c : name)
-    if (!folder_name_char(c)) return "'" + name + "': use letters, digits, '_', '-' and '.' only" + why;
+    if (!folder_name_char(c)) return "'" + printable(name) + "': use letters, digits, '_', '-' and '.' only" + why;
   if (name.empty() || name == "." || name == "..") return "'" + name + "' is not a folder name";
   return "";
 }
@@ -192,6 +211,9 @@ void run_check(const Source& src, const YAML::Node& node, const std::string& pre
 
 std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
                          const std::string& value) {
+  // The system would read "a\0b" as "a": a different file from the one named.
+  if (value.find('\0') != std::string::npos)
+    src.fail(node, key_path, "'" + printable(value) + "': a file name cannot hold a NUL byte");
   std::vector<fs::path> candidates;
   const fs::path p(value);
   if (p.is_absolute()) {
@@ -228,11 +250,66 @@ void refuse_duplicate_keys(const std::string& path, const YAML::Node& n, const s
   }
 }
 
-YAML::Node load_yaml_file(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw ConfigError(path + ": no such file");
+// Counts the nodes of a YAML text as the parser meets them, and stops at the limit: yaml-cpp's
+// nodes cost about a kilobyte each and a mapping takes time quadratic in its keys, so counting
+// before building them keeps a file of many small keys from taking minutes and gigabytes.
+class NodeCounter : public YAML::EventHandler {
+ public:
+  struct TooMany {
+    YAML::Mark mark;
+  };
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override { count(mark); }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    count(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    count(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void count(const YAML::Mark& mark) {
+    if (++nodes_ > kMaxYamlNodes) throw TooMany{mark};
+  }
+  std::size_t nodes_ = 0;
+};
+
+void refuse_too_many_nodes(const std::string& path, const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  NodeCounter counter;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
+    while (parser.HandleNextDocument(counter)) {
+    }
+  } catch (const NodeCounter::TooMany& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": more than " + std::to_string(kMaxYamlNodes) +
+                      " YAML nodes (keys, values and lists; a scenario has a few hundred; docs/outputs.md, Limits)");
+  }
+}
+
+}  // namespace
+
+std::string read_yaml_text(const std::string& path) {
+  std::string text = read_input_file(path, kMaxYamlFileBytes, "a scenario or motor model file");
+  try {
+    refuse_too_many_nodes(path, text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  return text;
+}
+
+namespace {
+
+YAML::Node load_yaml_file(const std::string& path) {
+  const std::string text = read_yaml_text(path);
+  try {
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
     if (docs.size() > 1)
       throw ConfigError(path + ":" + std::to_string(docs[1].Mark().line + 1) +
                         ": a second YAML document (after ---) would be ignored: one scenario or model per file");
@@ -241,8 +318,6 @@ YAML::Node load_yaml_file(const std::string& path) {
     return root;
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": cannot be read");
   }
 }
 
@@ -449,7 +524,9 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src);
 ScenarioFile read_scenario_file(const std::string& path, const std::vector<Override>& overrides) {
   ScenarioFile f{load_yaml_file(path), Source{path, {}}, {}, {}, {}, {}};
   if (f.root.IsNull()) f.root = YAML::Node(YAML::NodeType::Map);
-  if (!f.root.IsMap()) throw ConfigError(path + ": expected a mapping of sections at the top level");
+  if (!f.root.IsMap())
+    f.src.fail(f.root, "(top level)", "expected a mapping of sections (duration_s: ..., controller: {...}), got " +
+                                          describe(f.root));
   for (const auto& o : overrides)
     if (is_compare_key(first_part(o.path))) f.root = apply_override(f.root, o.path, o, f.src);
   const Source& src = f.src;

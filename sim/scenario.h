@@ -138,6 +138,18 @@ struct Override {
 // Parses "key.path=value"; throws ConfigError for a malformed one.
 Override parse_override(const std::string& text);
 
+// Limits on a scenario or motor model file (docs/outputs.md, Limits): far above any real one (the
+// shipped files are under 4 kB and 300 nodes), far below what makes the YAML parser take minutes
+// and gigabytes. yaml-cpp builds a mapping in time quadratic in its keys: 49,000 keys took 6 s
+// of CPU, 500,000 (a 5 MB file) minutes at 600 MB; 5,000 take 0.07 s.
+inline constexpr std::uintmax_t kMaxYamlFileBytes = 1024 * 1024;
+inline constexpr std::size_t kMaxYamlNodes = 10000;
+
+// The text of a scenario or motor model file, within both limits: throws ConfigError "FILE: ..."
+// for a missing, unreadable or too large file, "FILE:LINE: more than ... YAML nodes" for too many
+// nodes (counted before any node is built) or "FILE:LINE: malformed YAML: ...".
+std::string read_yaml_text(const std::string& path);
+
 // Loads and validates a scenario. Every error is a ConfigError with one line
 // "FILE:LINE: key.path: what is wrong" (or "--set key=value: key.path: ..." for an override).
 // A file with a compare: list describes several runs: `entry` names the one to load (a file

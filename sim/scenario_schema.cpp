@@ -205,8 +205,8 @@ std::vector<SectionSpec> build_schema() {
 
   s.push_back({"initial_pose", "Pose of the axle midpoint at t = 0; the robot starts at rest on the ground.",
                {
-                   ParamSpec::number("x", 0.0, "m", "world x"),
-                   ParamSpec::number("y", 0.0, "m", "world y"),
+                   ParamSpec::number("x", 0.0, "m", "world x").world_coordinate(),
+                   ParamSpec::number("y", 0.0, "m", "world y").world_coordinate(),
                    ParamSpec::number("theta", 0.0, "rad", "heading, counter-clockwise from world x"),
                },
                "", "", {}, {}, {}, {}});

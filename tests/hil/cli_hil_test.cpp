@@ -394,5 +394,62 @@ TEST(HilCli, SigtermSighupAndSigintStopAHilRunWithDisarmAndNoTemporariesLeft) {
   }
 }
 
+// Issue 13, item 14. The emulator's fault flags took whatever CLI11's own checks let through: a
+// delay of 1e9 ms, a jitter of 1e300 ms, `--stop-after nan` (NaN fails every comparison, so it
+// passes CLI::Range). Each is one line and exit code 2 now, before a socket is bound; and CLI11's
+// own errors are one line too (they were two: "Run with --help for more information.").
+TEST(HilCli, TheEmulatorRefusesAbsurdOrNotANumberFlagsInOneLine) {
+  const std::string help = " (see trackbench-board-emu --help)\n";
+  const std::pair<std::vector<std::string>, std::string> cases[] = {
+      {{"--delay-ms", "1e9"}, "--delay-ms: expected a finite number in [0, 10000], got '1e9'"},
+      {{"--jitter-ms", "1e300"}, "--jitter-ms: expected a finite number in [0, 10000], got '1e300'"},
+      {{"--stop-after", "nan"}, "--stop-after: expected a finite number in [-1, 86400] (-1: never), got 'nan'"},
+      {{"--stall-after", "inf"}, "--stall-after: expected a finite number in [-1, 86400] (-1: never), got 'inf'"},
+      {{"--loss", "nan"}, "--loss: expected a finite number in [0, 100], got 'nan'"},
+      {{"--duration", "1e308"}, "--duration: expected a finite number in [0.001, 2592000], got '1e308'"},
+      {{"--bogus"}, "The following argument was not expected: --bogus"},
+  };
+  for (const auto& [args, message] : cases) {
+    std::vector<std::string> argv{BOARD_EMU_EXE, "--port", "0"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Process p(argv);
+    EXPECT_EQ(p.wait(milliseconds(10000)), 2) << args[0];
+    EXPECT_EQ(p.output(), "trackbench-board-emu: " + message + help) << args[0];
+  }
+  Process h({BOARD_EMU_EXE, "--help"});
+  EXPECT_EQ(h.wait(milliseconds(10000)), 0);
+  EXPECT_NE(h.output().find("--delay-ms"), std::string::npos) << h.output();
+}
+
+// Issue 13, item 14. `trackbench run --quiet` still printed "hil pacer: deadline missed ..." for
+// every missed deadline (the first 20, then every 100th). Quiet is quiet now; the misses are
+// still counted in metrics.json, and without --quiet the lines are still printed. A frame every
+// tick at 640 x 480 with 4x anti-aliasing costs llvmpipe far more than the 10 ms period, so the
+// ticks miss their deadlines for sure; the watchdog and the emulator's session are set long
+// enough (5 s, 10 s) that the slow ticks do not trip them.
+TEST(HilCli, QuietSilencesTheMissedDeadlineLinesWhichAreStillCounted) {
+  const std::vector<std::string> slow_frames = {"render.enabled=true", "render.every_s=0.01", "render.width=640",
+                                                "render.height=480",   "render.msaa_samples=4", "hil.timeout_s=5"};
+  for (const bool quiet : {true, false}) {
+    SCOPED_TRACE(quiet ? "--quiet" : "not quiet");
+    Board board("controller_on_board", {"--session-timeout", "10"});
+    ASSERT_GT(board.port(), 0);
+    const fs::path out = fresh_dir(quiet ? "deadlines_quiet" : "deadlines_loud");
+    std::vector<std::string> argv{TRACKBENCH_EXE, "run", kControllerOnBoard, "--out", out.string(),
+                                  "--set", "hil.board_port=" + std::to_string(board.port()),
+                                  "--set", "duration_s=0.3"};
+    if (quiet) argv.push_back("--quiet");
+    for (const auto& set : slow_frames) {
+      argv.push_back("--set");
+      argv.push_back(set);
+    }
+    Process p(argv);
+    ASSERT_EQ(p.wait(milliseconds(120000)), 0) << p.output();
+    EXPECT_GT(json_number(read_text(out / "metrics.json"), "hil_deadline_misses"), 0.0);
+    if (quiet) EXPECT_EQ(p.output(), "");
+    else EXPECT_NE(p.output().find("hil pacer: deadline missed at tick "), std::string::npos) << p.output();
+  }
+}
+
 }  // namespace
 }  // namespace trackbench

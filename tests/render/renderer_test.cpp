@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <set>
 
@@ -164,6 +165,30 @@ TEST(Renderer, GivesTheSameBytesForTheSameFrame) {
   const Image a = shared_renderer().render(f, cam, 320, 240);
   const Image b = shared_renderer().render(f, cam, 320, 240);
   EXPECT_EQ(a.rgb, b.rgb);
+}
+
+TEST(Renderer, AFrameFarFromTheOriginOrMillionsOfMetresWideReturnsAtOnce) {
+  // The grid was drawn by `for (x = lo; x <= hi; x += 1.0)`: past 2^53 m, x + 1.0 == x and the
+  // loop never ended (a robot at x = 1e20), and a top view 1e6 m wide drew two million lines
+  // (a minute a frame). The scenario loader refuses such positions now; the renderer still
+  // must not hang on what a run can reach. Each of these frames takes milliseconds; the bound
+  // is a thousand times that, so a loaded machine cannot fail it and the old loop cannot pass.
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  DrawOptions opts;
+  opts.legend = false;
+  SceneFrame far;
+  far.link_poses = link_poses(1e20, 0.0, 0.0);
+  const Eigen::Isometry3d base = far.link_poses[0];
+  shared_renderer().render(far, fit_top_camera(scene_points(far), 4.0 / 3.0, 1.0), 160, 120, opts);
+  shared_renderer().render(far, chase_camera(base, 1.5, 1.0, 60.0, 4.0 / 3.0), 160, 120, opts);
+  shared_renderer().render(far, Camera::look_at({1e20, -3.0, 2.0}, {1e20, 0.0, 0.0}, 60.0, 4.0 / 3.0), 160, 120, opts);
+  SceneFrame wide;
+  wide.link_poses = link_poses(0.0, 0.0, 0.0);
+  wide.reference_path = {{0.0, 0.0}, {1e6, 0.0}};
+  shared_renderer().render(wide, fit_top_camera(scene_points(wide), 4.0 / 3.0, 1.0), 160, 120, opts);
+  shared_renderer().render(wide, chase_camera(wide.link_poses[0], 1.5, 1.0, 60.0, 4.0 / 3.0), 160, 120, opts);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 30.0);
 }
 
 TEST(PngFilter, RejectsAnUnknownFilterName) {

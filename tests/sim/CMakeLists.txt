@@ -11,6 +11,7 @@ trackbench_add_test(sim_tests
     render_run_test.cpp
     noise_disturbance_test.cpp
     bad_input_test.cpp
+    bad_input_limits_test.cpp
     path_metrics_test.cpp
     plant_test.cpp
   LIBS trackbench_sim)

@@ -115,7 +115,8 @@ TEST(BadInput, AUrdfChainOfTenThousandLinksIsRefusedNotAStackOverflow) {
   const std::string path = write_text(dir / "s.yaml", "duration_s: 1\nrobot: {urdf: deep.urdf}\n");
   const auto r = run_cli("run " + path + " --quiet --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, urdf_path + ": link 'l65': the tree of links is deeper than 64 (a wheeled robot needs two or "
+  // Line 67: <robot> is line 1, link l0 line 2.
+  EXPECT_EQ(r.output, urdf_path + ":67: link 'l65': the tree of links is deeper than 64 (a wheeled robot needs two or "
                                   "three levels)\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
 }

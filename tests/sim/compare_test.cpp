@@ -210,8 +210,15 @@ TEST(LqrCommand, RefusesAnAbsurdReferenceSpeedInsteadOfPrintingAZeroGain) {
   // Before: --v-r 1e308 printed K = 0 and poles 0 with exit 0.
   const auto r = run_cli("lqr --tracking --v-r 1e308");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("--v-r: Value 1e308 not in range -100.000000 to 100.000000"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output, "trackbench: --v-r: expected a finite number in [-100, 100], got '1e308' (see trackbench lqr --help)\n");
   EXPECT_EQ(r.output.find("K ="), std::string::npos);
+}
+
+TEST(LqrCommand, RefusesANotANumberWeightThatCli11sOwnCheckLetThrough) {
+  // NaN fails every comparison, so CLI::PositiveNumber accepted --q nan.
+  const auto r = run_cli("lqr --servo --q nan");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "trackbench: --q: expected a finite number in (0, 1e+12], got 'nan' (see trackbench lqr --help)\n");
 }
 
 TEST(LqrCommand, RefusesAMissingModelFile) {

@@ -44,13 +44,13 @@ TEST(ScenarioLoader, RejectsAWrongTypeNamingFileLineAndKey) {
 TEST(ScenarioLoader, RejectsAnOutOfRangeValue) {
   const auto dir = fresh_dir("out_of_range");
   expect_refused("out_of_range", "duration_s: 5\nreference:\n  type: circle\n  radius_m: -1\n",
-                 (dir / "bad.yaml").string() + ":4: reference.radius_m: expected a number (> 0), got -1");
+                 (dir / "bad.yaml").string() + ":4: reference.radius_m: expected a number (in (0, 10000]), got -1");
 }
 
 TEST(ScenarioLoader, RejectsNan) {
   const auto dir = fresh_dir("nan");
   expect_refused("nan", "duration_s: 5\ninitial_pose: {x: .nan}\n",
-                 (dir / "bad.yaml").string() + ":2: initial_pose.x: expected a number, got nan");
+                 (dir / "bad.yaml").string() + ":2: initial_pose.x: expected a number (in [-10000, 10000]), got nan");
 }
 
 TEST(ScenarioLoader, RejectsAMissingUrdfFile) {

@@ -75,25 +75,27 @@ TEST(UrdfLoader, RejectsALinkWithZeroMass) {
   const auto path = temp_urdf("zero_mass.urdf",
                               robot_xml(R"(<inertial><mass value="0"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>)",
                                         R"(<sphere radius="0.05"/>)"));
-  EXPECT_EQ(load_error(path), path + ": link 'base_link': mass must be > 0, got 0.000000");
+  // Line 3: the base link's <link> and <inertial> (robot_xml puts them on one line).
+  EXPECT_EQ(load_error(path), path + ":3: link 'base_link': mass must be > 0, got '0'");
 }
 
 TEST(UrdfLoader, RejectsALinkWithNoInertial) {
   const auto path = temp_urdf("no_inertial.urdf", robot_xml("", R"(<sphere radius="0.05"/>)"));
-  EXPECT_EQ(load_error(path), path + ": link 'base_link': no <inertial>; every link needs a mass > 0 and an inertia");
+  EXPECT_EQ(load_error(path), path + ":3: link 'base_link': no <inertial>; every link needs a mass > 0 and an inertia");
 }
 
 TEST(UrdfLoader, RejectsAnInertiaThatIsNotPositiveDefinite) {
   const auto path = temp_urdf("bad_inertia.urdf",
                               robot_xml(R"(<inertial><mass value="2"/><inertia ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>)",
                                         R"(<sphere radius="0.05"/>)"));
-  EXPECT_EQ(load_error(path), path + ": link 'base_link': inertia must be positive definite");
+  EXPECT_EQ(load_error(path), path + ":3: link 'base_link': inertia must be positive definite, got ixx=\"-0.1\" "
+                                     "ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"");
 }
 
 TEST(UrdfLoader, RejectsAMeshAsNotSupported) {
   const auto path = temp_urdf("mesh.urdf", robot_xml(kGoodInertial, R"(<mesh filename="wheel.stl"/>)"));
   EXPECT_EQ(load_error(path),
-            path + ": link 'wheel' collision 0: mesh geometry ('wheel.stl') is not supported; use box, cylinder or sphere");
+            path + ":6: link 'wheel' collision 0: mesh geometry ('wheel.stl') is not supported; use box, cylinder or sphere");
 }
 
 TEST(UrdfLoader, RejectsAMissingWheelJointNamingIt) {
@@ -112,7 +114,8 @@ TEST(UrdfLoader, RejectsAnInvalidUrdfWithUrdfdomsReason) {
   const auto path = temp_urdf("bad_joint.urdf", R"(<robot name="t"><link name="a">)" + kGoodInertial +
                                                     R"(</link><joint name="j" type="fixed"><parent link="a"/><child link="ghost"/></joint></robot>)");
   const std::string err = load_error(path);
-  EXPECT_EQ(err.rfind(path + ": not a valid URDF", 0), 0u) << err;
+  // The line is the <joint>'s, which urdfdom's message names (all of this file is on line 1).
+  EXPECT_EQ(err.rfind(path + ":1: not a valid URDF", 0), 0u) << err;
 }
 
 }  // namespace
