@@ -25,8 +25,8 @@ namespace trackbench::render {
 
 namespace {
 
-// Grid lines per axis at most: a frame 1000 lines wide shows them a pixel apart already, and
-// every line costs two triangles. A top view of a run up to 1 km across keeps lines 1 m apart.
+// Grid lines per axis at most: a 1000 px frame shows that many a pixel apart already, and every
+// line costs two triangles. A top view of a run up to 1 km across keeps its lines 1 m apart.
 constexpr int kMaxGridLines = 1000;
 
 // ---- RAII --------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -96,13 +97,16 @@ bool is_frame_name(const std::string& name) {
   return rest == ext || rest == ext + ".tmp";
 }
 
-// Removes the files of `names` in `dir` that `is_output` accepts, then `dir` if that left it
-// empty; a folder holding anything else is the user's and stays.
+// Removes the files in `dir` that `is_output` accepts, then `dir` if that left it empty; a folder
+// holding anything else is the user's and stays. Listed first, removed after: removing while a
+// directory is being read may skip entries.
 void remove_outputs_in(const fs::path& dir, const std::function<bool(const std::string&)>& is_output) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
+  std::vector<fs::path> outputs;
   for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.is_regular_file(ec) && is_output(entry.path().filename().string())) fs::remove(entry.path(), ec);
+    if (entry.is_regular_file(ec) && is_output(entry.path().filename().string())) outputs.push_back(entry.path());
+  for (const auto& p : outputs) fs::remove(p, ec);
   if (fs::is_empty(dir, ec)) fs::remove(dir, ec);
 }
 
