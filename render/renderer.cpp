@@ -278,10 +278,23 @@ Eigen::Vector2d ground_normal(const Eigen::Vector2d& a, const Eigen::Vector2d& b
 void add_line(Triangles& t, const Eigen::Vector2d& a, const Eigen::Vector2d& b, const LineWidth& lw,
               double pixels, double min_m, double piece, double max_range_m = 1e9) {
   const double len = (b - a).norm();
-  const int pieces = std::max(1, static_cast<int>(std::ceil(len / piece)));
+  if (!std::isfinite(len)) return;
+  // Counted in doubles below 2^53, where they are exact: a line over a far-flung scene has more
+  // pieces than an int holds.
+  const double pieces = std::clamp(std::ceil(len / piece), 1.0, 9.0e15);
+  // Only the pieces that can be within max_range_m of the eye are visited (the test below skips
+  // the others): a chase view's grid line across a 10 km scene has 40,000 pieces, a few hundred
+  // of them near the eye.
+  double first = 0.0, last = pieces;
+  if (max_range_m < 1e9 && len > 0.0) {
+    const double along = (lw.eye.head<2>() - a).dot(b - a) / (len * len);  // the eye's foot, 0 at a, 1 at b
+    const double reach = max_range_m / len;
+    first = std::clamp(std::floor((along - reach) * pieces) - 1.0, 0.0, pieces);
+    last = std::clamp(std::ceil((along + reach) * pieces) + 1.0, 0.0, pieces);
+  }
   const Eigen::Vector2d normal = ground_normal(a, b);
-  for (int i = 0; i < pieces; ++i) {
-    const Eigen::Vector2d p0 = a + (b - a) * (double(i) / pieces), p1 = a + (b - a) * (double(i + 1) / pieces);
+  for (double i = first; i < last; i += 1.0) {
+    const Eigen::Vector2d p0 = a + (b - a) * (i / pieces), p1 = a + (b - a) * ((i + 1.0) / pieces);
     if ((0.5 * (p0 + p1) - lw.eye.head<2>()).norm() > max_range_m) continue;
     add_segment(t, p0, p1, lw.at(p0, normal, pixels, min_m), lw.at(p1, normal, pixels, min_m), 0.0);
   }

@@ -33,10 +33,13 @@ Font& font(int px) {
   return fonts.emplace(px, Font(find_font(), px)).first->second;
 }
 
-// Table I for 2 s with a frame every second: frames at t = 0, 1, 2 for polar and lqr.
+// Table I for 2 s with a frame every second: frames at t = 0, 1, 2 for polar and lqr. Once per
+// process, into a folder of the test's own: ctest runs each test in a process of its own, in
+// parallel, and a shared folder would be rewritten under another test's feet.
 const fs::path& table1_run() {
   static const fs::path dir = [] {
-    const fs::path d = trackbench::testing::fresh_dir("render_cli_table1");
+    const fs::path d = trackbench::testing::fresh_dir(
+        std::string("render_cli_table1_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     const auto r = trackbench::testing::run_cli("compare " + kTable1 + " --out " + d.string() +
                                                 " --quiet --frames --no-plots --no-report -j 1 --set duration_s=2 "
                                                 "--set render.every_s=1");
