@@ -26,6 +26,7 @@
 #include "apps/bench_command.h"
 #include "apps/compare_command.h"
 #include "apps/experiment_command.h"
+#include "apps/identify_command.h"
 #include "apps/plot_command.h"
 #include "controllers/lqr_report.h"
 #include "core/error.h"
@@ -202,7 +203,32 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(-100.0, 100.0));
   lqr->add_option("--omega-r", lqr_request.omega_r_radps, "tracking form: reference yaw rate [rad/s], |omega_r| <= 100")
       ->check(CLI::Range(-100.0, 100.0));
-  lqr->add_option("--period", lqr_request.period_s, "tracking form: control period [s]")->check(CLI::PositiveNumber);
+  CLI::Option* lqr_period =
+      lqr->add_option("--period", lqr_request.period_s,
+                      "control period [s]: the tracking form's, and the servo's motor model is converted to it "
+                      "(default: a discrete model file's own Ts_s, 10 ms for the other forms)")
+          ->check(CLI::PositiveNumber);
+
+  IdentifyRequest identify_request;
+  CLI::App* identify = app.add_subcommand(
+      "identify", "fit a motor model per wheel (and one for both) to a log: least squares, then output error; "
+                  "writes motor model files that scenarios load (docs/identification.md)");
+  identify->add_option("log", identify_request.log, "trajectory.csv of a run, or any CSV with a header of column names")
+      ->required();
+  identify->add_option("--columns", identify_request.columns,
+                       "INPUT:OUTPUT column names of one channel (repeatable; default ul:wl and ur:wr, the motor "
+                       "inputs and measured wheel speeds of trajectory.csv)");
+  identify->add_option("--order", identify_request.order, "model order, 1 to 3 (default 2, the paper's)");
+  identify->add_option("--delay", identify_request.delay,
+                       "input delay in ticks, or auto: the best of 0 to 5 by least squares (default auto)");
+  identify->add_option("--split", identify_request.estimation_fraction,
+                       "share of each record that estimates; the rest validates (default 0.5)");
+  identify->add_option("--period", identify_request.period_s,
+                       "sample time [s] (default: from the time column, which must be evenly spaced)");
+  identify->add_option("--time-column", identify_request.time_column, "name of the time column (default t)");
+  identify->add_option("--out", identify_request.out_dir, "output folder (default LOG's folder/identification)");
+  identify->add_flag("--no-plot", "do not draw identification.png");
+  identify->add_flag("--quiet,-q", identify_request.quiet, "print nothing on success");
 
   CLI::App* keys = app.add_subcommand("keys", "print the reference of every scenario key (Markdown)");
   std::vector<std::string> key_plugins;
@@ -243,7 +269,7 @@ int main(int argc, char** argv) {
     }
     if (*lqr) {
       lqr_request.servo = !lqr_tracking;
-      lqr_request.motor = load_motor_model(resolve_data_path(lqr_model));
+      lqr_request.motor = load_motor_model(resolve_data_path(lqr_model), lqr_period->count() ? lqr_request.period_s : 0.0);
       try {
         const LqrReport report = make_lqr_report(lqr_request);
         std::cout << format_lqr_report(lqr_request, report);
@@ -251,6 +277,10 @@ int main(int argc, char** argv) {
         throw ConfigError(lqr_model + ": " + e.what());
       }
       return 0;
+    }
+    if (*identify) {
+      identify_request.plot = identify->count("--no-plot") == 0;
+      return run_identify(identify_request);
     }
     if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
     if (*keys) {

@@ -300,17 +300,6 @@ Eigen::MatrixXd to_matrix(const NumberMatrix& m) {
 Eigen::MatrixXd to_column(const NumberList& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()); }
 Eigen::MatrixXd to_row(const NumberList& v) { return to_column(v).transpose(); }
 
-const std::vector<ParamSpec>& motor_file_specs() {
-  static const std::vector<ParamSpec> specs = {
-      ParamSpec::number_matrix("G", std::nullopt, "", "state matrix, n x n"),
-      ParamSpec::number_list("H", std::nullopt, "", "input matrix, n numbers"),
-      ParamSpec::number_list("C", std::nullopt, "", "output row, n numbers"),
-      ParamSpec::number("D", 0.0, "", "feed-through"),
-      ParamSpec::number("Ts_s", std::nullopt, "s", "sample time").greater_than(0),
-  };
-  return specs;
-}
-
 // Emits a validated value as YAML flow style with shortest round-trip numbers.
 void emit_value(YAML::Emitter& out, const ParamValue& v) {
   if (const auto* list = std::get_if<NumberList>(&v)) {
@@ -375,22 +364,43 @@ Override parse_override(const std::string& text) {
   return Override{text.substr(0, eq), text.substr(eq + 1)};
 }
 
-MotorModelParams load_motor_model(const std::string& path) {
+MotorModelDescription load_motor_description(const std::string& path) {
   const YAML::Node root = load_yaml_file(path);
   const Source src{path, {}};
-  const ParamSet set = load_keys(src, root, "", motor_file_specs());
-  MotorModelParams m;
-  m.G = to_matrix(set.number_matrix("G"));
-  m.H = to_column(set.number_list("H"));
-  m.C = to_row(set.number_list("C"));
-  m.D = Eigen::MatrixXd::Constant(1, 1, set.number("D"));
-  m.Ts_s = set.number("Ts_s");
-  const std::string bad = m.check();
-  if (!bad.empty()) {
-    const std::string key = bad.substr(0, bad.find(':'));
-    src.fail(child_of(root, key), key, bad.substr(bad.find(": ") + 2));
+  // `form:` picks the other keys (core/motor_model.h); a file without it is discrete, as
+  // models/motor_paper.yaml.
+  const YAML::Node form_node = child_of(root, "form");
+  MotorForm form = MotorForm::kDiscrete;
+  if (form_node.IsDefined()) {
+    const auto& names = motor_form_names();
+    const std::string text = form_node.IsScalar() ? form_node.Scalar() : "";
+    const auto it = std::find(names.begin(), names.end(), text);
+    if (it == names.end()) {
+      std::string known;
+      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      src.fail(form_node, "form", "expected one of: " + known + ", got " + describe(form_node));
+    }
+    form = static_cast<MotorForm>(it - names.begin());
   }
-  return m;
+  const ParamSet set = load_keys(src, root, "", motor_form_specs(form), "form");
+  try {
+    return describe_motor(form, set);
+  } catch (const std::invalid_argument& e) {
+    const std::string bad = e.what();
+    const std::string key = bad.substr(0, bad.find(':'));
+    src.fail(child_of(root, key).IsDefined() ? child_of(root, key) : root, key, bad.substr(bad.find(": ") + 2));
+  }
+}
+
+MotorModelParams load_motor_model(const std::string& path, double period_s) {
+  const MotorModelDescription m = load_motor_description(path);
+  if (m.form == MotorForm::kDiscrete && period_s <= 0.0) return m.discrete;
+  const double at = period_s > 0.0 ? period_s : 0.01;
+  try {
+    return motor_model_at(m, at);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(path + ": cannot convert the model to a sample time of " + format_value(at) + " s: " + e.what());
+  }
 }
 
 namespace {
@@ -775,7 +785,20 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   const YAML::Node motor_node = child_of(root, "motor");
   const auto motor_key = [&](const std::string& k) { return child_of(motor_node, k); };
   sc.motor_model_path = resolve_path(src, motor_key("model"), "motor.model", motor.string("model"));
-  sc.motor = load_motor_model(sc.motor_model_path);
+  // Any form of model file (core/motor_model.h) becomes a discrete model: at its own sample time
+  // for a discrete file, at the control period for the others. The keys below override that
+  // model, and it is then converted to the control period if its Ts_s differs.
+  const MotorModelDescription described = load_motor_description(sc.motor_model_path);
+  if (described.form == MotorForm::kDiscrete) {
+    sc.motor = described.discrete;
+  } else {
+    try {
+      sc.motor = motor_model_at(described, sc.period_s);
+    } catch (const std::invalid_argument& e) {
+      src.fail(motor_key("model").IsDefined() ? motor_key("model") : root, "motor.model",
+               std::string("cannot discretise the model at control.period_s: ") + e.what());
+    }
+  }
   if (motor.has("G")) sc.motor.G = to_matrix(motor.number_matrix("G"));
   if (motor.has("H")) sc.motor.H = to_column(motor.number_list("H"));
   if (motor.has("C")) sc.motor.C = to_row(motor.number_list("C"));
@@ -796,10 +819,18 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
                    " >= 1: the wheel speed would grow without bound); set motor.allow_unstable: true to run it "
                    "anyway (model " + sc.motor_model_path + ")");
   }
-  if (std::abs(sc.motor.Ts_s - sc.period_s) > 1e-12 * sc.period_s)
-    src.fail(child_of(child_of(root, "control"), "period_s").IsDefined() ? child_of(child_of(root, "control"), "period_s") : root,
-             "control.period_s",
-             "must equal the motor model's sample time Ts_s = " + format_value(sc.motor.Ts_s) + " s");
+  // A model sampled at another period is converted (d2c by the matrix logarithm, then the
+  // zero-order hold at the control period) where that is well defined, and refused with why.
+  if (std::abs(sc.motor.Ts_s - sc.period_s) > 1e-12 * sc.period_s) {
+    try {
+      sc.motor = resample_motor_model(sc.motor, sc.period_s);
+    } catch (const std::invalid_argument& e) {
+      const YAML::Node period_node = child_of(child_of(root, "control"), "period_s");
+      src.fail(period_node.IsDefined() ? period_node : root, "control.period_s",
+               "the motor model (Ts_s = " + format_value(sc.motor.Ts_s) + " s, " + sc.motor_model_path +
+                   ") cannot be converted to this period: " + e.what());
+    }
+  }
 
   // Physics.
   const ParamSet& physics = fixed["physics"];

@@ -167,7 +167,13 @@ std::string data_dir();
 // (so `--model models/motor_paper.yaml` works from anywhere), else as given (to fail clearly).
 std::string resolve_data_path(const std::string& path);
 
-// Loads a motor model file (models/motor_paper.yaml format).
-MotorModelParams load_motor_model(const std::string& path);
+// Loads a motor model file of any form (`form:` discrete, the default and models/motor_paper.yaml's,
+// continuous, second_order or dc_motor; core/motor_model.h). Errors are ConfigErrors
+// "FILE:LINE: key: message".
+MotorModelDescription load_motor_description(const std::string& path);
+// The file's model as a discrete one: at period_s (converted when the file's sample time differs,
+// a ConfigError with the reason when it cannot be), or, with period_s <= 0, a discrete file at its
+// own Ts_s and any other form at 10 ms.
+MotorModelParams load_motor_model(const std::string& path, double period_s = 0.0);
 
 }  // namespace trackbench

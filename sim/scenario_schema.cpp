@@ -72,14 +72,19 @@ std::vector<SectionSpec> build_schema() {
   s.push_back({"motor", "The per-wheel discrete motor model x(k+1) = G x + H u, y = C x + D u.",
                {
                    ParamSpec::string("model", std::string("models/motor_paper.yaml"),
-                                     "motor model file (G, H, C, D, Ts_s); the keys below override it"),
+                                     "motor model file: discrete (G, H, C, D, Ts_s), continuous (A, B, C, D), "
+                                     "second_order (wn_radps, zeta, dc_gain) or dc_motor (R, L, Kt, Ke, J, b, "
+                                     "gear ratio, voltage limit), docs/identification.md; the keys below "
+                                     "override its discrete model"),
                    ParamSpec::number_matrix("G", std::nullopt, "", "state matrix, n x n").optional_key(),
                    ParamSpec::number_list("H", std::nullopt, "", "input matrix, n numbers").optional_key(),
                    ParamSpec::number_list("C", std::nullopt, "",
                                           "output row, n numbers; [1, 0] reads state 1 as the wheel speed")
                        .optional_key(),
                    ParamSpec::number("D", std::nullopt, "", "feed-through").optional_key(),
-                   ParamSpec::number("Ts_s", std::nullopt, "s", "sample time; must equal control.period_s")
+                   ParamSpec::number("Ts_s", std::nullopt, "s",
+                                     "sample time; a model at another period is converted to control.period_s "
+                                     "(matrix logarithm, then zero-order hold), or refused with the reason")
                        .greater_than(0)
                        .optional_key(),
                    ParamSpec::number("max_torque_Nm", 2.0, "N m",
