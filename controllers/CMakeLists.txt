@@ -1,4 +1,5 @@
 trackbench_library(trackbench_controllers controllers
+  excitation.cpp
   frame_error.cpp
   kanayama.cpp
   lqr_design.cpp

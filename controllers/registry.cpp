@@ -1,5 +1,6 @@
 // The one list of every controller and inner loop that a scenario can name.
 #include "controllers/controller.h"
+#include "controllers/excitation.h"
 #include "controllers/kanayama.h"
 #include "controllers/lqr_tracking.h"
 #include "controllers/open_loop.h"
@@ -20,6 +21,7 @@ const std::vector<ControllerEntry>& controller_registry() {
       lqr_tracking_entry(),
       kanayama_entry(),
       pure_pursuit_entry(),
+      excitation_entry(),
   };
   return registry;
 }
