@@ -63,6 +63,7 @@ add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(hil)
 add_subdirectory(experiments)
+add_subdirectory(identification)
 add_subdirectory(python)  # optional: the Python module and the program's embedded interpreter
 add_subdirectory(apps)
 
@@ -76,10 +77,10 @@ if(TRACKBENCH_BUILD_BENCH)
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers plugins sim hil render experiments DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+install(DIRECTORY core controllers plugins sim hil render experiments identification DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
 install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
-install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)
+install(PROGRAMS scripts/plot.py scripts/plot_identification.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)
 install(EXPORT trackbenchTargets NAMESPACE trackbench::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
 configure_package_config_file(cmake/trackbenchConfig.cmake.in

@@ -19,7 +19,7 @@ function(trackbench_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial})
 endfunction()
 
-set(areas core controllers plugins sim render hil experiments)
+set(areas core controllers plugins sim render hil experiments identification)
 foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
