@@ -74,6 +74,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-odometry", no_odometry, "plant_on_board: send NaN ('none') as odometry pose");
   app.add_option("--counts-per-rev", counts_per_rev, "plant_on_board: encoder resolution")
       ->capture_default_str();
+  bool lockstep = false;
+  app.add_flag("--lockstep", lockstep,
+               "plant_on_board: step the motors once per command received, not on the board's clock "
+               "(loopback identification immune to scheduling stalls)");
   CLI11_PARSE(app, argc, argv);
 
   BoardEmulatorConfig c;
@@ -102,6 +106,7 @@ int main(int argc, char** argv) {
   c.log = [](const std::string& line) { std::cerr << line << std::endl; };
   c.odometry = !no_odometry;
   c.counts_per_rev = counts_per_rev;
+  c.lockstep = lockstep;
 
   try {
     BoardEmulator board(c);

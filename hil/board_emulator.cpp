@@ -206,6 +206,7 @@ struct BoardEmulator::Impl {
       if (config.mode == BoardMode::kPlantOnBoard && armed && !supervisor.faulted()) {
         command = *c;
         applied_sequence = m.header.sequence;
+        if (config.lockstep) step_plant(now_s());
       }
     }
   }
@@ -306,7 +307,7 @@ BoardSummary BoardEmulator::run() {
   while (!stop_.load() && s.now_s() < end_s) {
     double wake_s = std::min({end_s, s.now_s() + 0.02, next_heartbeat_s});
     if (s.injector) wake_s = std::min(wake_s, s.injector->next_release_s());
-    if (plant) wake_s = std::min(wake_s, next_step_s);
+    if (plant && !config_.lockstep) wake_s = std::min(wake_s, next_step_s);
     const auto r = s.socket.receive_until(buffer.data(), buffer.size(), s.at(wake_s));
     if (r.status == UdpSocket::Status::kDatagram) s.handle(r, buffer.data());
     const double t = s.now_s();
@@ -322,7 +323,7 @@ BoardSummary BoardEmulator::run() {
       next_heartbeat_s += config_.heartbeat_period_s;
       if (next_heartbeat_s < t) next_heartbeat_s = t + config_.heartbeat_period_s;
     }
-    if (plant && t >= next_step_s) {
+    if (plant && !config_.lockstep && t >= next_step_s) {
       s.step_plant(t);
       next_step_s += config_.period_s;
       // A board that fell behind by more than a period skips the lost steps (and says so in

@@ -53,6 +53,11 @@ struct BoardEmulatorConfig {
   MotorModelParams motor = paper_motor_params(); // plant_on_board, both wheels
   std::uint32_t counts_per_rev = 2048;           // simulated encoder resolution
   bool odometry = true;                          // false: ENCODER carries NaN pose ("none")
+  // plant_on_board: step the motors once per WHEEL_COMMAND received (and answer at once) instead
+  // of every period_s on the board's clock. A real board runs on its clock; lockstep makes a
+  // loopback run immune to the host's scheduling stalls, so an identification log has exactly
+  // one board step per testbed tick (scripts/identify_board --emulator).
+  bool lockstep = false;
   Pose2 start_pose;
   FaultConfig faults;
   std::uint64_t seed = 1;
