@@ -183,6 +183,30 @@ int run_identify(const IdentifyRequest& req) {
   for (size_t i = 0; i < pairs.size(); ++i)
     channels.push_back({pairs[i].second, cols.values[2 * i], cols.values[2 * i + 1]});
 
+  // A model to score on the same data (e.g. models/motor_paper.yaml against a floor run): its
+  // output simulated from the input alone, as a scenario would run it (no delay).
+  struct ReferenceScore {
+    std::string name;
+    double fit_estimation_pct, fit_validation_pct, rms_radps;
+  };
+  std::vector<ReferenceScore> reference_scores;
+  if (!req.reference_model.empty()) {
+    const MotorModelParams ref = load_motor_model(resolve_data_path(req.reference_model), Ts);
+    for (const auto& c : channels) {
+      MotorModel motor(ref);
+      std::vector<double> y;
+      for (double u : c.u) {
+        y.push_back(motor.output(u));
+        motor.advance(u);
+      }
+      const auto est = static_cast<std::size_t>(std::floor(req.estimation_fraction * static_cast<double>(rows)));
+      double ss = 0.0;
+      for (std::size_t k = 0; k < rows; ++k) ss += (c.y[k] - y[k]) * (c.y[k] - y[k]);
+      reference_scores.push_back({c.name, ident::fit_percent(c.y, y, 0, est), ident::fit_percent(c.y, y, est, rows),
+                                  std::sqrt(ss / static_cast<double>(rows))});
+    }
+  }
+
   ident::IdentifyOptions opt;
   opt.order = req.order;
   opt.delay = delay;
@@ -220,7 +244,19 @@ int run_identify(const IdentifyRequest& req) {
       << ",\n  \"rows\": " << rows << ",\n  \"order\": " << req.order << ",\n  \"delay\": " << json_string(req.delay)
       << ",\n  \"estimation_fraction\": " << text(req.estimation_fraction) << ",\n  \"models\": [\n";
     for (size_t i = 0; i < models.size(); ++i) j << (i ? ",\n" : "") << model_json(models[i]);
-    j << "\n  ]\n}\n";
+    j << "\n  ]";
+    if (!reference_scores.empty()) {
+      j << ",\n  \"reference_model\": {\"file\": " << json_string(resolve_data_path(req.reference_model))
+        << ", \"fit\": {";
+      for (size_t i = 0; i < reference_scores.size(); ++i) {
+        const auto& r = reference_scores[i];
+        j << (i ? ", " : "") << json_string(r.name) << ": {\"estimation_pct\": " << text(r.fit_estimation_pct)
+          << ", \"validation_pct\": " << text(r.fit_validation_pct) << ", \"rms_error_radps\": " << text(r.rms_radps)
+          << "}";
+      }
+      j << "}}";
+    }
+    j << "\n}\n";
     write_file_atomically(out, "identification.json", j.str());
   }
   {
@@ -275,6 +311,9 @@ int run_identify(const IdentifyRequest& req) {
     std::printf("%s: G = %s, H = %s, C = %s (%s)\n", shared.file.c_str(), matrix_text(shared.result.model.G).c_str(),
                 column_text(shared.result.model.H).c_str(), column_text(shared.result.model.C).c_str(),
                 shared.result.basis.c_str());
+    for (const auto& r : reference_scores)
+      std::printf("reference model %s on %s: fit est %.2f %%, val %.2f %%, rms error %.4g rad/s\n",
+                  req.reference_model.c_str(), r.name.c_str(), r.fit_estimation_pct, r.fit_validation_pct, r.rms_radps);
     if (shared.result.oe.delay > 0)
       std::printf("note: the log shows an input delay of %d tick(s); the model files leave it out "
                   "(docs/identification.md)\n", shared.result.oe.delay);

@@ -15,6 +15,7 @@ struct IdentifyRequest {
   double period_s = 0.0;                 // 0: from the t column
   std::string time_column = "t";
   std::string out_dir;                   // empty: <log's folder>/identification
+  std::string reference_model;           // a motor model file to score on the same log (optional)
   bool plot = true;
   bool quiet = false;
 };

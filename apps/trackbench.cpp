@@ -227,6 +227,9 @@ int main(int argc, char** argv) {
                        "sample time [s] (default: from the time column, which must be evenly spaced)");
   identify->add_option("--time-column", identify_request.time_column, "name of the time column (default t)");
   identify->add_option("--out", identify_request.out_dir, "output folder (default LOG's folder/identification)");
+  identify->add_option("--reference-model", identify_request.reference_model,
+                       "also score this motor model file on the log (fit %, rms error), e.g. "
+                       "models/motor_paper.yaml against a run on the floor");
   identify->add_flag("--no-plot", "do not draw identification.png");
   identify->add_flag("--quiet,-q", identify_request.quiet, "print nothing on success");
 

@@ -1,8 +1,8 @@
 # Identification through the command line (issue 10): data simulated here from the paper's G, H,
 # written as CSV, identified by `trackbench identify`; bad input refused with exit 2.
 trackbench_add_test(identification_tests
-  SOURCES identify_cli_test.cpp identify_math_test.cpp motor_forms_cli_test.cpp
+  SOURCES identify_cli_test.cpp identify_math_test.cpp motor_forms_cli_test.cpp board_identify_test.cpp
   LIBS trackbench_identification trackbench_sim)
 target_include_directories(identification_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
-add_dependencies(identification_tests trackbench)
+add_dependencies(identification_tests trackbench trackbench-board-emu)
 target_compile_definitions(identification_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")

@@ -156,6 +156,32 @@ TEST(Identify, AnExcitationRunsTrajectoryCsvIsIdentifiedFromItsInputAndWheelSpee
   EXPECT_LT(w.pole, 1e-6);
 }
 
+TEST(Identify, OnTheFloorTheWheelFollowsTheMotorModelAloneTo99PercentFit) {
+  // scenarios/identification/excitation_bullet.yaml: PRBS 3 +- 2 rad/s with the wheels on the
+  // Bullet floor (torque limit 2 N m, contacts, the robot's inertia). The measured joint speed
+  // against models/motor_paper.yaml run open loop on the same input: measured 99.99 % fit,
+  // 0.0005 rad/s rms (docs/identification.md); the bound leaves room for solver changes.
+  const auto dir = fresh_dir("identify_floor");
+  ASSERT_EQ(run_cli("run " + std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/identification/excitation_bullet.yaml "
+                    "--quiet --out " + (dir / "run").string())
+                .exit_code,
+            0);
+  const auto r = run_cli("identify " + (dir / "run" / "trajectory.csv").string() +
+                         " --no-plot --quiet --reference-model models/motor_paper.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = read_text(dir / "run" / "identification" / "identification.json");
+  const std::size_t ref = json.find("\"reference_model\"");
+  ASSERT_NE(ref, std::string::npos) << json;
+  for (const std::string wheel : {"wl", "wr"}) {
+    const std::size_t at = json.find("\"" + wheel + "\": {", ref);
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_GT(json_number_after(json, "validation_pct", at), 99.0) << wheel;
+    EXPECT_LT(json_number_after(json, "rms_error_radps", at), 0.01) << wheel;
+  }
+  // And what identification finds on the floor is the motor model (poles within 0.5 %).
+  EXPECT_LT(compare_with_paper(load_motor_model((dir / "run" / "identification" / "motor.yaml").string())).pole, 0.005);
+}
+
 // ---- bad input: one line "FILE...: message", exit 2, nothing written ----
 
 struct Refusal {
