@@ -66,7 +66,7 @@ std::string model_yaml(const NamedModel& m, const IdentifyRequest& req, double T
   o << "# Identified by `trackbench identify` from " << fs::absolute(req.log).string() << "\n"
     << "# channels: ";
   for (size_t i = 0; i < m.channels.size(); ++i) o << (i ? ", " : "") << m.channels[i];
-  o << "; order " << r.oe.order << "; output-error fit on validation data:";
+  o << "; order " << r.oe.order << ", structure " << req.structure << "; output-error fit on validation data:";
   for (const auto& c : r.channels) o << " " << c.name << " " << fixed(c.fit_validation_pct, 2) << " %";
   o << "\n# poles |z| " << fixed(r.summary.poles_z.cwiseAbs().maxCoeff(), 4) << ", wn " << fixed(r.summary.wn_radps, 3)
     << " rad/s, zeta " << fixed(r.summary.zeta, 4) << ", DC gain " << fixed(r.summary.dc_gain, 4) << "\n"
@@ -92,6 +92,7 @@ std::string model_json(const NamedModel& m) {
     << ",\n      \"G\": " << matrix_text(r.model.G) << ",\n      \"H\": " << column_text(r.model.H)
     << ",\n      \"C\": " << column_text(r.model.C) << ",\n      \"D\": 0"
     << ",\n      \"basis\": " << json_string(r.basis)
+    << ",\n      \"structure\": " << json_string(r.second_order.wn_radps > 0.0 && r.basis.find("second-order") != std::string::npos ? "second_order" : "free")
     << ",\n      \"poles_z\": " << complex_list_json(r.summary.poles_z)
     << ",\n      \"poles_s\": " << complex_list_json(r.summary.poles_s)
     << ",\n      \"wn_radps\": " << text(r.summary.wn_radps) << ",\n      \"zeta\": " << text(r.summary.zeta)
@@ -128,6 +129,10 @@ int run_identify(const IdentifyRequest& req) {
   // ---- everything checked before anything is written ----
   if (req.order < 1 || req.order > 3)
     throw ConfigError("--order " + std::to_string(req.order) + ": expected 1, 2 or 3");
+  if (req.structure != "free" && req.structure != "second_order")
+    throw ConfigError("--structure " + req.structure + ": expected free or second_order");
+  if (req.structure == "second_order" && req.order != 2)
+    throw ConfigError("--structure second_order: has order 2, got --order " + std::to_string(req.order));
   int delay = -1;
   if (req.delay != "auto") {
     std::size_t used = 0;
@@ -209,6 +214,8 @@ int run_identify(const IdentifyRequest& req) {
 
   ident::IdentifyOptions opt;
   opt.order = req.order;
+  opt.structure = req.structure == "second_order" ? ident::IdentifyOptions::Structure::kSecondOrder
+                                                  : ident::IdentifyOptions::Structure::kFree;
   opt.delay = delay;
   opt.estimation_fraction = req.estimation_fraction;
   opt.Ts_s = Ts;

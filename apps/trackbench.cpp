@@ -219,6 +219,10 @@ int main(int argc, char** argv) {
                        "INPUT:OUTPUT column names of one channel (repeatable; default ul:wl and ur:wr, the motor "
                        "inputs and measured wheel speeds of trajectory.csv)");
   identify->add_option("--order", identify_request.order, "model order, 1 to 3 (default 2, the paper's)");
+  identify->add_option("--structure", identify_request.structure,
+                       "free: any transfer function of the order (2n parameters); second_order: the paper's "
+                       "structure, wn^2 K / (s^2 + 2 zeta wn s + wn^2) held at the sample time (3 parameters, "
+                       "order 2; default free)");
   identify->add_option("--delay", identify_request.delay,
                        "input delay in ticks, or auto: the best of 0 to 5 by least squares (default auto)");
   identify->add_option("--split", identify_request.estimation_fraction,

@@ -115,6 +115,91 @@ bool stable(const TransferModel& m) {
   return comp.eigenvalues().cwiseAbs().maxCoeff() < 1.0;
 }
 
+// The output of a state-space model driven by u delayed d ticks, from rest.
+std::vector<double> simulate_state_space(const MotorModelParams& m, const std::vector<double>& u, int delay,
+                                         std::size_t samples) {
+  MotorModel motor(m);
+  std::vector<double> y(samples);
+  for (std::size_t k = 0; k < samples; ++k) {
+    y[k] = motor.state_output();
+    motor.advance(value_at(u, static_cast<std::ptrdiff_t>(k) - delay));
+  }
+  return y;
+}
+
+MotorModelParams held_second_order(const Eigen::Vector3d& p, double Ts) {
+  return discretise_zoh(continuous_model(SecondOrderMotor{p(0), p(1), p(2)}), Ts);
+}
+
+double second_order_cost(const Eigen::Vector3d& p, const std::vector<Channel>& chans,
+                         const std::vector<std::size_t>& n_est, int delay, double Ts) {
+  if (!(p(0) > 0.0) || !(p(1) >= 0.0) || !(p(0) * Ts < 3.0)) return std::numeric_limits<double>::infinity();
+  const MotorModelParams m = held_second_order(p, Ts);
+  double cost = 0.0;
+  for (size_t c = 0; c < chans.size(); ++c) {
+    const std::vector<double> y = simulate_state_space(m, chans[c].u, delay, n_est[c]);
+    for (std::size_t k = 0; k < n_est[c]; ++k) cost += (chans[c].y[k] - y[k]) * (chans[c].y[k] - y[k]);
+  }
+  return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+}
+
+// Levenberg-Marquardt on (wn, zeta, dc_gain) with central-difference sensitivities.
+Eigen::Vector3d fit_second_order(Eigen::Vector3d p, const std::vector<Channel>& chans,
+                                 const std::vector<std::size_t>& n_est, int delay, double Ts, int max_iterations,
+                                 int& iterations, double& cost) {
+  cost = second_order_cost(p, chans, n_est, delay, Ts);
+  double lambda = 1e-3;
+  for (iterations = 0; iterations < max_iterations; ++iterations) {
+    std::size_t rows = 0;
+    for (auto n : n_est) rows += n;
+    Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), 3);
+    Eigen::VectorXd e(static_cast<Eigen::Index>(rows));
+    const auto outputs = [&](const Eigen::Vector3d& q) {
+      const MotorModelParams m = held_second_order(q, Ts);
+      std::vector<double> all;
+      for (size_t c = 0; c < chans.size(); ++c) {
+        const std::vector<double> y = simulate_state_space(m, chans[c].u, delay, n_est[c]);
+        all.insert(all.end(), y.begin(), y.end());
+      }
+      return all;
+    };
+    const std::vector<double> y0 = outputs(p);
+    Eigen::Index r = 0;
+    for (size_t c = 0; c < chans.size(); ++c)
+      for (std::size_t k = 0; k < n_est[c]; ++k, ++r) e(r) = chans[c].y[k] - y0[static_cast<size_t>(r)];
+    for (int j = 0; j < 3; ++j) {
+      const double h = 1e-6 * std::max(std::abs(p(j)), 1e-3);
+      Eigen::Vector3d up = p, down = p;
+      up(j) += h;
+      down(j) -= h;
+      const std::vector<double> yu = outputs(up), yd = outputs(down);
+      for (Eigen::Index i = 0; i < J.rows(); ++i)
+        J(i, j) = (yu[static_cast<size_t>(i)] - yd[static_cast<size_t>(i)]) / (2.0 * h);
+    }
+    const Eigen::Matrix3d JtJ = J.transpose() * J;
+    const Eigen::Vector3d Jte = J.transpose() * e;
+    bool improved = false, done = false;
+    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
+      Eigen::Matrix3d Aug = JtJ;
+      Aug.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+      const Eigen::Vector3d step = Aug.ldlt().solve(Jte);
+      const Eigen::Vector3d trial = p + step;
+      const double trial_cost = second_order_cost(trial, chans, n_est, delay, Ts);
+      if (trial_cost < cost) {
+        done = (cost - trial_cost) / std::max(cost, 1e-300) < 1e-12 || step.norm() <= 1e-12 * p.norm();
+        p = trial;
+        cost = trial_cost;
+        lambda = std::max(lambda / 10.0, 1e-12);
+        improved = true;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved || done) break;
+  }
+  return p;
+}
+
 }  // namespace
 
 std::vector<double> simulate(const TransferModel& m, const std::vector<double>& u) {
@@ -191,6 +276,8 @@ std::vector<double> step_response(const MotorModelParams& m, std::size_t samples
 Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o) {
   if (o.order < 1 || o.order > 3)
     throw std::invalid_argument("order: expected 1, 2 or 3, got " + std::to_string(o.order));
+  if (o.structure == IdentifyOptions::Structure::kSecondOrder && o.order != 2)
+    throw std::invalid_argument("order: the second_order structure has order 2, got " + std::to_string(o.order));
   if (o.delay < -1 || o.delay > 50) throw std::invalid_argument("delay: expected 0 to 50 ticks or auto");
   if (!(o.estimation_fraction > 0.0 && o.estimation_fraction < 1.0))
     throw std::invalid_argument("estimation fraction: expected a number in (0, 1), got " + num(o.estimation_fraction));
@@ -282,12 +369,27 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   r.cost_oe = cost;
   r.model = state_space_of(m, o.Ts_s, &r.basis);
   r.summary = summarise(r.model);
+  if (o.structure == IdentifyOptions::Structure::kSecondOrder) {
+    // From the free fit's wn, zeta and DC gain: close to the constrained optimum.
+    Eigen::Vector3d p(r.summary.wn_radps, r.summary.zeta, r.summary.dc_gain);
+    if (!(p(0) > 0.0 && p(0) * o.Ts_s < 3.0) || !(p(1) >= 0.0 && p(1) < 5.0) || !std::isfinite(p(2)))
+      p = Eigen::Vector3d(0.5 / o.Ts_s, 0.5, 1.0);
+    int iterations = 0;
+    p = fit_second_order(p, chans, n_est, m.delay, o.Ts_s, o.max_iterations, iterations, r.cost_oe);
+    r.iterations += iterations;
+    r.second_order = SecondOrderMotor{p(0), p(1), p(2)};
+    r.model = held_second_order(p, o.Ts_s);
+    r.basis = "continuous: x1 = wheel speed, x2 = d x1/dt (second-order structure, no zero)";
+    r.summary = summarise(r.model);
+  }
   for (size_t c = 0; c < chans.size(); ++c) {
     ChannelResult cr;
     cr.name = chans[c].name;
     cr.estimation_samples = n_est[c];
     cr.validation_samples = chans[c].u.size() - n_est[c];
-    cr.y_simulated = simulate(m, chans[c].u);
+    cr.y_simulated = o.structure == IdentifyOptions::Structure::kSecondOrder
+                         ? simulate_state_space(r.model, chans[c].u, m.delay, chans[c].u.size())
+                         : simulate(m, chans[c].u);
     cr.fit_estimation_pct = fit_percent(chans[c].y, cr.y_simulated, 0, n_est[c]);
     cr.fit_validation_pct = fit_percent(chans[c].y, cr.y_simulated, n_est[c], chans[c].u.size());
     r.channels.push_back(std::move(cr));

@@ -34,6 +34,13 @@ struct Channel {
 };
 
 struct IdentifyOptions {
+  // free: the transfer function above, 2n parameters. second_order (order 2 only): the paper's
+  // structure, a continuous second-order speed response without a zero,
+  // dc_gain wn^2 / (s^2 + 2 zeta wn s + wn^2), held at Ts: 3 parameters (wn, zeta, dc_gain), the
+  // discrete zero fixed by the hold. A DC motor's voltage-to-speed response has no zero, and
+  // the constraint removes the variance of the fourth parameter (H1 from a step train).
+  enum class Structure { kFree, kSecondOrder };
+  Structure structure = Structure::kFree;
   int order = 2;                     // n, 1 to 3
   int delay = -1;                    // d >= 0 ticks, or -1: the d in 0..5 with the least ARX residual
   double estimation_fraction = 0.5;  // the first part of every channel estimates, the rest validates
@@ -58,7 +65,8 @@ struct ChannelResult {
 
 struct Identified {
   TransferModel arx;  // stage 1
-  TransferModel oe;   // stage 2 (the result)
+  TransferModel oe;   // stage 2 (the result; with Structure::kSecondOrder the free fit it starts from)
+  SecondOrderMotor second_order;  // Structure::kSecondOrder: the fitted wn, zeta, dc_gain
   int iterations = 0;
   bool converged = false;
   double cost_arx = 0.0, cost_oe = 0.0;  // sum of squared output errors on the estimation data

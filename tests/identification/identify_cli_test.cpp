@@ -88,11 +88,12 @@ Worst compare_with_paper(const MotorModelParams& m) {
   return w;
 }
 
-void expect_paper_model_recovered(const std::string& test, ExcitationParams::Signal signal) {
+void expect_paper_model_recovered(const std::string& test, ExcitationParams::Signal signal,
+                                  const std::string& flags = "") {
   const auto dir = fresh_dir(test);
   const std::string log = noisy_log(dir, signal, 20.0, 7);
   const auto out = dir / "id";
-  const auto r = run_cli("identify " + log + " --no-plot --out " + out.string());
+  const auto r = run_cli("identify " + log + " --no-plot --out " + out.string() + " " + flags);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::cout << r.output;
   const std::string json = read_text(out / "identification.json");
@@ -126,6 +127,13 @@ TEST(Identify, PrbsFor20sAt30dBGivesThePaperModelBackWithin1PercentAndItsPolesWi
 
 TEST(Identify, StepsFor20sAt30dBGiveThePaperModelBackWithin1PercentAndItsPolesWithinHalfAPercent) {
   expect_paper_model_recovered("identify_step", ExcitationParams::Signal::kStep);
+}
+
+// The paper's structure (no zero, 3 parameters): over 40 noise seeds the worst H error from steps
+// drops from 1.47 % (free, 11 seeds above 1 %) to 0.22 % (docs/identification.md).
+TEST(Identify, TheSecondOrderStructureMeetsTheBoundsFromPrbsAndFromSteps) {
+  expect_paper_model_recovered("identify_prbs_so", ExcitationParams::Signal::kPrbs, "--structure second_order");
+  expect_paper_model_recovered("identify_step_so", ExcitationParams::Signal::kStep, "--structure second_order");
 }
 
 TEST(Identify, TheIdentifiedModelFileRunsAsAScenarioMotorModel) {
@@ -255,6 +263,13 @@ TEST(IdentifyBadInput, AnOrderOutsideOneToThreeIsRefused) {
     const auto r = identify_text("order_" + order, prbs_csv(2000), "--order " + order);
     expect_one_line_refusal(r, "--order " + order + ": expected 1, 2 or 3", "");
   }
+}
+
+TEST(IdentifyBadInput, AnUnknownStructureOrASecondOrderStructureOfAnotherOrderIsRefused) {
+  expect_one_line_refusal(identify_text("bad_structure", prbs_csv(2000), "--structure arx"),
+                          "--structure arx: expected free or second_order", "");
+  expect_one_line_refusal(identify_text("structure_order", prbs_csv(2000), "--structure second_order --order 3"),
+                          "--structure second_order: has order 2, got --order 3", "");
 }
 
 TEST(IdentifyBadInput, AMalformedColumnPairOrDelayIsRefused) {
