@@ -217,7 +217,8 @@ int main(int argc, char** argv) {
       ->required();
   identify->add_option("--columns", identify_request.columns,
                        "INPUT:OUTPUT column names of one channel (repeatable; default ul:wl and ur:wr, the motor "
-                       "inputs and measured wheel speeds of trajectory.csv)");
+                       "inputs and measured wheel speeds of trajectory.csv)")
+      ->allow_extra_args(false);
   identify->add_option("--order", identify_request.order, "model order, 1 to 3 (default 2, the paper's)");
   identify->add_option("--structure", identify_request.structure,
                        "free: any transfer function of the order (2n parameters); second_order: the paper's "
