@@ -82,7 +82,7 @@ std::string model_yaml(const NamedModel& m, const IdentifyRequest& req, double T
   return o.str();
 }
 
-std::string model_json(const NamedModel& m) {
+std::string model_json(const NamedModel& m, const std::string& structure) {
   const ident::Identified& r = m.result;
   std::ostringstream o;
   o << "    {\n      \"name\": " << json_string(m.name) << ",\n      \"file\": " << json_string(m.file)
@@ -92,7 +92,7 @@ std::string model_json(const NamedModel& m) {
     << ",\n      \"G\": " << matrix_text(r.model.G) << ",\n      \"H\": " << column_text(r.model.H)
     << ",\n      \"C\": " << column_text(r.model.C) << ",\n      \"D\": 0"
     << ",\n      \"basis\": " << json_string(r.basis)
-    << ",\n      \"structure\": " << json_string(r.second_order.wn_radps > 0.0 && r.basis.find("second-order") != std::string::npos ? "second_order" : "free")
+    << ",\n      \"structure\": " << json_string(structure)
     << ",\n      \"poles_z\": " << complex_list_json(r.summary.poles_z)
     << ",\n      \"poles_s\": " << complex_list_json(r.summary.poles_s)
     << ",\n      \"wn_radps\": " << text(r.summary.wn_radps) << ",\n      \"zeta\": " << text(r.summary.zeta)
@@ -250,7 +250,7 @@ int run_identify(const IdentifyRequest& req) {
     j << "{\n  \"log\": " << json_string(fs::absolute(req.log).string()) << ",\n  \"Ts_s\": " << text(Ts)
       << ",\n  \"rows\": " << rows << ",\n  \"order\": " << req.order << ",\n  \"delay\": " << json_string(req.delay)
       << ",\n  \"estimation_fraction\": " << text(req.estimation_fraction) << ",\n  \"models\": [\n";
-    for (size_t i = 0; i < models.size(); ++i) j << (i ? ",\n" : "") << model_json(models[i]);
+    for (size_t i = 0; i < models.size(); ++i) j << (i ? ",\n" : "") << model_json(models[i], req.structure);
     j << "\n  ]";
     if (!reference_scores.empty()) {
       j << ",\n  \"reference_model\": {\"file\": " << json_string(resolve_data_path(req.reference_model))
@@ -296,9 +296,6 @@ int run_identify(const IdentifyRequest& req) {
       s << "\n";
     }
     write_file_atomically(out, "step_response.csv", s.str());
-    std::ostringstream split;
-    split << models.front().result.channels.front().estimation_samples;
-    write_file_atomically(out, "split.txt", split.str() + "\n");
   }
 
   if (!req.quiet) {

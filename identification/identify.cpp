@@ -313,9 +313,12 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     const ArxSolution s = arx(chans, n_est, n, d);
     if (s.rank < 2 * n) {
       if (o.delay >= 0 || d == d_from)
-        throw std::invalid_argument(chans.front().name + ": the input does not excite order " + std::to_string(n) +
-                                    " (least-squares rank " + std::to_string(s.rank) + " < " + std::to_string(2 * n) +
-                                    "): use a richer signal (prbs, multisine) or a lower order");
+        throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
+                                    " model (least-squares rank " + std::to_string(s.rank) + " < " +
+                                    std::to_string(2 * n) + "): the input is not exciting enough (use prbs or "
+                                    "multisine), or the system is of lower order (noise-free data of an order-" +
+                                    std::to_string(s.rank / 2) + " system): try --order " +
+                                    std::to_string(std::max(1, static_cast<int>(s.rank / 2))));
       continue;
     }
     if (s.residual < best.residual) best = s;

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Validation plot of `trackbench identify` (docs/identification.md).
 
-    plot_identification.py DIR     DIR holds identification.json, identification.csv,
-                                   step_response.csv and split.txt
+    plot_identification.py DIR     DIR holds identification.json, identification.csv
+                                   and step_response.csv
 
 Writes DIR/identification.png and .svg: per channel, the measured output against the output
 simulated from the input alone (the estimation part shaded, the validation part's fit in the
@@ -38,11 +38,11 @@ def main(argv):
         rows = list(csv.DictReader(f))
     with open(os.path.join(d, "step_response.csv")) as f:
         steps = list(csv.DictReader(f))
-    with open(os.path.join(d, "split.txt")) as f:
-        split = int(f.read().strip())
     t = [float(r["t"]) for r in rows]
     channels = [c[len("y_"):] for c in rows[0].keys() if c.startswith("y_")]
     own = {m["name"]: m for m in info["models"]}
+    first = info["models"][0]
+    split = first["fit"][first["channels"][0]]["estimation_samples"]
     fig, axes = plt.subplots(len(channels) + 1, 2, figsize=(12, 3.2 * (len(channels) + 1)), squeeze=False)
     for i, ch in enumerate(channels):
         y = [float(r["y_" + ch]) for r in rows]

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <complex>
 #include <filesystem>
 #include <sstream>
@@ -134,6 +135,18 @@ TEST(Identify, StepsFor20sAt30dBGiveThePaperModelBackWithin1PercentAndItsPolesWi
 TEST(Identify, TheSecondOrderStructureMeetsTheBoundsFromPrbsAndFromSteps) {
   expect_paper_model_recovered("identify_prbs_so", ExcitationParams::Signal::kPrbs, "--structure second_order");
   expect_paper_model_recovered("identify_step_so", ExcitationParams::Signal::kStep, "--structure second_order");
+}
+
+TEST(Identify, DrawsTheValidationPlotWithMatplotlib) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3";
+  const auto dir = fresh_dir("identify_plot");
+  const std::string log = noisy_log(dir, ExcitationParams::Signal::kPrbs, 20.0, 3);
+  const auto r = run_cli("identify " + log + " --quiet --out " + (dir / "id").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "");  // no complaint from the plot script
+  EXPECT_GT(fs::file_size(dir / "id" / "identification.png"), 10000u);
+  EXPECT_TRUE(fs::exists(dir / "id" / "identification.svg"));
 }
 
 TEST(Identify, TheIdentifiedModelFileRunsAsAScenarioMotorModel) {
