@@ -193,6 +193,7 @@ int run_identify(const IdentifyRequest& req) {
   struct ReferenceScore {
     std::string name;
     double fit_estimation_pct, fit_validation_pct, rms_radps;
+    std::vector<double> y;  // its simulated output
   };
   std::vector<ReferenceScore> reference_scores;
   if (!req.reference_model.empty()) {
@@ -208,7 +209,7 @@ int run_identify(const IdentifyRequest& req) {
       double ss = 0.0;
       for (std::size_t k = 0; k < rows; ++k) ss += (c.y[k] - y[k]) * (c.y[k] - y[k]);
       reference_scores.push_back({c.name, ident::fit_percent(c.y, y, 0, est), ident::fit_percent(c.y, y, est, rows),
-                                  std::sqrt(ss / static_cast<double>(rows))});
+                                  std::sqrt(ss / static_cast<double>(rows)), y});
     }
   }
 
@@ -273,13 +274,14 @@ int run_identify(const IdentifyRequest& req) {
     c << "t";
     for (size_t i = 0; i < channels.size(); ++i)
       c << ",u_" << channels[i].name << ",y_" << channels[i].name << ",yhat_" << channels[i].name << ",yhat_shared_"
-        << channels[i].name;
+        << channels[i].name << (reference_scores.empty() ? "" : ",yref_" + channels[i].name);
     c << "\n";
     for (std::size_t k = 0; k < rows; ++k) {
       c << text(static_cast<double>(k) * Ts);
       for (size_t i = 0; i < channels.size(); ++i)
         c << "," << text(channels[i].u[k]) << "," << text(channels[i].y[k]) << ","
-          << text(models[i].result.channels[0].y_simulated[k]) << "," << text(shared.result.channels[i].y_simulated[k]);
+          << text(models[i].result.channels[0].y_simulated[k]) << "," << text(shared.result.channels[i].y_simulated[k])
+          << (reference_scores.empty() ? "" : "," + text(reference_scores[i].y[k]));
       c << "\n";
     }
     write_file_atomically(out, "identification.csv", c.str());

@@ -6,8 +6,8 @@
 
 Writes DIR/identification.png and .svg: per channel, the measured output against the output
 simulated from the input alone (the estimation part shaded, the validation part's fit in the
-title), a zoom on the first two seconds of validation data, and the step responses of every
-identified model.
+title), a zoom on the first two seconds of validation data (with the --reference-model's output
+when there is one), and the step responses of every identified model.
 
 Needs matplotlib and numpy for /usr/bin/python3: apt-get install python3-matplotlib python3-numpy
 """
@@ -60,6 +60,11 @@ def main(argv):
         end = min(len(t), split + int(round(2.0 / max(t[1] - t[0], 1e-9))))
         ax.plot(t[split:end], y[split:end], ".", ms=2.5, label="measured")
         ax.plot(t[split:end], yh[split:end], lw=1.0, label="simulated")
+        if "yref_" + ch in rows[0]:
+            ref = info.get("reference_model", {})
+            rfit = ref.get("fit", {}).get(ch, {}).get("validation_pct", float("nan"))
+            ax.plot(t[split:end], [float(r["yref_" + ch]) for r in rows[split:end]], "--", lw=0.8,
+                    label=f"reference model ({rfit:.2f} %)")
         ax.plot(t[split:end], [float(r["u_" + ch]) for r in rows[split:end]], lw=0.6, alpha=0.5, label="input u")
         ax.set_title(f"{ch}: first 2 s of validation data")
         ax.set_xlabel("t [s]")
