@@ -22,8 +22,8 @@ namespace trackbench {
 namespace {
 
 struct NamedModel {
-  std::string name;   // "left", "right", "motor" (all channels)
-  std::string file;   // motor_left.yaml, motor.yaml
+  std::string name;  // "left", "right", "motor" (all channels)
+  std::string file;  // motor_left.yaml, motor.yaml
   std::vector<std::string> channels;
   ident::Identified result;
 };
@@ -51,7 +51,8 @@ std::string list_text(const std::vector<double>& v) {
 }
 std::string complex_list_json(const Eigen::VectorXcd& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", [" : "[") + text(v(i).real()) + ", " + text(v(i).imag()) + "]";
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    s += (i ? ", [" : "[") + text(v(i).real()) + ", " + text(v(i).imag()) + "]";
   return s + "]";
 }
 std::string fixed(double v, int digits) {
@@ -91,8 +92,7 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
   o << "],\n      \"order\": " << r.oe.order << ",\n      \"delay_ticks\": " << r.oe.delay
     << ",\n      \"G\": " << matrix_text(r.model.G) << ",\n      \"H\": " << column_text(r.model.H)
     << ",\n      \"C\": " << column_text(r.model.C) << ",\n      \"D\": 0"
-    << ",\n      \"basis\": " << json_string(r.basis)
-    << ",\n      \"structure\": " << json_string(structure)
+    << ",\n      \"basis\": " << json_string(r.basis) << ",\n      \"structure\": " << json_string(structure)
     << ",\n      \"poles_z\": " << complex_list_json(r.summary.poles_z)
     << ",\n      \"poles_s\": " << complex_list_json(r.summary.poles_s)
     << ",\n      \"wn_radps\": " << text(r.summary.wn_radps) << ",\n      \"zeta\": " << text(r.summary.zeta)
@@ -154,7 +154,8 @@ int run_identify(const IdentifyRequest& req) {
   std::vector<std::pair<std::string, std::string>> pairs;
   for (const auto& s : specs) {
     const auto colon = s.find(':');
-    if (colon == std::string::npos || colon == 0 || colon + 1 == s.size() || s.find(':', colon + 1) != std::string::npos)
+    if (colon == std::string::npos || colon == 0 || colon + 1 == s.size() ||
+        s.find(':', colon + 1) != std::string::npos)
       throw ConfigError("--columns " + s + ": expected INPUT:OUTPUT, two column names, e.g. ul:wl");
     pairs.emplace_back(s.substr(0, colon), s.substr(colon + 1));
     names.push_back(pairs.back().first);
@@ -179,8 +180,8 @@ int run_identify(const IdentifyRequest& req) {
     Ts = (t.back() - t.front()) / static_cast<double>(rows - 1);
     for (std::size_t k = 1; k < rows; ++k)
       if (!(std::abs((t[k] - t[k - 1]) - Ts) <= 1e-6 * Ts + 1e-9))
-        throw ConfigError(req.log + ": column '" + req.time_column + "': not evenly sampled (row " + std::to_string(k + 1) +
-                          ": step " + text(t[k] - t[k - 1]) + " s, mean " + text(Ts) +
+        throw ConfigError(req.log + ": column '" + req.time_column + "': not evenly sampled (row " +
+                          std::to_string(k + 1) + ": step " + text(t[k] - t[k - 1]) + " s, mean " + text(Ts) +
                           " s); resample the log or give --period");
     if (!(Ts > 0.0)) throw ConfigError(req.log + ": column '" + req.time_column + "': time does not increase");
   }
@@ -232,18 +233,22 @@ int run_identify(const IdentifyRequest& req) {
       for (size_t i = 0; i < pairs.size(); ++i)
         if (what.rfind(pairs[i].second + ":", 0) == 0) {
           const bool about_input = what.find("input") != std::string::npos;
-          what = "column '" + (about_input ? pairs[i].first : pairs[i].second) + "'" + what.substr(pairs[i].second.size());
+          what =
+              "column '" + (about_input ? pairs[i].first : pairs[i].second) + "'" + what.substr(pairs[i].second.size());
         }
       throw ConfigError(req.log + ": " + what);
     }
     models.push_back(std::move(m));
   };
   for (const auto& c : channels) fit(c.name, "motor_" + c.name + ".yaml", {c});
-  if (channels.size() > 1) fit("motor", "motor.yaml", channels);
-  else models.front().file = "motor.yaml";
+  if (channels.size() > 1)
+    fit("motor", "motor.yaml", channels);
+  else
+    models.front().file = "motor.yaml";
 
   // ---- outputs ----
-  const std::string out = req.out_dir.empty() ? (fs::path(req.log).parent_path() / "identification").string() : req.out_dir;
+  const std::string out =
+      req.out_dir.empty() ? (fs::path(req.log).parent_path() / "identification").string() : req.out_dir;
   fs::create_directories(out);
   for (const auto& m : models) write_file_atomically(out, m.file, model_yaml(m, req, Ts));
   {
@@ -321,12 +326,15 @@ int run_identify(const IdentifyRequest& req) {
       std::printf("reference model %s on %s: fit est %.2f %%, val %.2f %%, rms error %.4g rad/s\n",
                   req.reference_model.c_str(), r.name.c_str(), r.fit_estimation_pct, r.fit_validation_pct, r.rms_radps);
     if (shared.result.oe.delay > 0)
-      std::printf("note: the log shows an input delay of %d tick(s); the model files leave it out "
-                  "(docs/identification.md)\n", shared.result.oe.delay);
+      std::printf(
+          "note: the log shows an input delay of %d tick(s); the model files leave it out "
+          "(docs/identification.md)\n",
+          shared.result.oe.delay);
     std::printf("results in %s\n", out.c_str());
   }
   if (req.plot) {
-    const int rc = run_process({kDebianPython, (fs::path(data_dir()) / "scripts" / "plot_identification.py").string(), out});
+    const int rc =
+        run_process({kDebianPython, (fs::path(data_dir()) / "scripts" / "plot_identification.py").string(), out});
     if (rc != 0) std::cerr << "trackbench identify: the models are written; plotting failed (exit " << rc << ")\n";
   }
   return 0;

@@ -7,16 +7,16 @@
 namespace trackbench {
 
 struct IdentifyRequest {
-  std::string log;                       // trajectory.csv or any CSV with a header of names
-  std::vector<std::string> columns;      // "INPUT:OUTPUT" per channel; empty: ul:wl and ur:wr
+  std::string log;                   // trajectory.csv or any CSV with a header of names
+  std::vector<std::string> columns;  // "INPUT:OUTPUT" per channel; empty: ul:wl and ur:wr
   int order = 2;
-  std::string structure = "free";        // free or second_order (identification/identify.h)
-  std::string delay = "auto";            // ticks, or auto
+  std::string structure = "free";  // free or second_order (identification/identify.h)
+  std::string delay = "auto";      // ticks, or auto
   double estimation_fraction = 0.5;
-  double period_s = 0.0;                 // 0: from the t column
+  double period_s = 0.0;  // 0: from the t column
   std::string time_column = "t";
-  std::string out_dir;                   // empty: <log's folder>/identification
-  std::string reference_model;           // a motor model file to score on the same log (optional)
+  std::string out_dir;          // empty: <log's folder>/identification
+  std::string reference_model;  // a motor model file to score on the same log (optional)
   bool plot = true;
   bool quiet = false;
 };

@@ -145,8 +145,8 @@ ControllerEntry excitation_entry() {
   e.create = [](const ParamSet& p, const ControllerSetup& setup) -> std::unique_ptr<Controller> {
     ExcitationParams x;
     const std::string s = p.string("signal");
-    x.signal = s == "step"    ? ExcitationParams::Signal::kStep
-               : s == "chirp" ? ExcitationParams::Signal::kChirp
+    x.signal = s == "step"        ? ExcitationParams::Signal::kStep
+               : s == "chirp"     ? ExcitationParams::Signal::kChirp
                : s == "multisine" ? ExcitationParams::Signal::kMultisine
                                   : ExcitationParams::Signal::kPrbs;
     x.amplitude = {p.number_list("amplitude")[0], p.number_list("amplitude")[1]};

@@ -26,10 +26,10 @@ struct ExcitationParams {
   WheelSpeeds amplitude{5.0, 5.0};  // [rad/s]
   WheelSpeeds offset{0.0, 0.0};     // [rad/s]
   double start_s = 0.0;
-  double hold_s = 1.0;         // step
-  double band_hz = 50.0;       // prbs
-  std::uint64_t seed = 1;      // prbs
-  double f0_hz = 0.1, f1_hz = 20.0, sweep_s = 20.0;  // chirp
+  double hold_s = 1.0;                                                            // step
+  double band_hz = 50.0;                                                          // prbs
+  std::uint64_t seed = 1;                                                         // prbs
+  double f0_hz = 0.1, f1_hz = 20.0, sweep_s = 20.0;                               // chirp
   std::vector<double> frequencies_hz{0.5, 1.0, 2.0, 4.0, 8.0, 12.0, 16.0, 20.0};  // multisine
 };
 

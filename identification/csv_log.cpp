@@ -12,8 +12,10 @@ namespace {
 std::vector<std::string> split_fields(const std::string& line) {
   std::vector<std::string> out(1);
   for (char c : line) {
-    if (c == ',') out.emplace_back();
-    else if (c != '\r') out.back() += c;
+    if (c == ',')
+      out.emplace_back();
+    else if (c != '\r')
+      out.back() += c;
   }
   for (auto& f : out) {
     const auto first = f.find_first_not_of(" \t");

@@ -1,11 +1,10 @@
 #include "identification/identify.h"
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <unsupported/Eigen/MatrixFunctions>
 
 namespace trackbench::ident {
 
@@ -83,7 +82,8 @@ void simulate_with_gradient(const TransferModel& m, const std::vector<double>& u
     const auto kk = static_cast<std::ptrdiff_t>(k);
     double y = 0.0;
     for (int i = 1; i <= n; ++i)
-      y += -m.a[static_cast<size_t>(i - 1)] * value_at(yhat, kk - i) + m.b[static_cast<size_t>(i - 1)] * value_at(u, kk - i - m.delay);
+      y += -m.a[static_cast<size_t>(i - 1)] * value_at(yhat, kk - i) +
+           m.b[static_cast<size_t>(i - 1)] * value_at(u, kk - i - m.delay);
     yhat[k] = y;
     if (!psi) continue;
     // A(q) psi = the regressor of the parameter: -yhat(k-i) for a_i, u(k-i-d) for b_i.
@@ -290,9 +290,9 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     const auto est = static_cast<std::size_t>(std::floor(o.estimation_fraction * static_cast<double>(c.u.size())));
     if (est < need || c.u.size() - est < need)
       throw std::invalid_argument(c.name + ": too short: " + std::to_string(c.u.size()) + " samples, split " +
-                                  std::to_string(est) + " / " + std::to_string(c.u.size() - est) +
-                                  "; order " + std::to_string(n) + " needs at least " + std::to_string(need) +
-                                  " in each part (" + std::to_string(kSamplesPerParameter) + " per parameter)");
+                                  std::to_string(est) + " / " + std::to_string(c.u.size() - est) + "; order " +
+                                  std::to_string(n) + " needs at least " + std::to_string(need) + " in each part (" +
+                                  std::to_string(kSamplesPerParameter) + " per parameter)");
     // A constant input carries no information about the dynamics.
     const auto [umin, umax] = std::minmax_element(c.u.begin(), c.u.begin() + static_cast<std::ptrdiff_t>(est));
     if (!(*umax - *umin > 1e-9 * std::max(1.0, std::abs(*umax))))
@@ -315,7 +315,8 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
       if (o.delay >= 0 || d == d_from)
         throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
                                     " model (least-squares rank " + std::to_string(s.rank) + " < " +
-                                    std::to_string(2 * n) + "): the input is not exciting enough (use prbs or "
+                                    std::to_string(2 * n) +
+                                    "): the input is not exciting enough (use prbs or "
                                     "multisine), or the system is of lower order (noise-free data of an order-" +
                                     std::to_string(s.rank / 2) + " system): try --order " +
                                     std::to_string(std::max(1, static_cast<int>(s.rank / 2))));

@@ -45,7 +45,7 @@ struct IdentifyOptions {
   int delay = -1;                    // d >= 0 ticks, or -1: the d in 0..5 with the least ARX residual
   double estimation_fraction = 0.5;  // the first part of every channel estimates, the rest validates
   double Ts_s = 0.01;
-  int max_iterations = 200;          // Levenberg-Marquardt
+  int max_iterations = 200;  // Levenberg-Marquardt
 };
 
 // A(q) = 1 + a1 q^-1 + ... + an q^-n, B(q) = b1 q^-1 + ... + bn q^-n, delay d.
@@ -64,8 +64,8 @@ struct ChannelResult {
 };
 
 struct Identified {
-  TransferModel arx;  // stage 1
-  TransferModel oe;   // stage 2 (the result; with Structure::kSecondOrder the free fit it starts from)
+  TransferModel arx;              // stage 1
+  TransferModel oe;               // stage 2 (the result; with Structure::kSecondOrder the free fit it starts from)
   SecondOrderMotor second_order;  // Structure::kSecondOrder: the fitted wn, zeta, dc_gain
   int iterations = 0;
   bool converged = false;

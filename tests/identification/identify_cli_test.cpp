@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <complex>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -154,7 +154,7 @@ TEST(Identify, TheIdentifiedModelFileRunsAsAScenarioMotorModel) {
   const std::string log = noisy_log(dir, ExcitationParams::Signal::kPrbs, 20.0, 3);
   ASSERT_EQ(run_cli("identify " + log + " --no-plot --quiet --out " + (dir / "id").string()).exit_code, 0);
   const std::string scenario = write_text(dir / "s.yaml", "duration_s: 1\nplant: {model: kinematic}\nmotor: {model: " +
-                                                             (dir / "id" / "motor.yaml").string() + "}\n");
+                                                              (dir / "id" / "motor.yaml").string() + "}\n");
   const auto r = run_cli("run " + scenario + " --quiet --out " + (dir / "run").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir / "run" / "trajectory.csv"));
@@ -183,8 +183,10 @@ TEST(Identify, OnTheFloorTheWheelFollowsTheMotorModelAloneTo99PercentFit) {
   // against models/motor_paper.yaml run open loop on the same input: measured 99.99 % fit,
   // 0.0005 rad/s rms (docs/identification.md); the bound leaves room for solver changes.
   const auto dir = fresh_dir("identify_floor");
-  ASSERT_EQ(run_cli("run " + std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/identification/excitation_bullet.yaml "
-                    "--quiet --out " + (dir / "run").string())
+  ASSERT_EQ(run_cli("run " + std::string(TRACKBENCH_SOURCE_DIR) +
+                    "/scenarios/identification/excitation_bullet.yaml "
+                    "--quiet --out " +
+                    (dir / "run").string())
                 .exit_code,
             0);
   const auto r = run_cli("identify " + (dir / "run" / "trajectory.csv").string() +
@@ -286,8 +288,8 @@ TEST(IdentifyBadInput, AnUnknownStructureOrASecondOrderStructureOfAnotherOrderIs
 }
 
 TEST(IdentifyBadInput, AMalformedColumnPairOrDelayIsRefused) {
-  expect_one_line_refusal(identify_text("bad_pair", prbs_csv(2000), "--columns ul"), "--columns ul: expected INPUT:OUTPUT",
-                          "");
+  expect_one_line_refusal(identify_text("bad_pair", prbs_csv(2000), "--columns ul"),
+                          "--columns ul: expected INPUT:OUTPUT", "");
   expect_one_line_refusal(identify_text("bad_delay", prbs_csv(2000), "--delay soon"), "--delay soon: expected", "auto");
 }
 

@@ -20,8 +20,9 @@ TEST(MotorFormsCli, ThePaperModelRunsAt5msByConversion) {
   // The paper's 10 ms model is converted (logm, then the zero-order hold at 5 ms) instead of
   // being refused; scenario.resolved.yaml keeps the converted model at Ts_s 0.005.
   const auto dir = fresh_dir("forms_5ms");
-  const std::string s = write_text(dir / "s.yaml", "duration_s: 1\nplant: {model: kinematic}\n"
-                                                   "controller: {name: polar}\ninner_loop: {name: lqr_servo}\n");
+  const std::string s = write_text(dir / "s.yaml",
+                                   "duration_s: 1\nplant: {model: kinematic}\n"
+                                   "controller: {name: polar}\ninner_loop: {name: lqr_servo}\n");
   const auto r = run_cli("run " + s + " --quiet --set control.period_s=0.005 --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string resolved = read_text(dir / "out" / "scenario.resolved.yaml");
@@ -36,8 +37,9 @@ TEST(MotorFormsCli, ThePaperModelRunsAt5msByConversion) {
 TEST(MotorFormsCli, AModelWithANegativeRealEigenvalueIsRefusedAtAnotherPeriodWithTheReason) {
   const auto dir = fresh_dir("forms_refused");
   const std::string model = write_text(dir / "m.yaml", "G: [[-0.5]]\nH: [1.5]\nC: [1]\nTs_s: 0.01\n");
-  const std::string s = write_text(dir / "s.yaml", "duration_s: 1\nmotor: {model: " + model + "}\n"
-                                                   "control: {period_s: 0.005}\n");
+  const std::string s = write_text(dir / "s.yaml", "duration_s: 1\nmotor: {model: " + model +
+                                                       "}\n"
+                                                       "control: {period_s: 0.005}\n");
   const auto r = run_cli("run " + s + " --quiet --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_EQ(r.output.rfind(s + ":3: control.period_s: the motor model (Ts_s = 0.01 s", 0), 0u) << r.output;
@@ -48,9 +50,10 @@ TEST(MotorFormsCli, AModelWithANegativeRealEigenvalueIsRefusedAtAnotherPeriodWit
 TEST(MotorFormsCli, SecondOrderAndDcMotorFilesRunAndDesignTheLqrServo) {
   const auto dir = fresh_dir("forms_files");
   for (const std::string model : {"models/motor_paper_second_order.yaml", "models/motor_dc_example.yaml"}) {
-    const std::string s = write_text(dir / "s.yaml", "duration_s: 2\nplant: {model: kinematic}\nmotor: {model: " +
-                                                         kSource + "/" + model + "}\ncontroller: {name: polar}\n"
-                                                         "inner_loop: {name: lqr_servo}\n");
+    const std::string s =
+        write_text(dir / "s.yaml", "duration_s: 2\nplant: {model: kinematic}\nmotor: {model: " + kSource + "/" + model +
+                                       "}\ncontroller: {name: polar}\n"
+                                       "inner_loop: {name: lqr_servo}\n");
     const auto r = run_cli("run " + s + " --quiet --out " + (dir / "out").string());
     EXPECT_EQ(r.exit_code, 0) << model << ": " << r.output;
     const auto lqr = run_cli("lqr --model " + kSource + "/" + model + " --period 0.005");
@@ -68,7 +71,8 @@ TEST(MotorFormsCli, AnUnknownFormIsRefusedNamingTheForms) {
   const std::string model = write_text(dir / "m.yaml", "form: laplace\nwn_radps: 80\n");
   const auto r = run_cli("lqr --model " + model);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, model + ":1: form: expected one of: discrete, continuous, second_order, dc_motor, got 'laplace'\n");
+  EXPECT_EQ(r.output,
+            model + ":1: form: expected one of: discrete, continuous, second_order, dc_motor, got 'laplace'\n");
 }
 
 }  // namespace
