@@ -1,6 +1,7 @@
 # Controller tests: no physics world. kinematic_sim.* is the closed loop the tracking tests share.
 trackbench_add_test(controllers_tests
   SOURCES
+    excitation_test.cpp
     kinematic_sim.cpp
     lqr_design_test.cpp
     lqr_report_test.cpp
