@@ -19,17 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 testing::CliResult run_script(const std::string& args) {
-  const std::string cmd = "BUILD_DIR=" + std::string(TRACKBENCH_BINARY_DIR) + " " + TRACKBENCH_SOURCE_DIR +
-                          "/scripts/identify_board " + args + " 2>&1";
-  testing::CliResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::run_shell("BUILD_DIR=" + std::string(TRACKBENCH_BINARY_DIR) + " " + TRACKBENCH_SOURCE_DIR +
+                            "/scripts/identify_board " + args);
 }
 
 // The largest distance between the two runs' positions at the same tick (columns x, y).

@@ -28,17 +28,8 @@ const std::string kSource = TRACKBENCH_SOURCE_DIR;
 // `trackbench ARGS` with `dir` as the working folder (where the default runs/<name> goes), and
 // killed after `limit_s`: the old renderer never returned, and a test must end to fail.
 CliResult run_in(const fs::path& dir, const std::string& args, int limit_s = 120) {
-  const std::string cmd = "cd '" + dir.string() + "' && timeout -s KILL " + std::to_string(limit_s) + " " +
-                          std::string(TRACKBENCH_EXE) + " " + args + " 2>&1";
-  CliResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL " + std::to_string(limit_s) + " " +
+                            std::string(TRACKBENCH_EXE) + " " + args);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {

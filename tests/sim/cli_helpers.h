@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -17,9 +19,9 @@ struct CliResult {
   std::string output;  // stdout and stderr together
 };
 
-// env: "NAME=value ..." put before the command (the shell sets them for it alone).
-inline CliResult run_cli(const std::string& args, const std::string& env = "") {
-  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(TRACKBENCH_EXE) + " " + args + " 2>&1";
+// Runs a shell command line and captures its stdout and stderr together.
+inline CliResult run_shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CliResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;
@@ -29,6 +31,21 @@ inline CliResult run_cli(const std::string& args, const std::string& env = "") {
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+#ifdef TRACKBENCH_EXE
+// env: "NAME=value ..." put before the command (the shell sets them for it alone).
+inline CliResult run_cli(const std::string& args, const std::string& env = "") {
+  return run_shell((env.empty() ? "" : env + " ") + std::string(TRACKBENCH_EXE) + " " + args);
+}
+#endif
+
+// A number of metrics.json ("name": value); NaN for null or a name that is not there.
+inline double json_number(const std::string& json, const std::string& name) {
+  const std::regex re("\"" + name + "\": (null|[-+0-9.eE]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re) || m[1] == "null") return std::nan("");
+  return std::stod(m[1]);
 }
 
 // A fresh folder, removed first if it exists: under the build folder, so that two builds testing

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <regex>
 #include <string>
 
 #include "cli_helpers.h"
@@ -14,19 +13,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::fresh_dir;
+using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
 const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
 
-// A number of metrics.json ("name": value), NaN for null or a missing name.
-double json_metric(const std::string& json, const std::string& name) {
-  const std::regex re("\"" + name + "\": (null|[-+0-9.eE]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re) || m[1] == "null") return std::nan("");
-  return std::stod(m[1]);
-}
 
 TEST(RouteRun, EveryControllerDrivesTheLShapedRouteToItsStopAndTheMetricsSaySo) {
   const auto dir = fresh_dir("route_l");
@@ -38,14 +31,14 @@ TEST(RouteRun, EveryControllerDrivesTheLShapedRouteToItsStopAndTheMetricsSaySo) 
       {"polar", 0.25}, {"lqr_tracking", 0.07}, {"kanayama", 0.07}, {"pure_pursuit", 0.07}};
   for (const auto& [run, cross_bound] : runs) {
     const std::string json = read_text(dir / run / "metrics.json");
-    EXPECT_NEAR(json_metric(json, "route_end_s"), 14.1513135, 1e-6) << run;
-    EXPECT_EQ(json_metric(json, "route_complete"), 1.0) << run << "\n" << json;
-    EXPECT_LT(json_metric(json, "goal_distance_m"), 0.05) << run;
+    EXPECT_NEAR(json_number(json, "route_end_s"), 14.1513135, 1e-6) << run;
+    EXPECT_EQ(json_number(json, "route_complete"), 1.0) << run << "\n" << json;
+    EXPECT_LT(json_number(json, "goal_distance_m"), 0.05) << run;
     // Within 5 cm of the end no earlier than the reference is (5 cm short of it at 13.70 s), less a tick or two, and
     // before the run's 40 s are over (polar, trailing, at 30.2 s).
-    EXPECT_GT(json_metric(json, "goal_reached_s"), 13.4) << run;
-    EXPECT_LT(json_metric(json, "goal_reached_s"), 39.0) << run;
-    EXPECT_LT(json_metric(json, "max_cross_track_m"), cross_bound) << run;
+    EXPECT_GT(json_number(json, "goal_reached_s"), 13.4) << run;
+    EXPECT_LT(json_number(json, "goal_reached_s"), 39.0) << run;
+    EXPECT_LT(json_number(json, "max_cross_track_m"), cross_bound) << run;
   }
 }
 
@@ -55,9 +48,9 @@ TEST(RouteRun, ARunThatEndsBeforeTheRouteDoesIsNotComplete) {
                          dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string json = read_text(dir / "metrics.json");
-  EXPECT_EQ(json_metric(json, "route_complete"), 0.0) << json;
-  EXPECT_TRUE(std::isnan(json_metric(json, "goal_reached_s"))) << json;
-  EXPECT_GT(json_metric(json, "goal_distance_m"), 1.0) << json;
+  EXPECT_EQ(json_number(json, "route_complete"), 0.0) << json;
+  EXPECT_TRUE(std::isnan(json_number(json, "goal_reached_s"))) << json;
+  EXPECT_GT(json_number(json, "goal_distance_m"), 1.0) << json;
   // A path without an end has no route metrics.
   const auto circle = fresh_dir("route_circle");
   const auto c = run_cli("run " + kScenarios + "default.yaml --set duration_s=1 --quiet --out " + circle.string());

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <regex>
 #include <string>
 
 #include "cli_helpers.h"
@@ -14,18 +13,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::fresh_dir;
+using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
 const std::string kSource = std::string(TRACKBENCH_SOURCE_DIR);
 
-double json_metric(const std::string& json, const std::string& name) {
-  const std::regex re("\"" + name + "\": (null|[-+0-9.eE]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re) || m[1] == "null") return std::nan("");
-  return std::stod(m[1]);
-}
 
 // models/diffbot.urdf with its wheel joints' <limit> element replaced by `limit` (empty: none).
 std::string diffbot_with_limit(const fs::path& dir, const std::string& limit) {
@@ -73,9 +67,9 @@ TEST(UrdfLimits, ALowerEffortLimitInTheUrdfMakesTheRunHitItAndTheScenarioWins) {
       << weak.resolved;
   // 0.2 N m on each 0.06 m wheel pushes the 2.95 kg robot at no more than 2.3 m/s^2: the motors sit
   // at the limit while the stock robot's (2 N m) spin up freely, and the robot falls behind.
-  EXPECT_GT(json_metric(weak.metrics, "time_at_torque_limit_s"), 0.05) << weak.metrics;
-  EXPECT_GT(json_metric(weak.metrics, "time_at_torque_limit_s"), 5 * json_metric(stock.metrics, "time_at_torque_limit_s"));
-  EXPECT_LT(json_metric(weak.metrics, "final_x_m"), json_metric(stock.metrics, "final_x_m") - 0.005);
+  EXPECT_GT(json_number(weak.metrics, "time_at_torque_limit_s"), 0.05) << weak.metrics;
+  EXPECT_GT(json_number(weak.metrics, "time_at_torque_limit_s"), 5 * json_number(stock.metrics, "time_at_torque_limit_s"));
+  EXPECT_LT(json_number(weak.metrics, "final_x_m"), json_number(stock.metrics, "final_x_m") - 0.005);
 
   // The scenario's value wins over the URDF's, and then the run is the stock robot's, byte for byte.
   const auto over_dir = fresh_dir("urdf_limits_override");
@@ -92,8 +86,8 @@ TEST(UrdfLimits, TheVelocityLimitClampsTheWheelSpeedsAndNoLimitMeansTheDefaults)
   ASSERT_EQ(slow.exit_code, 0) << slow.output;
   EXPECT_NE(slow.resolved.find("  max_wheel_speed_radps: 3  # from the URDF"), std::string::npos) << slow.resolved;
   // Commanded 5 rad/s, clamped to 3 for the whole run: 3 s at 0.18 m/s is about 0.54 m.
-  EXPECT_NEAR(json_metric(slow.metrics, "time_at_speed_limit_s"), 3.0, 1e-9) << slow.metrics;
-  EXPECT_NEAR(json_metric(slow.metrics, "final_x_m"), 0.54, 0.02) << slow.metrics;
+  EXPECT_NEAR(json_number(slow.metrics, "time_at_speed_limit_s"), 3.0, 1e-9) << slow.metrics;
+  EXPECT_NEAR(json_number(slow.metrics, "final_x_m"), 0.54, 0.02) << slow.metrics;
 
   const auto none_dir = fresh_dir("urdf_limits_none");
   const std::string bare = diffbot_with_limit(none_dir, "");
