@@ -436,6 +436,53 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
   return w;
 }
 
+std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model) {
+  std::vector<int> found;
+  for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
+    const JointModel& jm = model.joints[j];
+    if (jm.kind != JointModel::Kind::kContinuous && jm.kind != JointModel::Kind::kRevolute) continue;
+    if (jm.parent_link != 0 || !(round_collision_radius(model.links[jm.child_link]) > 0.0)) continue;
+    if (std::abs(std::abs((jm.origin.linear() * jm.axis).y()) - 1.0) > 1e-6) continue;
+    found.push_back(j);
+  }
+  std::string names;
+  for (int j : found) names += (names.empty() ? "" : ", ") + ("'" + model.joints[j].name + "'");
+  const std::string what = " (a wheel: a continuous or revolute joint from the root link about its y axis, to a link "
+                           "with a cylinder or sphere collision); name them with robot.left_wheel_joint and "
+                           "robot.right_wheel_joint";
+  if (found.size() != 2)
+    fail(model.source_path, "cannot tell the wheels: " +
+                                (found.empty() ? std::string("no joint looks like one")
+                                               : std::to_string(found.size()) + " joints look like one: " + names) +
+                                what);
+  const JointModel& a = model.joints[found[0]];
+  const JointModel& b = model.joints[found[1]];
+  const double ya = a.origin.translation().y(), yb = b.origin.translation().y();
+  if (!(std::abs(ya - yb) > 1e-9))
+    fail(model.source_path, "cannot tell the wheels: " + names + " are not on opposite sides" + what);
+  return ya > yb ? std::make_pair(a.name, b.name) : std::make_pair(b.name, a.name);
+}
+
+std::string detect_caster_link(const RobotModel& model, const WheelJoints& wheels) {
+  std::vector<std::string> found;
+  for (int i = 1; i < static_cast<int>(model.links.size()); ++i) {
+    if (i == model.joints[wheels.left_joint].child_link || i == model.joints[wheels.right_joint].child_link) continue;
+    for (const auto& c : model.links[i].collisions)
+      if (c.geometry.kind == Geometry::Kind::kSphere) {
+        found.push_back(model.links[i].name);
+        break;
+      }
+  }
+  if (found.size() > 1) {
+    std::string names;
+    for (const auto& n : found) names += (names.empty() ? "'" : ", '") + n + "'";
+    fail(model.source_path, "cannot tell the caster: " + std::to_string(found.size()) +
+                                " links have a sphere collision: " + names +
+                                "; name the one with robot.caster_link ('none' for no caster)");
+  }
+  return found.empty() ? std::string() : found[0];
+}
+
 double round_collision_radius(const LinkModel& link) {
   double r = 0.0;
   for (const auto& c : link.collisions)

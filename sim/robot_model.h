@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/types.h"
@@ -92,6 +93,17 @@ struct WheelJoints {
 };
 WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
                         const std::string& right_joint);
+
+// The wheel joints of a URDF whose scenario does not name them: the continuous or revolute joints
+// from the root link about the root's lateral (y) axis whose child link has a round (cylinder or
+// sphere) collision. Exactly two, on opposite sides, are the wheels: {left (+y), right}. Throws
+// ConfigError saying what was found (none, one, or which three or more) otherwise.
+std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model);
+
+// The caster of a URDF whose scenario does not name one: the one link other than the root and the
+// wheels with a sphere collision; empty when there is none. Throws ConfigError naming them when
+// there are several (the physics gives one link the caster's friction).
+std::string detect_caster_link(const RobotModel& model, const WheelJoints& wheels);
 
 // The robot as it really is when it differs from its URDF (scenario `plant:`). Returns a copy of
 // `model` where

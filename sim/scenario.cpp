@@ -864,17 +864,42 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     src.fail(child_of(root, "duration_s"), "duration_s", "must be a whole number (>= 1) of control.period_s (" +
                                                    format_value(sc.period_s) + " s)");
 
-  // Robot: the URDF and its wheels.
-  const ParamSet& robot = fixed["robot"];
+  // scenario.resolved.yaml's notes after keys whose value came from elsewhere (the URDF).
+  std::map<std::string, std::string> resolved_notes;
+
+  // Robot: the URDF, its wheels and caster (named by the scenario, or found in the URDF).
+  ParamSet& robot = fixed["robot"];
   const YAML::Node robot_node = child_of(root, "robot");
   const auto robot_key = [&](const char* k) { return child_of(robot_node, k); };
   sc.urdf_path = resolve_path(src, robot_key("urdf"), "robot.urdf", robot.string("urdf"));
   sc.robot = load_urdf(sc.urdf_path);
+  if (robot.has("left_wheel_joint") != robot.has("right_wheel_joint"))
+    src.fail(robot_node.IsDefined() ? robot_node : root, robot.has("left_wheel_joint") ? "robot.right_wheel_joint" : "robot.left_wheel_joint",
+             "name both wheel joints or neither (then they are found in the URDF)");
+  if (!robot.has("left_wheel_joint")) {
+    try {
+      const auto [left, right] = detect_wheel_joints(sc.robot);
+      robot.set("left_wheel_joint", left);
+      robot.set("right_wheel_joint", right);
+      resolved_notes["robot.left_wheel_joint"] = resolved_notes["robot.right_wheel_joint"] = "found in the URDF";
+    } catch (const ConfigError& e) {
+      src.fail(robot_node.IsDefined() ? robot_node : root, "robot.left_wheel_joint", e.what());
+    }
+  }
   try {
     sc.wheels = find_wheels(sc.robot, robot.string("left_wheel_joint"), robot.string("right_wheel_joint"));
   } catch (const ConfigError& e) {
     src.fail(robot_key("left_wheel_joint").IsDefined() ? robot_key("left_wheel_joint") : robot_node,
              "robot.left_wheel_joint", e.what());
+  }
+  if (!robot.has("caster_link")) {
+    try {
+      const std::string found = detect_caster_link(sc.robot, sc.wheels);
+      robot.set("caster_link", found.empty() ? std::string("none") : found);
+      resolved_notes["robot.caster_link"] = found.empty() ? "no caster found in the URDF" : "found in the URDF";
+    } catch (const ConfigError& e) {
+      src.fail(robot_node.IsDefined() ? robot_node : root, "robot.caster_link", e.what());
+    }
   }
   const std::string caster = robot.string("caster_link");
   if (caster != "none" && sc.robot.find_link(caster) < 0)
@@ -945,7 +970,6 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.physics.wheel_sphere_collision = physics.string("wheel_collision") == "sphere";
   // The wheels' limits: the scenario's, else the URDF's <limit> on the wheel joints (the smaller
   // of the two), else the built-in default; scenario.resolved.yaml notes which.
-  std::map<std::string, std::string> resolved_notes;
   const auto wheel_limit = [&](ParamSet& section, const std::string& key, double JointModel::*urdf_field,
                                const char* urdf_attribute, double fallback) {
     const std::string name = (&section == &fixed["motor"] ? "motor." : "control.") + key;

@@ -60,12 +60,20 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::string("urdf", std::string("models/diffbot.urdf"),
                                      "URDF file; relative paths are tried against the scenario's folder, "
                                      "then the trackbench data folder"),
-                   ParamSpec::string("left_wheel_joint", std::string("left_wheel_joint"),
-                                     "continuous joint of the left wheel (axis along the root's y)"),
-                   ParamSpec::string("right_wheel_joint", std::string("right_wheel_joint"),
-                                     "continuous joint of the right wheel"),
-                   ParamSpec::string("caster_link", std::string("caster"),
-                                     "link that gets physics.caster_friction ('none' for no caster)"),
+                   ParamSpec::string("left_wheel_joint", std::nullopt,
+                                     "continuous joint of the left wheel (axis along the root's y); when not "
+                                     "given, found in the URDF: the two continuous or revolute joints from the "
+                                     "root about its y axis to links with a round collision")
+                       .optional_key(),
+                   ParamSpec::string("right_wheel_joint", std::nullopt,
+                                     "continuous joint of the right wheel; found in the URDF with the left one "
+                                     "when not given")
+                       .optional_key(),
+                   ParamSpec::string("caster_link", std::nullopt,
+                                     "link that gets physics.caster_friction ('none' for no caster); when not "
+                                     "given, the one link besides the root and the wheels with a sphere "
+                                     "collision, or none")
+                       .optional_key(),
                },
                "", "", {}, {}, {}, {}});
 
