@@ -14,6 +14,7 @@ option(TRACKBENCH_WERROR "Treat compiler warnings as errors" OFF)
 option(TRACKBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TRACKBENCH_BUILD_TESTS "Build the test suite" ON)
 option(TRACKBENCH_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(TRACKBENCH_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; docs/testing.md)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -35,6 +36,12 @@ function(trackbench_warnings target)
   if(TRACKBENCH_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  # gcc 12 with -fsanitize=address at -O1 warns "may be used uninitialized" inside libstdc++'s
+  # own <regex> (std::function in _State), a false positive that the sanitizer's instrumentation
+  # brings out. Still shown, no longer fatal there.
+  if(TRACKBENCH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+  endif()
 endfunction()
 
 # One of trackbench's libraries: static, exported as trackbench::<export_name>, with the repository
@@ -47,12 +54,33 @@ function(trackbench_library target export_name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/trackbench>)
   trackbench_warnings(${target})
+  if(TRACKBENCH_SANITIZE)
+    target_compile_options(${target} INTERFACE "$<INSTALL_INTERFACE:${TRACKBENCH_SANITIZE_COMPILE_FLAGS}>")
+    target_link_options(${target} INTERFACE "$<INSTALL_INTERFACE:${TRACKBENCH_SANITIZE_LINK_FLAGS}>")
+  endif()
   install(TARGETS ${target} EXPORT trackbenchTargets)
 endfunction()
 
+# ASan + UBSan (docs/testing.md). Every target of the build gets the flags; the exported libraries
+# carry them in their interface, so a find_package(trackbench) consumer of a sanitized install is
+# compiled and linked the same way (its static libraries need the sanitizer runtimes at link time).
+# Undefined behaviour is fatal (-fno-sanitize-recover), not a line in a log nobody reads.
+set(TRACKBENCH_SANITIZE_COMPILE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+set(TRACKBENCH_SANITIZE_LINK_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined)
 if(TRACKBENCH_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(${TRACKBENCH_SANITIZE_COMPILE_FLAGS})
+  add_link_options(${TRACKBENCH_SANITIZE_LINK_FLAGS})
+endif()
+# libFuzzer targets (fuzz/, clang only): every library gets the coverage instrumentation and the
+# sanitizers, so the fuzzers see inside the loaders; only fuzz_* link libFuzzer itself.
+if(TRACKBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TRACKBENCH_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
 endif()
 
 # ---- the testbed ----------------------------------------------------------------------------------
@@ -70,6 +98,9 @@ if(TRACKBENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(examples/plugin)
   add_subdirectory(tests)
+endif()
+if(TRACKBENCH_BUILD_TESTS OR TRACKBENCH_FUZZ)
+  add_subdirectory(fuzz)  # the replay tests in every build, the libFuzzer binaries with TRACKBENCH_FUZZ
 endif()
 if(TRACKBENCH_BUILD_BENCH)
   add_subdirectory(bench)

@@ -236,7 +236,9 @@ YAML::Node load_yaml_file(const std::string& path) {
     if (docs.size() > 1)
       throw ConfigError(path + ":" + std::to_string(docs[1].Mark().line + 1) +
                         ": a second YAML document (after ---) would be ignored: one scenario or model per file");
-    const YAML::Node root = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();
+    // A file of comments only (or empty, or cut short before its first key) has no document: a
+    // null node that carries a mark (line 1), so "required key is missing" still says FILE:1.
+    const YAML::Node root = docs.empty() ? YAML::Load("~") : docs.front();
     refuse_duplicate_keys(path, root, "");
     return root;
   } catch (const YAML::ParserException& e) {

@@ -31,6 +31,15 @@ add_test(NAME package.find_package_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
 
+# The shipped scenarios and motor file, damaged 300 ways (deterministic from the seed), each run
+# through the CLI: exit 0, 2, 3 (HIL only) or 4 (non-finite, documented), never a signal or a
+# hang; every refusal one line FILE:LINE: key: and nothing written (tests/mutation/).
+add_test(NAME mutation.shipped_scenarios
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mutation/scenario_mutations.py
+                 --trackbench $<TARGET_FILE:trackbench> --source ${PROJECT_SOURCE_DIR}
+                 --work ${PROJECT_BINARY_DIR}/test-output/mutation --count 300 --seed 1 --jobs 2)
+set_tests_properties(mutation.shipped_scenarios PROPERTIES TIMEOUT 900 PROCESSORS 2)
+
 # The Python module and environment (pytest), when the module is built.
 if(TRACKBENCH_PYTHON)
   add_subdirectory(python)

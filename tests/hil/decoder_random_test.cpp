@@ -1,5 +1,5 @@
 // A seeded random-bytes test of the decoder that runs in every build (the libFuzzer target in
-// decode_fuzz.cpp goes further when built with clang). Bounded: a fixed number of datagrams.
+// fuzz/hil_decode.cpp goes further when built with clang). Bounded: a fixed number of datagrams.
 // Properties: decode never crashes or overreads (ASan/UBSan builds check the reads), and
 // whatever it accepts re-encodes to exactly the bytes it was given.
 #include <gtest/gtest.h>

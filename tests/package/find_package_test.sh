@@ -8,8 +8,18 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
-cmake -S "$source_dir/tests/package/consumer" -B "$work/build" "${generator[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake -S "$source_dir/tests/package/consumer" -B "$work/build" "${generator[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
 cmake --build "$work/build" >/dev/null
+# A sanitized build (TRACKBENCH_SANITIZE) exports its flags with its targets: the consumer's own
+# code is compiled with them, without being told (and links, which needs the sanitizer runtimes).
+if grep -q '^TRACKBENCH_SANITIZE:BOOL=ON$' "$build_dir/CMakeCache.txt"; then
+  for flag in -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer; do
+    grep '"command"' "$work/build/compile_commands.json" | grep 'main.cpp' | grep -q -- "$flag" ||
+      { echo "the consumer's main.cpp was not compiled with $flag"; exit 1; }
+  done
+  echo "consumer compiled with the sanitizer flags"
+fi
 out="$("$work/build/consumer" "$source_dir/scenarios/paper/circle_polar.yaml")"
 echo "$out"
 # 200 s at 10 ms, and v = r (wl + wr) / 2 = 0.06 * 5 = 0.3 m/s for the URDF's wheels.

@@ -148,5 +148,30 @@ TEST(ScenarioLoader, CommittedKeyReferenceMatchesTheSchema) {
       << "run: build/apps/trackbench keys > docs/scenario-keys.md";
 }
 
+// Found by the mutation test (tests/mutation): a motor file cut short inside its comment header
+// has no YAML document at all, and the message had no line ("FILE: G: required key is missing").
+TEST(ScenarioLoader, RejectsAMotorFileOfCommentsOnlyNamingLineOne) {
+  const auto dir = fresh_dir("motor_comments_only_model");
+  const std::string motor = write_text(dir / "motor.yaml", "# G: [[0.5]]\n# H: [1]\n");
+  expect_refused("motor_comments_only", "duration_s: 1\nmotor: {model: " + motor + "}\n",
+                 motor + ":1: G: required key is missing");
+}
+
+// Found by the scenario fuzzers (fuzz/regressions/): a message quotes what the user wrote, and a
+// newline or carriage return in it split the "one line" in two. ConfigError escapes them.
+TEST(ScenarioLoader, RejectsANameWithANewlineInOneLine) {
+  const auto dir = fresh_dir("name_newline");
+  expect_refused("name_newline", "name: \"bad\\nname\"\nduration_s: 1\n",
+                 (dir / "bad.yaml").string() +
+                     ":1: name: 'bad\\nname': use letters, digits, '_', '-' and '.' only (it names the output folder)");
+}
+
+TEST(ScenarioLoader, RejectsAnOverrideWithACarriageReturnInOneLine) {
+  const auto dir = fresh_dir("set_carriage_return");
+  expect_refused("set_carriage_return", "duration_s: 1\n",
+                 "--set name=a\\rb: name: 'a\\rb': use letters, digits, '_', '-' and '.' only (it names the output folder)",
+                 "--set \"$(printf 'name=a\\rb')\"");
+}
+
 }  // namespace
 }  // namespace trackbench

@@ -1,8 +1,10 @@
-// libFuzzer target for the HIL decoder (TRACKBENCH_FUZZ=ON, clang). Same properties as
-// decoder_random_test.cpp: no crash, no overread (ASan), accepted bytes re-encode identically.
-// Each input is tried as is and with its last 4 bytes replaced by the right CRC, so the fuzzer
-// reaches the payload checks instead of stopping at the CRC every time.
+// The HIL decoder (hil/protocol.h): decode never crashes or reads past the datagram, and whatever
+// it accepts re-encodes to exactly the bytes it was given (the same properties as
+// tests/hil/decoder_random_test.cpp). Each input is tried as is and with its last 4 bytes
+// replaced by the right CRC, so the fuzzer reaches the payload checks instead of stopping at the
+// CRC every time.
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
@@ -17,7 +19,10 @@ void check(const std::uint8_t* data, std::size_t size) {
   if (d.ok()) {
     const Datagram again = encode(d.message.header.sequence, d.message.header.sender_time_s,
                                   d.message.payload);
-    if (again.size != size || std::memcmp(again.data(), data, size) != 0) std::abort();
+    if (again.size != size || std::memcmp(again.data(), data, size) != 0) {
+      std::fprintf(stderr, "fuzz: an accepted datagram of %zu bytes does not re-encode to itself\n", size);
+      std::abort();
+    }
   }
 }
 }  // namespace

@@ -1,0 +1,1 @@
+<robot name="mat"><material name="red"><color rgba="1 0 0 1"/></material><link name="base"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial><visual><geometry><box size="1 1 1"/></geometry><material name="red"/></visual><visual><geometry><box size="1 1 1"/></geometry><material name="undefined_one"/></visual></link></robot>

@@ -1,0 +1,1 @@
+<robot name="n"><link name="base"/></robot>
