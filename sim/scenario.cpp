@@ -1,13 +1,16 @@
 #include "sim/scenario.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cctype>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "controllers/controller.h"
@@ -228,10 +231,46 @@ void refuse_duplicate_keys(const std::string& path, const YAML::Node& n, const s
   }
 }
 
+// Builds nothing: lets a YAML::Parser run over a text to see where its documents start.
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> marks;  // the last two
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (marks.size() == 2) marks.erase(marks.begin());
+    marks.push_back(mark);
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// yaml-cpp 0.7's LoadAll never returns on a ',' at the top level of a sequence or of the
+// document ("," alone, "- 1\n, 2"): the parser reports a document without consuming the ',', and
+// LoadAll collects empty documents until memory runs out (found by fuzz/scenario_set and
+// fuzz/scenario_yaml). Returns the 1-based line of such a ',' (0: none) before LoadAll sees it.
+// Parse errors are left to LoadAll, which reports them the same way.
+int stalled_document_line(std::istream& in) {
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  try {
+    while (parser.HandleNextDocument(starts))
+      if (starts.marks.size() == 2 && starts.marks[0].pos == starts.marks[1].pos) return starts.marks[1].line + 1;
+  } catch (const YAML::Exception&) {
+  }
+  return 0;
+}
+
 YAML::Node load_yaml_file(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw ConfigError(path + ": no such file");
   try {
+    if (std::ifstream in(path, std::ios::binary); in)
+      if (const int line = stalled_document_line(in))
+        throw ConfigError(path + ":" + std::to_string(line) + ": malformed YAML: a ',' outside any [...] or {...}");
     const std::vector<YAML::Node> docs = YAML::LoadAllFromFile(path);
     if (docs.size() > 1)
       throw ConfigError(path + ":" + std::to_string(docs[1].Mark().line + 1) +
@@ -282,6 +321,9 @@ YAML::Node apply_override(const YAML::Node& root, const std::string& path, const
   const std::string text = o.label.empty() ? "--set " + o.path + "=" + o.value : o.label;
   YAML::Node value;
   try {
+    std::istringstream in(o.value);
+    if (stalled_document_line(in))
+      throw ConfigError(text + ": " + o.path + ": malformed YAML value: a ',' outside any [...] or {...}");
     const std::vector<YAML::Node> docs = YAML::LoadAll(o.value);
     if (docs.size() > 1) throw ConfigError(text + ": " + o.path + ": a value must be one YAML document");
     value = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();

@@ -8,4 +8,4 @@ add_test(NAME experiments.stats_script
 set_tests_properties(experiments.stats_script PROPERTIES ENVIRONMENT "TRACKBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 # A real single-node Slurm (as root; scripts/setup installs slurm-wlm and munge).
 add_test(NAME experiments.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:trackbench> ${PROJECT_SOURCE_DIR})
-set_tests_properties(experiments.slurm PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(experiments.slurm PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slurm)

@@ -173,5 +173,40 @@ TEST(ScenarioLoader, RejectsAnOverrideWithACarriageReturnInOneLine) {
                  "--set \"$(printf 'name=a\\rb')\"");
 }
 
+// Found by the scenario fuzzers (fuzz/regressions/*/yaml-cpp-loadall-*): yaml-cpp 0.7's LoadAll
+// never returns on a ',' at the top level (",", "- 1\n, 2") and allocates until memory runs out
+// (23 GB here before the kernel killed it). The loader refuses such a text before LoadAll sees
+// it. Each run has a time limit, and so a bounded memory, in case that guard ever goes.
+testing::CliResult run_cli_bounded(const std::string& args) {
+  const std::string cmd = "timeout 20 " + std::string(TRACKBENCH_EXE) + " " + args + " 2>&1";
+  testing::CliResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(ScenarioLoader, RejectsAStrayCommaAtTheTopLevelInsteadOfExhaustingMemory) {
+  const auto dir = fresh_dir("stray_comma");
+  const std::string path = write_text(dir / "bad.yaml", "- 1\n, 2\n");
+  const auto r = run_cli_bounded("run " + path + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, path + ":2: malformed YAML: a ',' outside any [...] or {...}\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(ScenarioLoader, RejectsAnOverrideOfACommaInsteadOfExhaustingMemory) {
+  const auto dir = fresh_dir("override_comma");
+  const std::string path = write_text(dir / "ok.yaml", "duration_s: 1\n");
+  const auto r = run_cli_bounded("run " + path + " --quiet --out " + (dir / "out").string() + " --set controller.k_rho=,");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "--set controller.k_rho=,: controller.k_rho: malformed YAML value: a ',' outside any [...] or {...}\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace trackbench
