@@ -6,6 +6,17 @@ set(pytest_env
   "TRACKBENCH_BOARD_EMU=$<TARGET_FILE:trackbench-board-emu>"
   "TRACKBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   "PYTHONDONTWRITEBYTECODE=1")
+# Under TRACKBENCH_SANITIZE the extension module needs the ASan runtime, which Debian's python3
+# (not built with it) does not load first: preload gcc's libasan, and libstdc++ with it (python3
+# does not link libstdc++, and ASan's __cxa_throw interceptor then finds no real one: a CHECK
+# failure at the module's first exception). scripts/sanitize, docs/testing.md.
+if(TRACKBENCH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND pytest_env "LD_PRELOAD=${libasan} ${libstdcxx}")
+endif()
 foreach(suite test_module test_env test_cli)
   add_test(NAME python.${suite}
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.py
