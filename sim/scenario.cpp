@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -65,26 +66,10 @@ bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml
 // A run's name is its output folder: letters, digits, '_', '-' and '.' only, and not "." or "..".
 bool folder_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'; }
 
-// A name as it can be printed on one line: control bytes (a NUL, a newline) as \xHH.
-std::string printable(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (std::iscntrl(static_cast<unsigned char>(c))) {
-      static const char* const kHex = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[(static_cast<unsigned char>(c) >> 4) & 0xF];
-      out += kHex[static_cast<unsigned char>(c) & 0xF];
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 // What is wrong with `name` as a folder name ("" when nothing is); `why` follows the rule's text.
 std::string folder_name_problem(const std::string& name, const std::string& why = "") {
   for (char c : name)
-    if (!folder_name_char(c)) return "'" + printable(name) + "': use letters, digits, '_', '-' and '.' only" + why;
+    if (!folder_name_char(c)) return "'" + ConfigError::one_line(name) + "': use letters, digits, '_', '-' and '.' only" + why;
   if (name.empty() || name == "." || name == "..") return "'" + name + "' is not a folder name";
   return "";
 }
@@ -214,7 +199,7 @@ std::string resolve_path(const Source& src, const YAML::Node& node, const std::s
                          const std::string& value) {
   // The system would read "a\0b" as "a": a different file from the one named.
   if (value.find('\0') != std::string::npos)
-    src.fail(node, key_path, "'" + printable(value) + "': a file name cannot hold a NUL byte");
+    src.fail(node, key_path, "'" + ConfigError::one_line(value) + "': a file name cannot hold a NUL byte");
   std::vector<fs::path> candidates;
   const fs::path p(value);
   if (p.is_absolute()) {
@@ -297,6 +282,39 @@ class NodeCounter : public YAML::EventHandler {
   std::size_t nodes_ = 0;
 };
 
+// Builds nothing: lets a YAML::Parser run over a text to see where its documents start.
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> marks;  // the last two
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (marks.size() == 2) marks.erase(marks.begin());
+    marks.push_back(mark);
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// yaml-cpp 0.7's LoadAll never returns on a ',' at the top level of a sequence or of the
+// document ("," alone, "- 1\n, 2"): the parser reports a document without consuming the ',', and
+// LoadAll collects empty documents until memory runs out (found by fuzz/scenario_set and
+// fuzz/scenario_yaml). Returns the 1-based line of such a ',' (0: none) before LoadAll sees it.
+// Parse errors are left to LoadAll, which reports them the same way.
+int stalled_document_line(std::istream& in) {
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  try {
+    while (parser.HandleNextDocument(starts))
+      if (starts.marks.size() == 2 && starts.marks[0].pos == starts.marks[1].pos) return starts.marks[1].line + 1;
+  } catch (const YAML::Exception&) {
+  }
+  return 0;
+}
+
 void refuse_too_many_nodes(const std::string& path, const std::string& text) {
   std::istringstream in(text);
   YAML::Parser parser(in);
@@ -314,6 +332,11 @@ void refuse_too_many_nodes(const std::string& path, const std::string& text) {
 
 std::string read_yaml_text(const std::string& path) {
   std::string text = read_input_file(path, kMaxYamlFileBytes, "a scenario or motor model file");
+  {
+    std::istringstream in(text);
+    if (const int line = stalled_document_line(in))
+      throw ConfigError(path + ":" + std::to_string(line) + ": malformed YAML: a ',' outside any [...] or {...}");
+  }
   try {
     refuse_too_many_nodes(path, text);
   } catch (const YAML::ParserException& e) {
@@ -331,7 +354,9 @@ YAML::Node load_yaml_file(const std::string& path) {
     if (docs.size() > 1)
       throw ConfigError(path + ":" + std::to_string(docs[1].Mark().line + 1) +
                         ": a second YAML document (after ---) would be ignored: one scenario or model per file");
-    const YAML::Node root = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();
+    // A file of comments only (or empty, or cut short before its first key) has no document: a
+    // null node that carries a mark (line 1), so "required key is missing" still says FILE:1.
+    const YAML::Node root = docs.empty() ? YAML::Load("~") : docs.front();
     refuse_duplicate_keys(path, root, "");
     return root;
   } catch (const YAML::ParserException& e) {
@@ -373,6 +398,9 @@ YAML::Node apply_override(const YAML::Node& root, const std::string& path, const
   const std::string text = o.label.empty() ? "--set " + o.path + "=" + o.value : o.label;
   YAML::Node value;
   try {
+    std::istringstream in(o.value);
+    if (stalled_document_line(in))
+      throw ConfigError(text + ": " + o.path + ": malformed YAML value: a ',' outside any [...] or {...}");
     const std::vector<YAML::Node> docs = YAML::LoadAll(o.value);
     if (docs.size() > 1) throw ConfigError(text + ": " + o.path + ": a value must be one YAML document");
     value = docs.empty() ? YAML::Node(YAML::NodeType::Null) : docs.front();

@@ -154,5 +154,65 @@ TEST(ScenarioLoader, CommittedKeyReferenceMatchesTheSchema) {
       << "run: build/apps/trackbench keys > docs/scenario-keys.md";
 }
 
+// Found by the mutation test (tests/mutation): a motor file cut short inside its comment header
+// has no YAML document at all, and the message had no line ("FILE: G: required key is missing").
+TEST(ScenarioLoader, RejectsAMotorFileOfCommentsOnlyNamingLineOne) {
+  const auto dir = fresh_dir("motor_comments_only_model");
+  const std::string motor = write_text(dir / "motor.yaml", "# G: [[0.5]]\n# H: [1]\n");
+  expect_refused("motor_comments_only", "duration_s: 1\nmotor: {model: " + motor + "}\n",
+                 motor + ":1: G: required key is missing");
+}
+
+// Found by the scenario fuzzers (fuzz/regressions/): a message quotes what the user wrote, and a
+// newline or carriage return in it split the "one line" in two. ConfigError escapes them.
+TEST(ScenarioLoader, RejectsANameWithANewlineInOneLine) {
+  const auto dir = fresh_dir("name_newline");
+  expect_refused("name_newline", "name: \"bad\\nname\"\nduration_s: 1\n",
+                 (dir / "bad.yaml").string() +
+                     ":1: name: 'bad\\nname': use letters, digits, '_', '-' and '.' only (it names the output folder)");
+}
+
+TEST(ScenarioLoader, RejectsAnOverrideWithACarriageReturnInOneLine) {
+  const auto dir = fresh_dir("set_carriage_return");
+  expect_refused("set_carriage_return", "duration_s: 1\n",
+                 "--set name=a\\rb: name: 'a\\rb': use letters, digits, '_', '-' and '.' only (it names the output folder)",
+                 "--set \"$(printf 'name=a\\rb')\"");
+}
+
+// Found by the scenario fuzzers (fuzz/regressions/*/yaml-cpp-loadall-*): yaml-cpp 0.7's LoadAll
+// never returns on a ',' at the top level (",", "- 1\n, 2") and allocates until memory runs out
+// (23 GB here before the kernel killed it). The loader refuses such a text before LoadAll sees
+// it. Each run has a time limit, and so a bounded memory, in case that guard ever goes.
+testing::CliResult run_cli_bounded(const std::string& args) {
+  const std::string cmd = "timeout 20 " + std::string(TRACKBENCH_EXE) + " " + args + " 2>&1";
+  testing::CliResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(ScenarioLoader, RejectsAStrayCommaAtTheTopLevelInsteadOfExhaustingMemory) {
+  const auto dir = fresh_dir("stray_comma");
+  const std::string path = write_text(dir / "bad.yaml", "- 1\n, 2\n");
+  const auto r = run_cli_bounded("run " + path + " --quiet --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, path + ":2: malformed YAML: a ',' outside any [...] or {...}\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(ScenarioLoader, RejectsAnOverrideOfACommaInsteadOfExhaustingMemory) {
+  const auto dir = fresh_dir("override_comma");
+  const std::string path = write_text(dir / "ok.yaml", "duration_s: 1\n");
+  const auto r = run_cli_bounded("run " + path + " --quiet --out " + (dir / "out").string() + " --set controller.k_rho=,");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "--set controller.k_rho=,: controller.k_rho: malformed YAML value: a ',' outside any [...] or {...}\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace trackbench
