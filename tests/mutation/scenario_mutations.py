@@ -290,6 +290,16 @@ def shipped_files(source):
     return files
 
 
+def runs_hil(text):
+    """Whether a shipped file talks to a board: a top-level hil: section whose mode is not off
+    (scenarios/hil/ and the identification scenario that runs the plant on the board)."""
+    section = re.search(r"^hil:(.*(?:\n[ \t]+.*)*)", text, re.M)
+    if not section:
+        return False
+    mode = re.search(r"\bmode:\s*([A-Za-z_]+)", section.group(1))
+    return bool(mode) and mode.group(1) != "off"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trackbench", required=True)
@@ -324,7 +334,7 @@ def main():
             "name": os.path.basename(f),
             "folder": os.path.join(args.work, "case_%04d" % len(cases)),
             "is_motor": is_motor,
-            "is_hil": rel.startswith("scenarios/hil/"),
+            "is_hil": runs_hil(texts[f]),
             "duration_mutated": not is_motor and what.split(" ")[0] in OVERRIDDEN_KEYS,
             "entry": None if is_motor else first_entry(text) or (first_entry(texts[f]) if kind == "truncate" else None),
             "port": port,
