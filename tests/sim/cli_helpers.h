@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 namespace trackbench::testing {
@@ -42,10 +42,13 @@ inline CliResult run_cli(const std::string& args, const std::string& env = "") {
 
 // A number of metrics.json ("name": value); NaN for null or a name that is not there.
 inline double json_number(const std::string& json, const std::string& name) {
-  const std::regex re("\"" + name + "\": (null|[-+0-9.eE]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re) || m[1] == "null") return std::nan("");
-  return std::stod(m[1]);
+  const std::size_t at = json.find("\"" + name + "\": ");
+  if (at == std::string::npos) return std::nan("");
+  try {
+    return std::stod(json.substr(at + name.size() + 4));
+  } catch (const std::exception&) {  // null
+    return std::nan("");
+  }
 }
 
 // A fresh folder, removed first if it exists: under the build folder, so that two builds testing
