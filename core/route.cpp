@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/kinematics.h"
 
@@ -73,15 +74,7 @@ class Route final : public Trajectory {
   }
 
   ReferenceSample sample(double t_s) const override {
-    double s = 0.0, v = 0.0;
-    if (t_s >= end_time_s_) {
-      s = length_m_;
-    } else if (t_s > 0.0) {
-      const Phase& ph = phase_at_time(t_s);
-      const double tau = t_s - ph.t0_s;
-      v = std::max(0.0, ph.v0_mps + ph.accel_mps2 * tau);
-      s = std::clamp(ph.s0_m + ph.v0_mps * tau + 0.5 * ph.accel_mps2 * tau * tau, ph.s0_m, ph.s0_m + ph.length_m);
-    }
+    const auto [s, v] = progress_at(t_s);
     const size_t k = piece_at(s);
     const Pose2 at = point_on(pieces_[k], std::clamp(s - piece_start_m_[k], 0.0, pieces_[k].length_m));
     ReferenceSample out;
@@ -156,13 +149,17 @@ class Route final : public Trajectory {
     return phases_[lo];
   }
 
-  double s_at_time(double t_s) const {
-    if (t_s <= 0.0) return 0.0;
-    if (t_s >= end_time_s_) return length_m_;
+  // Arc length [m] and speed [m/s] of the reference at t: at rest at the start before 0 and at the
+  // end after end_time_s_.
+  std::pair<double, double> progress_at(double t_s) const {
+    if (t_s <= 0.0) return {0.0, 0.0};
+    if (t_s >= end_time_s_) return {length_m_, 0.0};
     const Phase& ph = phase_at_time(t_s);
     const double tau = t_s - ph.t0_s;
-    return std::clamp(ph.s0_m + ph.v0_mps * tau + 0.5 * ph.accel_mps2 * tau * tau, ph.s0_m, ph.s0_m + ph.length_m);
+    return {std::clamp(ph.s0_m + ph.v0_mps * tau + 0.5 * ph.accel_mps2 * tau * tau, ph.s0_m, ph.s0_m + ph.length_m),
+            std::max(0.0, ph.v0_mps + ph.accel_mps2 * tau)};
   }
+  double s_at_time(double t_s) const { return progress_at(t_s).first; }
 
   double time_at_arc_length(double s_m) const {
     if (s_m <= 0.0) return 0.0;

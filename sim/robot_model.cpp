@@ -414,10 +414,7 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
       fail(at, "joint '" + jm.name + "': a wheel axis must be the root's lateral (y) axis");
     signs[side] = axis_in_root.y() > 0 ? 1.0 : -1.0;
     const LinkModel& wheel = model.links[jm.child_link];
-    for (const auto& c : wheel.collisions) {
-      if (c.geometry.kind == Geometry::Kind::kCylinder || c.geometry.kind == Geometry::Kind::kSphere)
-        wheel_radius[side] = std::max(wheel_radius[side], c.geometry.radius_m);
-    }
+    wheel_radius[side] = round_collision_radius(wheel);
     if (!(wheel_radius[side] > 0.0))
       fail(at_line(path, wheel.source_line), "link '" + wheel.name + "': a wheel needs a cylinder or sphere collision");
     centre[side] = jm.origin.translation();
