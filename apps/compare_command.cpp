@@ -7,9 +7,11 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "core/error.h"
@@ -98,6 +100,13 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   }
   if (!sweep.key.empty() && std::find(in_sweep.begin(), in_sweep.end(), true) == in_sweep.end())
     throw ConfigError("--sweep " + sweep.key + ": reaches no run");
+  {
+    // A warning is said once, however many runs (a sweep) it applies to.
+    std::set<std::string> said;
+    for (const auto& r : runs)
+      for (const auto& w : r.warnings)
+        if (said.insert(w).second) std::cerr << "trackbench compare: warning: " << w << "\n";
+  }
 
   std::vector<RunResult> results(runs.size());
   std::atomic<std::size_t> next{0};

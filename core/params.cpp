@@ -16,6 +16,7 @@ const char* to_string(ParamType type) {
     case ParamType::kString: return "string";
     case ParamType::kNumberList: return "list of numbers";
     case ParamType::kNumberMatrix: return "list of lists of numbers";
+    case ParamType::kStringList: return "list of names";
   }
   return "?";
 }
@@ -79,6 +80,15 @@ ParamSpec ParamSpec::number_matrix(std::string key, std::optional<NumberMatrix> 
   return s;
 }
 
+ParamSpec ParamSpec::string_list(std::string key, std::optional<StringList> def, std::string doc) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = ParamType::kStringList;
+  if (def) s.default_value = *def;
+  s.doc = std::move(doc);
+  return s;
+}
+
 ParamSpec&& ParamSpec::greater_than(double v) && {
   min = v;
   min_exclusive = true;
@@ -111,6 +121,10 @@ ParamSpec&& ParamSpec::one_of(std::vector<std::string> allowed) && {
 }
 ParamSpec&& ParamSpec::with_length(int n) && {
   length = n;
+  return std::move(*this);
+}
+ParamSpec&& ParamSpec::at_most_names(int n) && {
+  max_length = n;
   return std::move(*this);
 }
 ParamSpec&& ParamSpec::with_shape(int rows, int cols) && {
@@ -176,6 +190,8 @@ std::string ParamSpec::rule_text() const {
       if (!bounds.empty()) out += ", each " + bounds;
       return out;
     }
+    case ParamType::kStringList:
+      return max_length >= 0 ? "at most " + std::to_string(max_length) + " distinct names" : "distinct names";
   }
   return "";
 }
@@ -232,6 +248,17 @@ std::optional<std::string> check_value(const ParamSpec& spec, const ParamValue& 
       }
       return std::nullopt;
     }
+    case ParamType::kStringList: {
+      const auto& names = std::get<StringList>(value);
+      if (spec.max_length >= 0 && static_cast<int>(names.size()) > spec.max_length)
+        return expected(std::to_string(names.size()) + " names");
+      for (size_t i = 0; i < names.size(); ++i) {
+        if (names[i].empty()) return expected("an empty name");
+        for (size_t j = 0; j < i; ++j)
+          if (names[j] == names[i]) return expected("'" + names[i] + "' twice");
+      }
+      return std::nullopt;
+    }
   }
   return std::nullopt;
 }
@@ -250,6 +277,11 @@ std::string format_value(const ParamValue& value) {
     std::string operator()(const NumberMatrix& m) const {
       std::string out = "[";
       for (size_t i = 0; i < m.size(); ++i) out += (i ? ", " : "") + (*this)(m[i]);
+      return out + "]";
+    }
+    std::string operator()(const StringList& v) const {
+      std::string out = "[";
+      for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + v[i];
       return out + "]";
     }
   };
@@ -271,6 +303,7 @@ const NumberList& ParamSet::number_list(const std::string& key) const {
 const NumberMatrix& ParamSet::number_matrix(const std::string& key) const {
   return std::get<NumberMatrix>(at(key));
 }
+const StringList& ParamSet::string_list(const std::string& key) const { return std::get<StringList>(at(key)); }
 
 ParamSet defaults_of(const std::vector<ParamSpec>& specs) {
   ParamSet set;

@@ -14,11 +14,12 @@
 
 namespace trackbench {
 
-enum class ParamType { kNumber, kInteger, kBool, kString, kNumberList, kNumberMatrix };
+enum class ParamType { kNumber, kInteger, kBool, kString, kNumberList, kNumberMatrix, kStringList };
 
 using NumberList = std::vector<double>;
 using NumberMatrix = std::vector<std::vector<double>>;
-using ParamValue = std::variant<double, std::int64_t, bool, std::string, NumberList, NumberMatrix>;
+using StringList = std::vector<std::string>;
+using ParamValue = std::variant<double, std::int64_t, bool, std::string, NumberList, NumberMatrix, StringList>;
 
 const char* to_string(ParamType type);
 
@@ -40,6 +41,7 @@ struct ParamSpec {
   bool min_exclusive = false, max_exclusive = false;
   std::vector<std::string> choices;  // allowed strings, empty: any non-empty string
   int length = -1;                   // exact list length / matrix rows, -1: any >= 1
+  int max_length = -1;               // string lists: at most this many names, -1: any
   int row_length = -1;               // exact matrix row length, -1: any >= 1 (all rows equal)
 
   // Fluent construction, so a spec reads as one line in a table of specs.
@@ -49,6 +51,8 @@ struct ParamSpec {
   static ParamSpec string(std::string key, std::optional<std::string> def, std::string doc);
   static ParamSpec number_list(std::string key, std::optional<NumberList> def, std::string unit, std::string doc);
   static ParamSpec number_matrix(std::string key, std::optional<NumberMatrix> def, std::string unit, std::string doc);
+  // Names (links, folders): each non-empty and distinct; the list may be empty ("none").
+  static ParamSpec string_list(std::string key, std::optional<StringList> def, std::string doc);
   ParamSpec&& greater_than(double v) &&;
   ParamSpec&& at_least(double v) &&;
   ParamSpec&& less_than(double v) &&;
@@ -57,6 +61,7 @@ struct ParamSpec {
   // A position (or each element of one): in [-kMaxWorldCoordinate_m, kMaxWorldCoordinate_m].
   ParamSpec&& world_coordinate() &&;
   ParamSpec&& with_length(int n) &&;
+  ParamSpec&& at_most_names(int n) &&;
   ParamSpec&& with_shape(int rows, int cols) &&;
   ParamSpec&& optional_key() &&;
 
@@ -83,6 +88,7 @@ class ParamSet {
   const std::string& string(const std::string& key) const;
   const NumberList& number_list(const std::string& key) const;
   const NumberMatrix& number_matrix(const std::string& key) const;
+  const StringList& string_list(const std::string& key) const;
   const std::map<std::string, ParamValue>& values() const { return values_; }
 
  private:

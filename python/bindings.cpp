@@ -71,6 +71,7 @@ ParamValue from_python(const py::handle& h, ParamType type) {
       return h.cast<std::string>();
     case ParamType::kNumberList: return h.cast<NumberList>();
     case ParamType::kNumberMatrix: return h.cast<NumberMatrix>();
+    case ParamType::kStringList: return h.cast<StringList>();
   }
   throw py::cast_error("unknown parameter type");
 }
@@ -795,7 +796,8 @@ void define_trackbench_module(py::module_& m) {
       .value("boolean", ParamType::kBool)
       .value("string", ParamType::kString)
       .value("number_list", ParamType::kNumberList)
-      .value("number_matrix", ParamType::kNumberMatrix);
+      .value("number_matrix", ParamType::kNumberMatrix)
+      .value("string_list", ParamType::kStringList);
   const auto default_of = [](const ParamSpec& s) -> py::object { return s.default_value ? to_python(*s.default_value) : py::none(); };
   py::class_<ParamSpec>(m, "Param",
                         "a scenario key of a controller: type, unit, default (None: required), rule and doc, "

@@ -430,6 +430,7 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
   w.right_sign = signs[1];
   w.geometry.wheel_radius_m = wheel_radius[0];
   w.geometry.half_track_m = (centre[0] - centre[1]).norm() / 2.0;
+  w.axle_midpoint = ((centre[0] + centre[1]) / 2.0).head<2>();
   return w;
 }
 
@@ -460,24 +461,77 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
   return ya > yb ? std::make_pair(a.name, b.name) : std::make_pair(b.name, a.name);
 }
 
-std::string detect_caster_link(const RobotModel& model, const WheelJoints& wheels) {
-  std::vector<std::string> found;
-  for (int i = 1; i < static_cast<int>(model.links.size()); ++i) {
-    if (i == model.joints[wheels.left_joint].child_link || i == model.joints[wheels.right_joint].child_link) continue;
-    for (const auto& c : model.links[i].collisions)
-      if (c.geometry.kind == Geometry::Kind::kSphere) {
-        found.push_back(model.links[i].name);
-        break;
-      }
-  }
-  if (found.size() > 1) {
+namespace {
+
+bool is_rotary(const JointModel& j) {
+  return j.kind == JointModel::Kind::kContinuous || j.kind == JointModel::Kind::kRevolute;
+}
+
+// A link's frame in the root frame with every joint at zero.
+Eigen::Isometry3d link_in_root(const RobotModel& model, int link) {
+  Eigen::Isometry3d tf = Eigen::Isometry3d::Identity();
+  for (int l = link; model.links[l].parent_joint >= 0; l = model.joints[model.links[l].parent_joint].parent_link)
+    tf = model.joints[model.links[l].parent_joint].origin * tf;
+  return tf;
+}
+
+// A joint's axis in the root frame with every joint at zero.
+Eigen::Vector3d axis_in_root(const RobotModel& model, const JointModel& joint) {
+  return (link_in_root(model, joint.parent_link).linear() * joint.origin.linear() * joint.axis).normalized();
+}
+
+bool has_sphere(const LinkModel& link) {
+  for (const auto& c : link.collisions)
+    if (c.geometry.kind == Geometry::Kind::kSphere) return true;
+  return false;
+}
+
+// The swivel joint above `link` when `link` is a swivel caster's wheel, else -1: a round wheel on
+// a rotary joint about a horizontal axis, from a link on a rotary joint about the vertical axis.
+int swivel_joint_of(const RobotModel& model, int link) {
+  const int wheel_joint = model.links[link].parent_joint;
+  if (wheel_joint < 0 || !(round_collision_radius(model.links[link]) > 0.0)) return -1;
+  const JointModel& wj = model.joints[wheel_joint];
+  if (!is_rotary(wj) || std::abs(axis_in_root(model, wj).z()) > 1e-6) return -1;
+  const int swivel = model.links[wj.parent_link].parent_joint;
+  if (swivel < 0 || !is_rotary(model.joints[swivel])) return -1;
+  if (std::abs(std::abs(axis_in_root(model, model.joints[swivel]).z()) - 1.0) > 1e-6) return -1;
+  return swivel;
+}
+
+bool is_wheel_link(const WheelJoints& wheels, const RobotModel& model, int link) {
+  return link == model.joints[wheels.left_joint].child_link || link == model.joints[wheels.right_joint].child_link;
+}
+
+}  // namespace
+
+std::vector<Caster> detect_casters(const RobotModel& model, const WheelJoints& wheels) {
+  std::vector<Caster> found;
+  for (int i = 1; i < static_cast<int>(model.links.size()); ++i)
+    if (!is_wheel_link(wheels, model, i))
+      if (const int swivel = swivel_joint_of(model, i); swivel >= 0) found.push_back({Caster::Kind::kSwivel, i, swivel});
+  for (int i = 1; i < static_cast<int>(model.links.size()); ++i)
+    if (!is_wheel_link(wheels, model, i) && swivel_joint_of(model, i) < 0 && has_sphere(model.links[i]))
+      found.push_back({Caster::Kind::kBall, i, -1});
+  if (found.size() > 2) {
     std::string names;
-    for (const auto& n : found) names += (names.empty() ? "'" : ", '") + n + "'";
-    fail(model.source_path, "cannot tell the caster: " + std::to_string(found.size()) +
-                                " links have a sphere collision: " + names +
-                                "; name the one with robot.caster_link ('none' for no caster)");
+    for (const auto& c : found) names += (names.empty() ? "'" : ", '") + model.links[c.link].name + "'";
+    fail(model.source_path, "cannot tell the casters: " + std::to_string(found.size()) +
+                                " links look like one (a sphere collision, or a wheel on a vertical swivel): " +
+                                names + "; name them with robot.caster_links ([] for none)");
   }
-  return found.empty() ? std::string() : found[0];
+  return found;
+}
+
+Caster caster_named(const RobotModel& model, const WheelJoints& wheels, const std::string& link_name) {
+  const int link = model.find_link(link_name);
+  if (link < 0) fail(model.source_path, "no link named '" + link_name + "'");
+  const std::string at = at_line(model.source_path, model.links[link].source_line);
+  if (link == 0) fail(at, "link '" + link_name + "' is the root, not a caster");
+  if (is_wheel_link(wheels, model, link)) fail(at, "link '" + link_name + "' is a driven wheel, not a caster");
+  if (model.links[link].collisions.empty()) fail(at, "link '" + link_name + "' has no collision to touch the ground");
+  const int swivel = swivel_joint_of(model, link);
+  return swivel >= 0 ? Caster{Caster::Kind::kSwivel, link, swivel} : Caster{Caster::Kind::kBall, link, -1};
 }
 
 double round_collision_radius(const LinkModel& link) {

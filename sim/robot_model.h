@@ -90,6 +90,9 @@ struct WheelJoints {
   // +1 when the joint axis is +y of the root (positive joint speed drives forward), -1 for -y.
   double left_sign = 1.0, right_sign = 1.0;
   DiffDriveGeometry geometry;
+  // The point the kinematics describe, in the root frame's x-y: the midpoint of the two wheel
+  // joints' origins. The robot's pose is this point's (a URDF's root frame need not be on the axle).
+  Eigen::Vector2d axle_midpoint = Eigen::Vector2d::Zero();
 };
 WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
                         const std::string& right_joint);
@@ -100,10 +103,24 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
 // ConfigError saying what was found (none, one, or which three or more) otherwise.
 std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model);
 
-// The caster of a URDF whose scenario does not name one: the one link other than the root and the
-// wheels with a sphere collision; empty when there is none. Throws ConfigError naming them when
-// there are several (the physics gives one link the caster's friction).
-std::string detect_caster_link(const RobotModel& model, const WheelJoints& wheels);
+// A caster: a link besides the root and the wheels that carries the chassis on the ground.
+// - kBall: a link with a sphere collision (a ball or a low-friction skid), any joint;
+// - kSwivel: a wheel with a round collision on a continuous or revolute joint about a horizontal
+//   axis, whose link hangs from a continuous or revolute joint about the root's vertical axis (the
+//   swivel, with the wheel's axle off it so the wheel trails).
+struct Caster {
+  enum class Kind { kBall, kSwivel };
+  Kind kind = Kind::kBall;
+  int link = -1;          // the link that touches the ground
+  int swivel_joint = -1;  // kSwivel: the vertical joint
+};
+// The casters of a URDF whose scenario does not name them: swivel casters first found by their
+// joints, then ball casters (the other links with a sphere collision). None, one or two; throws
+// ConfigError naming them when there are more (name them with robot.caster_links).
+std::vector<Caster> detect_casters(const RobotModel& model, const WheelJoints& wheels);
+// The caster named `link_name`: a swivel caster when its joints say so (as above), else a ball.
+// Throws ConfigError when there is no such link, it is the root or a wheel, or it has no collision.
+Caster caster_named(const RobotModel& model, const WheelJoints& wheels, const std::string& link_name);
 
 // The robot as it really is when it differs from its URDF (scenario `plant:`). Returns a copy of
 // `model` where

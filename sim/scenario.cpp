@@ -136,6 +136,18 @@ std::optional<ParamValue> convert(const YAML::Node& n, const ParamSpec& spec, st
       }
       return ParamValue(m);
     }
+    case ParamType::kStringList: {
+      if (!n.IsSequence()) break;
+      StringList names;
+      for (const auto& e : n) {
+        if (!e.IsScalar()) {
+          error = expected + "an element " + describe(e);
+          return std::nullopt;
+        }
+        names.push_back(e.Scalar());
+      }
+      return ParamValue(names);
+    }
   }
   error = expected + describe(n);
   return std::nullopt;
@@ -434,6 +446,10 @@ void emit_value(YAML::Emitter& out, const ParamValue& v) {
       for (double x : row) out << format_value(x);
       out << YAML::EndSeq;
     }
+    out << YAML::EndSeq;
+  } else if (const auto* names = std::get_if<StringList>(&v)) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (const auto& name : *names) out << YAML::DoubleQuoted << name;
     out << YAML::EndSeq;
   } else if (const auto* s = std::get_if<std::string>(&v)) {
     out << YAML::DoubleQuoted << *s;
@@ -920,18 +936,64 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     src.fail(robot_key("left_wheel_joint").IsDefined() ? robot_key("left_wheel_joint") : robot_node,
              "robot.left_wheel_joint", e.what());
   }
-  if (!robot.has("caster_link")) {
+  if (robot.has("axle_midpoint")) {
+    const NumberList& at = robot.number_list("axle_midpoint");
+    sc.wheels.axle_midpoint = Eigen::Vector2d(at[0], at[1]);
+  } else {
+    robot.set("axle_midpoint", NumberList{sc.wheels.axle_midpoint.x(), sc.wheels.axle_midpoint.y()});
+    resolved_notes["robot.axle_midpoint"] = "found in the URDF: the midpoint of the wheel joints";
+  }
+  if (!robot.has("caster_links")) {
     try {
-      const std::string found = detect_caster_link(sc.robot, sc.wheels);
-      robot.set("caster_link", found.empty() ? std::string("none") : found);
-      resolved_notes["robot.caster_link"] = found.empty() ? "no caster found in the URDF" : "found in the URDF";
+      StringList found;
+      for (const Caster& c : detect_casters(sc.robot, sc.wheels)) found.push_back(sc.robot.links[c.link].name);
+      robot.set("caster_links", found);
+      resolved_notes["robot.caster_links"] = found.empty() ? "no caster found in the URDF" : "found in the URDF";
     } catch (const ConfigError& e) {
-      src.fail(robot_node.IsDefined() ? robot_node : root, "robot.caster_link", e.what());
+      src.fail(robot_node.IsDefined() ? robot_node : root, "robot.caster_links", e.what());
     }
   }
-  const std::string caster = robot.string("caster_link");
-  if (caster != "none" && sc.robot.find_link(caster) < 0)
-    src.fail(robot_key("caster_link"), "robot.caster_link", "no link named '" + caster + "' in " + sc.urdf_path);
+  for (const std::string& name : robot.string_list("caster_links")) {
+    try {
+      sc.physics.casters.push_back(caster_named(sc.robot, sc.wheels, name));
+    } catch (const ConfigError& e) {
+      src.fail(robot_key("caster_links"), "robot.caster_links", e.what());
+    }
+  }
+  {
+    // Say which kind each caster is taken for, so a swivel taken for a ball is seen at once.
+    std::string kinds;
+    for (const Caster& c : sc.physics.casters)
+      kinds += (kinds.empty() ? "" : ", ") + sc.robot.links[c.link].name +
+               (c.kind == Caster::Kind::kSwivel ? " (swivel)" : " (ball)");
+    std::string& note = resolved_notes["robot.caster_links"];
+    if (note.empty()) note = "from the scenario";
+    if (!kinds.empty()) note += ": " + kinds;
+  }
+
+  // What the controllers are told of the wheels: the URDF's geometry unless the scenario gives its
+  // own, which is warned about when it differs by more than 1 % and the scenario does not say so.
+  {
+    const DiffDriveGeometry urdf = sc.wheels.geometry;
+    const auto nominal = [&](const char* key, double urdf_value, double scale) {
+      if (!robot.has(key)) {
+        robot.set(key, urdf_value * scale);
+        resolved_notes[std::string("robot.") + key] = "from the URDF";
+        return urdf_value;
+      }
+      const double given = robot.number(key) / scale;
+      resolved_notes[std::string("robot.") + key] = "from the scenario; the URDF's is " + format_value(urdf_value * scale) + " m";
+      if (std::abs(given - urdf_value) > 0.01 * urdf_value && !robot.boolean("nominal_mismatch_intended"))
+        sc.warnings.push_back(src.where(robot_key(key), std::string("robot.") + key) + ": robot." + key + ": " + format_value(given * scale) +
+                              " m differs from the URDF's " + format_value(urdf_value * scale) + " m by " +
+                              format_value(std::round(1000.0 * std::abs(given / urdf_value - 1.0)) / 10.0) +
+                              " %: the controllers are given the scenario's, the physics uses the URDF's "
+                              "(set robot.nominal_mismatch_intended: true if that is meant)");
+      return given;
+    };
+    sc.wheels.geometry.wheel_radius_m = nominal("nominal_wheel_radius_m", urdf.wheel_radius_m, 1.0);
+    sc.wheels.geometry.half_track_m = nominal("nominal_track_m", urdf.half_track_m, 2.0);
+  }
 
   // Motor: the model file, then the scenario's overrides, then the whole model checked.
   const ParamSet& motor = fixed["motor"];
@@ -1020,7 +1082,6 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.physics.max_wheel_torque_Nm = wheel_limit(fixed["motor"], "max_torque_Nm", &JointModel::effort_limit, "effort", 2.0);
   sc.max_wheel_speed_radps =
       wheel_limit(fixed["control"], "max_wheel_speed_radps", &JointModel::velocity_limit, "velocity", 30.0);
-  sc.physics.caster_link = caster == "none" ? "" : caster;
 
   // Model-based designs (the LQR gains) are solved here, once, so that an impossible design is a
   // load error with the section's line rather than a failure mid-run.
@@ -1173,7 +1234,9 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
-  sc.resolved_yaml = std::string(out.c_str()) + "\n";
+  std::string warnings;
+  for (const auto& w : sc.warnings) warnings += "# warning: " + w + "\n";
+  sc.resolved_yaml = warnings + out.c_str() + "\n";
   return sc;
 }
 

@@ -49,6 +49,9 @@ struct Scenario {
   std::string description;
   std::uint64_t seed = 1;
   double duration_s = 0.0;
+  // Things the loader found suspicious but runnable, one line each ("FILE:LINE: key: message");
+  // the commands print them and scenario.resolved.yaml keeps them.
+  std::vector<std::string> warnings;
   std::vector<std::string> plugins;  // absolute paths of the plugin files it loaded (`plugins:`)
 
   std::string urdf_path;  // absolute

@@ -69,11 +69,40 @@ std::vector<SectionSpec> build_schema() {
                                      "continuous joint of the right wheel; found in the URDF with the left one "
                                      "when not given")
                        .optional_key(),
-                   ParamSpec::string("caster_link", std::nullopt,
-                                     "link that gets physics.caster_friction ('none' for no caster); when not "
-                                     "given, the one link besides the root and the wheels with a sphere "
-                                     "collision, or none")
+                   ParamSpec::string_list("caster_links", std::nullopt,
+                                          "links besides the wheels that carry the chassis ([] for none): a "
+                                          "ball caster (any link with a sphere collision) gets "
+                                          "physics.caster_friction; a swivel caster (a wheel on a horizontal "
+                                          "joint below a vertical one) rolls with physics.wheel_friction. When "
+                                          "not given, found in the URDF: swivel casters by their joints, then "
+                                          "links with a sphere collision")
+                       .at_most_names(2)
                        .optional_key(),
+                   ParamSpec::number_list("axle_midpoint", std::nullopt, "m",
+                                          "[x, y] in the root link's frame: the point whose pose the "
+                                          "controllers observe, the metrics measure and initial_pose places; "
+                                          "when not given, the midpoint of the wheel joints' origins")
+                       .with_length(2)
+                       .at_least(-10)
+                       .at_most(10)
+                       .optional_key(),
+                   ParamSpec::number("nominal_wheel_radius_m", std::nullopt, "m",
+                                     "the wheel radius the controllers, the wheel-speed conversion and the "
+                                     "odometry are given (the physics always uses the URDF's); when not given, "
+                                     "the URDF's")
+                       .greater_than(0)
+                       .at_most(10)
+                       .optional_key(),
+                   ParamSpec::number("nominal_track_m", std::nullopt, "m",
+                                     "the distance between the wheels the controllers and the odometry are "
+                                     "given; when not given, the URDF's")
+                       .greater_than(0)
+                       .at_most(20)
+                       .optional_key(),
+                   ParamSpec::boolean("nominal_mismatch_intended", false,
+                                      "a nominal wheel radius or track more than 1 % from the URDF's is warned "
+                                      "about at load (a typo there biases every result); true says the "
+                                      "mismatch is the point (a mis-calibrated controller)"),
                },
                "", "", {}, {}, {}, {}});
 

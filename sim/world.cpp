@@ -7,6 +7,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/kinematics.h"
@@ -164,9 +165,11 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   const JointModel& left_joint = model.joints[wheels.left_joint];
   const Eigen::Vector3d wheel_centre = left_joint.origin.translation();
   Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
-  root.translation() =
-      Eigen::Vector3d(start.x, start.y, round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z());
   root.linear() = Eigen::AngleAxisd(start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d axle_in_root(wheels.axle_midpoint.x(), wheels.axle_midpoint.y(), 0.0);
+  root.translation() =
+      Eigen::Vector3d(start.x, start.y, round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z()) -
+      root.linear() * axle_in_root;
   m.body->setBaseWorldTransform(bt(Eigen::Isometry3d(root * inertia[0].frame)));
   m.world->addMultiBody(m.body.get());
 
@@ -179,8 +182,12 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   for (int li = 0; li <= n_links; ++li) {
     const LinkModel& link = model.links[li];
     const bool is_wheel = li == left_wheel_link || li == right_wheel_link;
+    const auto caster = std::find_if(settings.casters.begin(), settings.casters.end(),
+                                     [li](const Caster& c) { return c.link == li; });
+    const bool is_ball_caster = caster != settings.casters.end() && caster->kind == Caster::Kind::kBall;
+    const bool is_swivel_wheel = caster != settings.casters.end() && caster->kind == Caster::Kind::kSwivel;
     std::vector<CollisionElement> elements = link.collisions;
-    if (is_wheel && settings.wheel_sphere_collision) {
+    if ((is_wheel || is_swivel_wheel) && settings.wheel_sphere_collision) {
       // A cylinder on a plane touches at one point of one rim edge chosen by round-off, so the
       // contact wanders across the tyre width and the spin centre wobbles by centimetres
       // (toolchain-notes, docs/physics.md). A sphere of the wheel radius touches exactly below
@@ -200,8 +207,8 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
     collider->setCollisionShape(compound.get());
     m.shapes.push_back(std::move(compound));
     double friction = settings.body_friction;
-    if (is_wheel) friction = settings.wheel_friction;
-    if (!settings.caster_link.empty() && link.name == settings.caster_link) friction = settings.caster_friction;
+    if (is_wheel || is_swivel_wheel) friction = settings.wheel_friction;
+    if (is_ball_caster) friction = settings.caster_friction;
     collider->setFriction(friction);
     // Rolling and spinning friction stay 0: rolling resistance belongs in the motor model.
     collider->setRollingFriction(0.0);
@@ -256,7 +263,9 @@ Eigen::Isometry3d World::root_transform() const {
 Pose2 World::pose() const {
   const Eigen::Isometry3d root = root_transform();
   const Eigen::Matrix3d& R = root.linear();
-  return Pose2{root.translation().x(), root.translation().y(), std::atan2(R(1, 0), R(0, 0))};
+  const Eigen::Vector3d axle =
+      root * Eigen::Vector3d(impl_->wheels.axle_midpoint.x(), impl_->wheels.axle_midpoint.y(), 0.0);
+  return Pose2{axle.x(), axle.y(), std::atan2(R(1, 0), R(0, 0))};
 }
 
 WheelSpeeds World::wheel_speeds() const {

@@ -24,12 +24,15 @@ struct PhysicsSettings {
   double body_friction = 0.5;  // every other link (the chassis, should it touch the ground)
   bool wheel_sphere_collision = true;  // replace the wheel collision by a sphere of its radius
   double max_wheel_torque_Nm = 2.0;    // the joint velocity motor's torque limit
-  std::string caster_link = "caster";  // gets caster_friction; empty for none
+  // Ball casters get caster_friction (a free ball barely drags); a swivel caster's wheel rolls, so
+  // it gets wheel_friction and, with wheel_sphere_collision, a sphere of its radius.
+  std::vector<Caster> casters;
 };
 
 class World {
  public:
-  // Places the robot with its axle midpoint at `start` and its wheels on the ground, at rest.
+  // Places the robot with its axle midpoint (wheels.axle_midpoint) at `start` and its wheels on
+  // the ground, at rest.
   World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSettings& settings,
         const Pose2& start);
   ~World();
@@ -46,7 +49,7 @@ class World {
   int step();
 
   double time_s() const { return time_s_; }
-  // Planar pose of the root link's frame (the axle midpoint for diffbot).
+  // Planar pose of the axle midpoint, heading of the root link's x axis.
   Pose2 pose() const;
   // Height of the root frame above the ground and its roll and pitch [m, rad], for sanity checks.
   Eigen::Isometry3d root_transform() const;

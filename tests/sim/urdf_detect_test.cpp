@@ -4,7 +4,11 @@
 // models/diffbot.urdf, with joint and link names of another convention.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_helpers.h"
 
@@ -57,7 +61,9 @@ std::string small_robot(int casters = 1, const std::string& extra = "") {
       "  </link>\n" +
       wheel_link("wheel_left_link") + wheel_link("wheel_right_link") +
       wheel_joint("wheel_left_joint", "wheel_left_link", 0.08) + wheel_joint("wheel_right_joint", "wheel_right_link", -0.08);
-  for (int i = 0; i < casters; ++i) urdf += caster(i == 0 ? "caster_back_link" : "caster_front_link", i == 0 ? -0.11 : 0.05);
+  const char* names[] = {"caster_back_link", "caster_front_link", "caster_2_link"};
+  const double xs[] = {-0.11, 0.05, -0.05};
+  for (int i = 0; i < casters; ++i) urdf += caster(names[i], xs[i]);
   return urdf + extra + "</robot>\n";
 }
 
@@ -70,7 +76,12 @@ TEST(UrdfDetect, ASmallRobotOfOtherNamesTracksTheFigureEightWithNoKeyDescribingI
   const std::string resolved = read_text(dir / "out" / "scenario.resolved.yaml");
   EXPECT_NE(resolved.find("  left_wheel_joint: \"wheel_left_joint\"  # found in the URDF\n"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("  right_wheel_joint: \"wheel_right_joint\"  # found in the URDF\n"), std::string::npos);
-  EXPECT_NE(resolved.find("  caster_link: \"caster_back_link\"  # found in the URDF\n"), std::string::npos);
+  EXPECT_NE(resolved.find("  caster_links: [\"caster_back_link\"]  # found in the URDF: caster_back_link (ball)\n"),
+            std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("  axle_midpoint: [0, 0]  # found in the URDF: the midpoint of the wheel joints\n"),
+            std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("  nominal_wheel_radius_m: 0.033  # from the URDF\n"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("  nominal_track_m: 0.16  # from the URDF\n"), std::string::npos) << resolved;
   // After the 0.1 m start offset is taken up (10 s), Kanayama holds the 2 m by 1 m figure eight
   // within 1 cm with this robot's r = 0.033 m and b = 0.08 m, read from its URDF (measured 2.4 mm).
   const std::string metrics = read_text(dir / "out" / "metrics.json");
@@ -78,7 +89,7 @@ TEST(UrdfDetect, ASmallRobotOfOtherNamesTracksTheFigureEightWithNoKeyDescribingI
   EXPECT_LT(json_number(metrics, "window_max_error_norm_m"), 0.02) << metrics;
 }
 
-TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrTwoCastersAreOneLineErrorsThatSayWhatToSet) {
+TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrThreeCastersAreOneLineErrorsThatSayWhatToSet) {
   const auto dir = fresh_dir("urdf_detect_bad");
   const std::string scenario = write_text(dir / "s.yaml", "duration_s: 0.1\nrobot:\n  urdf: robot.urdf\n");
   write_text(dir / "robot.urdf", small_robot());
@@ -106,23 +117,202 @@ TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrTwoCastersAreOneLineErrorsThatSayWh
   EXPECT_EQ(r.output, prefix + "cannot tell the wheels: 3 joints look like one: 'wheel_left_joint', 'wheel_middle_joint', "
                                "'wheel_right_joint'" + hint);
 
-  r = run(small_robot(2));
+  r = run(small_robot(3));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, scenario + ":3: robot.caster_link: " + fs::canonical(dir / "robot.urdf").string() +
-                          ": cannot tell the caster: 2 links have a sphere collision: 'caster_back_link', "
-                          "'caster_front_link'; name the one with robot.caster_link ('none' for no caster)\n");
+  EXPECT_EQ(r.output, scenario + ":3: robot.caster_links: " + fs::canonical(dir / "robot.urdf").string() +
+                          ": cannot tell the casters: 3 links look like one (a sphere collision, or a wheel on a "
+                          "vertical swivel): 'caster_2_link', 'caster_back_link', 'caster_front_link'; name them "
+                          "with robot.caster_links ([] for none)\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
 
   // Naming them is the way out: the keys win over the search.
   write_text(dir / "named.yaml",
              "duration_s: 0.1\nrobot:\n  urdf: robot.urdf\n  left_wheel_joint: wheel_left_joint\n"
-             "  right_wheel_joint: wheel_right_joint\n  caster_link: caster_front_link\n");
-  write_text(dir / "robot.urdf", small_robot(2, wheel_link("wheel_middle_link") +
+             "  right_wheel_joint: wheel_right_joint\n  caster_links: [caster_front_link]\n");
+  write_text(dir / "robot.urdf", small_robot(3, wheel_link("wheel_middle_link") +
                                                    wheel_joint("wheel_middle_joint", "wheel_middle_link", 0.0)));
   r = run_cli("run " + (dir / "named.yaml").string() + " --quiet --out " + (dir / "named").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(read_text(dir / "named" / "scenario.resolved.yaml").find("  caster_link: \"caster_front_link\"\n"),
+  EXPECT_NE(read_text(dir / "named" / "scenario.resolved.yaml")
+                .find("  caster_links: [\"caster_front_link\"]  # from the scenario: caster_front_link (ball)\n"),
             std::string::npos);
+
+  // A named caster that is a wheel, or no link at all, is refused with the key's line.
+  r = run_cli("run " + (dir / "named.yaml").string() + " --quiet --set robot.caster_links=[wheel_left_link] --out " +
+              (dir / "bad").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "--set robot.caster_links=[wheel_left_link]: robot.caster_links: " +
+                          fs::canonical(dir / "robot.urdf").string() +
+                          ":7: link 'wheel_left_link' is a driven wheel, not a caster\n");
+  r = run_cli("run " + (dir / "named.yaml").string() + " --quiet --set robot.caster_links=[a,a] --out " +
+              (dir / "bad").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "--set robot.caster_links=[a,a]: robot.caster_links: expected a list of names (at most 2 "
+                      "distinct names), got 'a' twice\n");
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+// The columns t, x, y of trajectory.csv.
+std::vector<std::array<double, 3>> read_txy(const fs::path& csv) {
+  std::istringstream in(read_text(csv));
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::array<double, 3>> out;
+  while (std::getline(in, line)) {
+    std::array<double, 3> row{};
+    std::istringstream cells(line);
+    std::string cell;
+    for (double& v : row) {
+      std::getline(cells, cell, ',');
+      v = std::stod(cell);
+    }
+    out.push_back(row);
+  }
+  return out;
+}
+
+// A robot whose root frame is not on the axle (here 0.06 m behind it, as with a root at the
+// chassis centre): the pose is the axle midpoint's, found from the wheel joints, so a spin in place
+// stays put. Taking the root frame's pose would draw a circle of 0.06 m radius.
+TEST(UrdfDetect, ThePoseIsTheAxleMidpointsWhereverTheRootFrameIs) {
+  const auto dir = fresh_dir("urdf_detect_axle");
+  std::string urdf = small_robot();
+  for (const char* y : {"0.080000", "-0.080000"}) {
+    const std::string from = std::string("<origin xyz=\"0 ") + y + " 0\"/>";
+    urdf.replace(urdf.find(from), from.size(), std::string("<origin xyz=\"0.06 ") + y + " 0\"/>");
+  }
+  const std::string path = write_text(dir / "offset.urdf", urdf);
+  const auto r = run_cli("run " + kScenarios + "open_loop_spin.yaml --quiet --set duration_s=4 --set robot.urdf=" +
+                         path + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml")
+                .find("  axle_midpoint: [0.06, 0]  # found in the URDF: the midpoint of the wheel joints\n"),
+            std::string::npos);
+  double max_drift = 0.0;
+  for (const auto& [t, x, y] : read_txy(dir / "out" / "trajectory.csv")) max_drift = std::max(max_drift, std::hypot(x, y));
+  // diffbot's bound (physics_kinematics_test); measured 5.5 mm, the chassis' centre of mass being
+  // 0.09 m behind the axle. The root frame's would be 0.12 m.
+  EXPECT_LT(max_drift, 0.01);
+
+  // Telling it the root frame is the tracked point brings the circle back: the key is applied.
+  const auto at_root = run_cli("run " + kScenarios + "open_loop_spin.yaml --quiet --set duration_s=4 --set robot.urdf=" +
+                               path + " --set robot.axle_midpoint=[0,0] --out " + (dir / "root").string());
+  ASSERT_EQ(at_root.exit_code, 0) << at_root.output;
+  double max_radius = 0.0;
+  for (const auto& [t, x, y] : read_txy(dir / "root" / "trajectory.csv")) max_radius = std::max(max_radius, std::hypot(x, y));
+  EXPECT_NEAR(max_radius, 0.12, 0.01);  // the root frame circles the axle at 0.06 m: a diameter of 0.12 m away
+}
+
+// A swivel caster (a wheel on a horizontal joint, trailing below a vertical one) is found by its
+// joints and rolls with the wheels' friction: in a spin in place the swivel turns across the path
+// and the caster rolls, so the wheels need almost no torque once at speed. The same caster welded
+// straight (a fixed swivel) skids sideways with friction mu N at 0.13 m from the axle, and the
+// wheels must push it round: the test tells a swivel that swivels from one that does not.
+std::string swivel_caster(const std::string& swivel_type) {
+  return "  <link name=\"caster_fork_link\">\n"
+         "    <inertial><mass value=\"0.01\"/>"
+         "<inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial>\n"
+         "  </link>\n"
+         "  <joint name=\"caster_swivel_joint\" type=\"" + swivel_type + "\"><parent link=\"base_footprint_link\"/>"
+         "<child link=\"caster_fork_link\"/><origin xyz=\"-0.11 0 -0.005\"/><axis xyz=\"0 0 1\"/></joint>\n"
+         "  <link name=\"caster_wheel_link\">\n"
+         "    <inertial><mass value=\"0.01\"/>"
+         "<inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial>\n"
+         "    <collision><origin rpy=\"1.5707963267948966 0 0\"/>"
+         "<geometry><cylinder radius=\"0.028\" length=\"0.01\"/></geometry></collision>\n"
+         "  </link>\n"
+         "  <joint name=\"caster_wheel_joint\" type=\"continuous\"><parent link=\"caster_fork_link\"/>"
+         "<child link=\"caster_wheel_link\"/><origin xyz=\"-0.02 0 0\"/><axis xyz=\"0 1 0\"/></joint>\n";
+}
+
+TEST(UrdfDetect, ASwivelCasterIsFoundByItsJointsAndSwivels) {
+  const auto dir = fresh_dir("urdf_detect_swivel");
+  struct Spin {
+    double max_drift_m = 0.0, mean_abs_torque_Nm = 0.0;
+  };
+  const auto spin = [&](const std::string& name, const std::string& swivel_type) {
+    const std::string path = write_text(dir / (name + ".urdf"), small_robot(0, swivel_caster(swivel_type)));
+    const auto r = run_cli("run " + kScenarios + "open_loop_spin.yaml --quiet --set duration_s=6 --set robot.urdf=" +
+                           path + " --out " + (dir / name).string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    Spin s;
+    for (const auto& [t, x, y] : read_txy(dir / name / "trajectory.csv")) s.max_drift_m = std::max(s.max_drift_m, std::hypot(x, y));
+    // The wheel torques (the last two columns) over the last 2 s, at speed.
+    std::istringstream in(read_text(dir / name / "trajectory.csv"));
+    std::string line;
+    std::getline(in, line);
+    int n = 0;
+    while (std::getline(in, line)) {
+      if (std::stod(line.substr(0, line.find(','))) < 4.0) continue;
+      const auto last = line.rfind(','), before = line.rfind(',', last - 1);
+      s.mean_abs_torque_Nm += std::abs(std::stod(line.substr(before + 1, last - before - 1))) +
+                              std::abs(std::stod(line.substr(last + 1)));
+      n += 2;
+    }
+    s.mean_abs_torque_Nm /= n;
+    return s;
+  };
+  const Spin swivelling = spin("swivel", "continuous");
+  EXPECT_NE(read_text(dir / "swivel" / "scenario.resolved.yaml")
+                .find("  caster_links: [\"caster_wheel_link\"]  # found in the URDF: caster_wheel_link (swivel)\n"),
+            std::string::npos);
+  EXPECT_LT(swivelling.max_drift_m, 0.01);  // diffbot's bound (physics_kinematics_test)
+  // Measured 0.002 N m swivelling and 0.033 N m welded (about mu N 0.13 m shared by the wheels).
+  EXPECT_LT(swivelling.mean_abs_torque_Nm, 0.01);
+  const Spin welded = spin("welded", "fixed");
+  EXPECT_GT(welded.mean_abs_torque_Nm, 0.02);
+}
+
+// Two ball casters (front and back, as on many small robots) are both found, and the robot drives
+// straight as the kinematics say.
+TEST(UrdfDetect, TwoBallCastersAreBothFoundAndTheRobotDrivesStraight) {
+  const auto dir = fresh_dir("urdf_detect_two_casters");
+  const std::string path = write_text(dir / "two.urdf", small_robot(2));
+  const auto r = run_cli("run " + kScenarios + "open_loop_straight.yaml --quiet --set duration_s=4 --set robot.urdf=" +
+                         path + " --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml")
+                .find("  caster_links: [\"caster_back_link\", \"caster_front_link\"]  # found in the URDF: "
+                      "caster_back_link (ball), caster_front_link (ball)\n"),
+            std::string::npos);
+  const auto rows = read_txy(dir / "out" / "trajectory.csv");
+  // 5 rad/s on wheels of 0.033 m for 4 s, less the motor's start (about 0.45 s of lag at full
+  // speed): the last row's x within 1 % of r w (t - lag) is what diffbot achieves; here the
+  // reference is the same run's straightness: no lateral drift beyond 1 cm.
+  EXPECT_LT(std::abs(rows.back()[2]), 0.01);
+  EXPECT_GT(rows.back()[1], 0.5);
+}
+
+// A controller given another wheel radius than the URDF's (robot.nominal_wheel_radius_m) is
+// warned about once, and the run shows it applied: the wheel-speed commands are computed with the
+// nominal radius, so the robot covers r_urdf / r_nominal of the commanded distance.
+TEST(UrdfDetect, ANominalGeometryOtherThanTheUrdfsIsWarnedAboutAndApplied) {
+  const auto dir = fresh_dir("urdf_detect_nominal");
+  const std::string scenario = write_text(dir / "s.yaml",
+                                          "duration_s: 4\n"
+                                          "robot:\n  nominal_wheel_radius_m: 0.063\n"
+                                          "reference:\n  type: line\n  speed_mps: 0.2\n"
+                                          "controller:\n  name: open_loop\n  mode: twist\n  schedule: [[0, 0.2, 0]]\n");
+  const auto run = [&](const std::string& name, const std::string& sets) {
+    return run_cli("run " + scenario + " --quiet " + sets + " --out " + (dir / name).string());
+  };
+  auto r = run("nominal", "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "trackbench: warning: " + scenario +
+                          ":3: robot.nominal_wheel_radius_m: 0.063 m differs from the URDF's 0.06 m by 5 %: the "
+                          "controllers are given the scenario's, the physics uses the URDF's (set "
+                          "robot.nominal_mismatch_intended: true if that is meant)\n");
+  EXPECT_EQ(read_text(dir / "nominal" / "scenario.resolved.yaml").rfind("# warning: " + scenario + ":3: ", 0), 0u);
+  auto flat = run("urdf", "--set robot.nominal_wheel_radius_m=0.06");
+  ASSERT_EQ(flat.exit_code, 0) << flat.output;
+  EXPECT_EQ(flat.output, "");
+  const double x_nominal = read_txy(dir / "nominal" / "trajectory.csv").back()[1];
+  const double x_urdf = read_txy(dir / "urdf" / "trajectory.csv").back()[1];
+  EXPECT_NEAR(x_nominal / x_urdf, 0.06 / 0.063, 0.002);
+
+  r = run("intended", "--set robot.nominal_mismatch_intended=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "");
 }
 
 }  // namespace
