@@ -115,16 +115,26 @@ class FigureEight final : public Trajectory {
   FigureEightParams p_;
 };
 
-// Periodic cubic spline through (s_i, y_i), i = 0..n-1, closing at s_n = perimeter with y_n = y_0:
-// the second derivatives M_i solve the cyclic system
-//     h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 ((y_{i+1} - y_i) / h_i - (y_i - y_{i-1}) / h_{i-1}).
+// A closed path through waypoints, driven at one constant speed (its length / period_s).
+//
+// Shape: the periodic cubic spline in the chord-length parameter u (C2: its second derivatives
+// M_i solve the cyclic system h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} =
+// 6 ((y_{i+1} - y_i) / h_i - (y_i - y_{i-1}) / h_{i-1})), except along runs of three or more
+// collinear waypoints going straight on: there the tangent at each waypoint of the run is the
+// run's direction, so each segment between two of them is a cubic Hermite with both tangents
+// along its chord, which is the straight chord itself (the spline alone bulges off a straight
+// edge by millimetres). Such a path is C1 with a curvature step where a run ends.
+//
+// Time: the path is re-parametrised by arc length (tabulated by Gauss-Legendre quadrature, and
+// inverted by Newton's method), so the reference speed is constant to rounding, not the chord
+// parameter's rate, which varies along curved segments by a few per cent.
 class Waypoints final : public Trajectory {
  public:
   explicit Waypoints(const WaypointsParams& p) : period_s_(p.period_s) {
     const size_t n = p.points_m.size();
     if (n < 3) throw std::invalid_argument("waypoints: expected at least 3 points, got " + std::to_string(n));
     if (!(p.period_s > 0.0)) throw std::invalid_argument("waypoints: period_s must be > 0");
-    knots_.assign(n + 1, 0.0);
+    std::vector<double> knots(n + 1, 0.0);
     for (size_t i = 0; i < n; ++i) {
       const auto& a = p.points_m[i];
       const auto& b = p.points_m[(i + 1) % n];
@@ -132,76 +142,137 @@ class Waypoints final : public Trajectory {
       if (!(h > 1e-9))
         throw std::invalid_argument("waypoints: points " + std::to_string(i) + " and " +
                                     std::to_string((i + 1) % n) + " coincide");
-      knots_[i + 1] = knots_[i] + h;
-      x_.push_back(a.first);
-      y_.push_back(a.second);
+      knots[i + 1] = knots[i] + h;
+      points_.emplace_back(a.first, a.second);
     }
+    const auto chord = [&](size_t i) { return knots[i + 1] - knots[i]; };
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
     Eigen::MatrixXd rhs(static_cast<Eigen::Index>(n), 2);
     for (size_t i = 0; i < n; ++i) {
       const size_t prev = (i + n - 1) % n, next = (i + 1) % n;
-      const double h_prev = step(prev), h = step(i);
+      const double h_prev = chord(prev), h = chord(i);
       const auto r = static_cast<Eigen::Index>(i);
       A(r, static_cast<Eigen::Index>(prev)) += h_prev;
       A(r, r) += 2.0 * (h_prev + h);
       A(r, static_cast<Eigen::Index>(next)) += h;
-      rhs(r, 0) = 6.0 * ((x_[next] - x_[i]) / h - (x_[i] - x_[prev]) / h_prev);
-      rhs(r, 1) = 6.0 * ((y_[next] - y_[i]) / h - (y_[i] - y_[prev]) / h_prev);
+      rhs.row(r) = 6.0 * ((points_[next] - points_[i]) / h - (points_[i] - points_[prev]) / h_prev).transpose();
     }
     // Strictly diagonally dominant, so LU without pivoting trouble; n is small.
     const Eigen::MatrixXd M = A.partialPivLu().solve(rhs);
+    // The spline's tangent d/du at each waypoint, from the segment that starts there.
     for (size_t i = 0; i < n; ++i) {
-      mx_.push_back(M(static_cast<Eigen::Index>(i), 0));
-      my_.push_back(M(static_cast<Eigen::Index>(i), 1));
+      const size_t next = (i + 1) % n;
+      const Eigen::Vector2d m0 = M.row(static_cast<Eigen::Index>(i)).transpose();
+      const Eigen::Vector2d m1 = M.row(static_cast<Eigen::Index>(next)).transpose();
+      tangents_.push_back((points_[next] - points_[i]) / chord(i) - chord(i) * (2.0 * m0 + m1) / 6.0);
     }
-    double min_x = x_[0], max_x = x_[0], min_y = y_[0], max_y = y_[0];
+    // Straight runs: waypoint i is in one when it and a neighbour on each side, or two on one side,
+    // go straight on. A waypoint where two different runs meet is a corner the spline rounds.
+    const auto straight_on = [&](size_t a, size_t b, size_t c) {
+      const Eigen::Vector2d ab = points_[b] - points_[a], bc = points_[c] - points_[b];
+      const double cross = ab.x() * bc.y() - ab.y() * bc.x();
+      return std::abs(cross) <= 1e-9 * ab.norm() * bc.norm() && ab.dot(bc) > 0.0;
+    };
     for (size_t i = 0; i < n; ++i) {
-      min_x = std::min(min_x, x_[i]);
-      max_x = std::max(max_x, x_[i]);
-      min_y = std::min(min_y, y_[i]);
-      max_y = std::max(max_y, y_[i]);
+      const size_t p1 = (i + n - 1) % n, p2 = (i + n - 2) % n, n1 = (i + 1) % n, n2 = (i + 2) % n;
+      const bool through = straight_on(p1, i, n1);
+      const bool run_in = straight_on(p2, p1, i), run_out = straight_on(i, n1, n2);
+      if (through || (run_in != run_out)) {
+        const Eigen::Vector2d along = through || run_in ? points_[i] - points_[p1] : points_[n1] - points_[i];
+        tangents_[i] = along.normalized();
+      }
     }
-    size_m_ = p.size_m > 0.0 ? p.size_m : 0.5 * std::max(max_x - min_x, max_y - min_y);
+    for (size_t i = 0; i < n; ++i) chords_.push_back(chord(i));
+
+    // Arc length: each segment in kPieces pieces of Gauss-Legendre quadrature.
+    arc_at_piece_.push_back(0.0);
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < kPieces; ++k) {
+        const double u0 = chords_[i] * k / kPieces, u1 = chords_[i] * (k + 1) / kPieces;
+        arc_at_piece_.push_back(arc_at_piece_.back() + arc_length(i, u0, u1));
+      }
+    length_m_ = arc_at_piece_.back();
+
+    Eigen::Vector2d lo = points_[0], hi = points_[0];
+    for (const auto& q : points_) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    size_m_ = p.size_m > 0.0 ? p.size_m : 0.5 * (hi - lo).maxCoeff();
   }
 
   ReferenceSample sample(double t_s) const override {
-    const double perimeter = knots_.back();
-    const double rate = perimeter / period_s_;  // ds/dt [m/s]
-    double s = std::fmod(rate * t_s, perimeter);
-    if (s < 0.0) s += perimeter;
-    const size_t n = x_.size();
-    size_t i = static_cast<size_t>(std::upper_bound(knots_.begin(), knots_.end(), s) - knots_.begin());
-    i = std::min(std::max<size_t>(i, 1), n) - 1;
-    const double h = step(i), tau = s - knots_[i];
-    const size_t next = (i + 1) % n;
-    double px, dpx, ddpx, py, dpy, ddpy;
-    eval(x_[i], x_[next], mx_[i], mx_[next], h, tau, px, dpx, ddpx);
-    eval(y_[i], y_[next], my_[i], my_[next], h, tau, py, dpy, ddpy);
+    const double speed = length_m_ / period_s_;
+    double s = std::fmod(speed * t_s, length_m_);
+    if (s < 0.0) s += length_m_;
+    // The piece holding arc length s, then Newton on the segment's parameter u.
+    size_t piece = static_cast<size_t>(std::upper_bound(arc_at_piece_.begin(), arc_at_piece_.end(), s) -
+                                       arc_at_piece_.begin());
+    piece = std::min(std::max<size_t>(piece, 1), arc_at_piece_.size() - 1) - 1;
+    const size_t i = piece / kPieces;
+    const double u0 = chords_[i] * static_cast<double>(piece % kPieces) / kPieces;
+    const double u1 = chords_[i] * static_cast<double>(piece % kPieces + 1) / kPieces;
+    const double want = s - arc_at_piece_[piece];
+    const double piece_arc = arc_at_piece_[piece + 1] - arc_at_piece_[piece];
+    double u = u0 + (u1 - u0) * (piece_arc > 0.0 ? want / piece_arc : 0.0);
+    for (int iter = 0; iter < 8; ++iter) {
+      const double step = (arc_length(i, u0, u) - want) / derivatives(i, u).d1.norm();
+      u = std::clamp(u - step, u0, u1);
+      if (std::abs(step) < 1e-13 * (1.0 + chords_[i])) break;
+    }
+    // Time derivatives: du/dt = v / |p'|, d2u/dt2 = -v^2 (p' . p'') / |p'|^4.
+    const Hermite h = derivatives(i, u);
+    const double norm = h.d1.norm();
+    const double du = speed / norm, ddu = -speed * speed * h.d1.dot(h.d2) / (norm * norm * norm * norm);
+    const Eigen::Vector2d vel = h.d1 * du, acc = h.d2 * du * du + h.d1 * ddu;
     ReferenceSample out;
     out.t = t_s;
-    out.pose.x = px;
-    out.pose.y = py;
-    fill_motion(dpx * rate, dpy * rate, ddpx * rate * rate, ddpy * rate * rate, out);
+    out.pose.x = h.p.x();
+    out.pose.y = h.p.y();
+    fill_motion(vel.x(), vel.y(), acc.x(), acc.y(), out);
     return out;
   }
   double size_m() const override { return size_m_; }
   double path_time_scale_s() const override { return period_s_; }
 
  private:
-  double step(size_t i) const { return knots_[i + 1] - knots_[i]; }
-  // Value and first two derivatives (in s) of the cubic on one segment.
-  static void eval(double y0, double y1, double m0, double m1, double h, double tau, double& y, double& dy,
-                   double& ddy) {
-    const double u = h - tau;
-    const double c0 = y0 / h - m0 * h / 6.0, c1 = y1 / h - m1 * h / 6.0;
-    y = m0 * u * u * u / (6.0 * h) + m1 * tau * tau * tau / (6.0 * h) + c0 * u + c1 * tau;
-    dy = -m0 * u * u / (2.0 * h) + m1 * tau * tau / (2.0 * h) - c0 + c1;
-    ddy = m0 * u / h + m1 * tau / h;
+  static constexpr int kPieces = 16;  // quadrature pieces per segment: below 1e-12 m of arc length
+
+  struct Hermite {
+    Eigen::Vector2d p, d1, d2;  // position and its first two derivatives in u
+  };
+  // The cubic Hermite segment i at u in [0, chord_i], from its end points and tangents.
+  Hermite derivatives(size_t i, double u) const {
+    const size_t next = (i + 1) % points_.size();
+    const double h = chords_[i], x = u / h;
+    const Eigen::Vector2d& p0 = points_[i];
+    const Eigen::Vector2d& p1 = points_[next];
+    const Eigen::Vector2d m0 = tangents_[i] * h, m1 = tangents_[next] * h;  // d/dx = h d/du
+    const double x2 = x * x, x3 = x2 * x;
+    Hermite out;
+    out.p = (2 * x3 - 3 * x2 + 1) * p0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * p1 + (x3 - x2) * m1;
+    out.d1 = ((6 * x2 - 6 * x) * p0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * p1 + (3 * x2 - 2 * x) * m1) / h;
+    out.d2 = ((12 * x - 6) * p0 + (6 * x - 4) * m0 + (-12 * x + 6) * p1 + (6 * x - 2) * m1) / (h * h);
+    return out;
+  }
+  // Arc length of segment i between u = a and u = b (5-point Gauss-Legendre).
+  double arc_length(size_t i, double a, double b) const {
+    static constexpr double kX[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                                     0.9061798459386640};
+    static constexpr double kW[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                                     0.2369268850561891, 0.2369268850561891};
+    const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    double sum = 0.0;
+    for (int k = 0; k < 5; ++k) sum += kW[k] * derivatives(i, mid + half * kX[k]).d1.norm();
+    return sum * half;
   }
 
   double period_s_;
-  std::vector<double> knots_;  // chord-length parameter at each waypoint, then the perimeter
-  std::vector<double> x_, y_, mx_, my_;
+  std::vector<Eigen::Vector2d> points_;
+  std::vector<Eigen::Vector2d> tangents_;  // d/du at each waypoint (unit length along a straight run)
+  std::vector<double> chords_;             // chord length of each segment: its u runs over [0, chord]
+  std::vector<double> arc_at_piece_;       // arc length at the start of each quadrature piece, then the total
+  double length_m_ = 0.0;
   double size_m_ = 1.0;
 };
 
@@ -299,14 +370,15 @@ std::vector<TrajectoryEntry> build_registry() {
       }});
   entries.push_back(TrajectoryEntry{
       "waypoints",
-      "smooth closed path through waypoints (periodic cubic spline), one lap per period",
+      "smooth closed path through waypoints (periodic cubic spline, straight along collinear waypoints), "
+      "one lap per period at constant speed",
       {
           ParamSpec::number_matrix("points",
                                    NumberMatrix{{1.0, 0.0}, {0.4, 0.8}, {-0.6, 0.6}, {-1.0, -0.3}, {0.1, -0.8}},
                                    "m", "waypoints [x, y] in order; the path closes from the last to the first")
               .with_shape(-1, 2)
               .world_coordinate(),
-          ParamSpec::number("period_s", 200.0, "s", "time for one lap; the speed is about perimeter / period")
+          ParamSpec::number("period_s", 200.0, "s", "time for one lap; the speed is the path's length / period")
               .greater_than(0),
           ParamSpec::number("size_m", 0.0, "m",
                             "base of the *_pct metrics; 0 takes half the larger side of the waypoints' "

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "core/kinematics.h"
 #include "core/trajectory.h"
@@ -78,6 +80,75 @@ TEST(Waypoints, RejectsTwoCoincidentConsecutiveWaypoints) {
   WaypointsParams w;
   w.points_m = {{0.0, 0.0}, {1.0, 0.0}};
   EXPECT_THROW(make_waypoints(w), std::invalid_argument);
+}
+
+// A rounded square (side 2 m, corners of radius 0.3 m given by three points each) with a
+// waypoint in the middle of each edge: every edge has three collinear waypoints. The C2 spline
+// alone bowed those edges off the line by 18.4 mm; now each edge is the straight line itself.
+WaypointsParams rounded_square() {
+  WaypointsParams w;
+  const double r = 0.3, c = 1.0 - r, d = r * (1.0 - std::sqrt(0.5));
+  for (int k = 0; k < 4; ++k) {
+    // Corner k (at angle 45 + 90 k degrees), then the middle of the next edge; rotated by 90 k.
+    const std::vector<std::pair<double, double>> local = {{1.0, c}, {1.0 - d, 1.0 - d}, {c, 1.0}, {0.0, 1.0}};
+    for (const auto& [x, y] : local) {
+      const double a = k * M_PI / 2.0;
+      w.points_m.emplace_back(std::cos(a) * x - std::sin(a) * y, std::sin(a) * x + std::cos(a) * y);
+    }
+  }
+  w.period_s = 50.0;
+  return w;
+}
+
+TEST(Waypoints, CollinearWaypointsGiveAStraightEdge) {
+  const auto traj = make_waypoints(rounded_square());
+  // The edge x = 1 runs from (1, -0.7) to (1, 0.7); sample the whole lap and measure how far the
+  // points with |y| < 0.7 that are near x = 1 stray from it.
+  double worst = 0.0;
+  int on_edge = 0;
+  for (double t = 0.0; t < 50.0; t += 0.01) {
+    const ReferenceSample s = traj->sample(t);
+    if (s.pose.x > 0.9 && std::abs(s.pose.y) < 0.7 - 1e-9) {
+      worst = std::max(worst, std::abs(s.pose.x - 1.0));
+      EXPECT_NEAR(s.twist.omega, 0.0, 1e-9) << t;  // no curvature on a straight edge
+      ++on_edge;
+    }
+  }
+  EXPECT_GT(on_edge, 300);  // 1.4 m of the 7.6 m lap at 0.15 m/s: about 9 s, 900 samples
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(Waypoints, TheReferenceSpeedIsTheLengthOverThePeriodEverywhere) {
+  // Along the curves the chord parameter's rate differs from the speed by a few per cent; the
+  // arc-length parametrisation makes it the same everywhere.
+  for (const WaypointsParams& w : {rounded_square(), square_ish()}) {
+    const auto traj = make_waypoints(w);
+    const double v0 = traj->sample(0.0).twist.v;
+    double lowest = v0, highest = v0;
+    const double h = 1e-4;
+    for (double t = 0.05; t < w.period_s; t += w.period_s / 1000.0) {
+      const ReferenceSample s = traj->sample(t);
+      lowest = std::min(lowest, s.twist.v);
+      highest = std::max(highest, s.twist.v);
+      // The pose moves at that speed (central difference of the position).
+      const ReferenceSample a = traj->sample(t - h), b = traj->sample(t + h);
+      EXPECT_NEAR(std::hypot(b.pose.x - a.pose.x, b.pose.y - a.pose.y) / (2 * h), s.twist.v, 1e-6 * s.twist.v) << t;
+    }
+    EXPECT_LT((highest - lowest) / v0, 1e-6);
+  }
+  // The speed times the period is the path's length: measured here independently of the
+  // quadrature, as the sum of 100 000 chords of the lap (their error ~ L (kappa ds)^2 / 24, < 1e-9 m).
+  const auto traj = make_waypoints(rounded_square());
+  double polyline = 0.0;
+  ReferenceSample last = traj->sample(0.0);
+  for (int k = 1; k <= 100000; ++k) {
+    const ReferenceSample s = traj->sample(50.0 * k / 100000.0);
+    polyline += std::hypot(s.pose.x - last.pose.x, s.pose.y - last.pose.y);
+    last = s;
+  }
+  EXPECT_NEAR(traj->sample(1.0).twist.v * 50.0, polyline, 1e-6 * polyline);
+  // And it is nearly the rounded square's: the spline's corners run 1.1 mm inside the circles.
+  EXPECT_NEAR(polyline, 4 * 1.4 + 2 * M_PI * 0.3, 0.01);
 }
 
 TEST(TrajectoryRegistry, CreatesTheNewTrajectoriesWithTheirDefaults) {
