@@ -33,6 +33,15 @@ std::string md_number(double v) {
 // A CSV cell: empty for NaN (a run that never settled), as in trials.csv.
 std::string csv_number(double v) { return std::isnan(v) ? std::string() : number_to_text(v); }
 
+// A CSV text cell (RFC 4180): quoted, with its quotes doubled, when it holds a comma, a quote or a
+// line break (a swept string value can).
+std::string csv_text(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 const double* find_metric(const MetricList& list, const std::string& key) {
   for (const auto& [k, v] : list)
     if (k == key) return &v;
@@ -151,7 +160,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   for (const auto& [k, v] : first) csv += "," + k;
   csv += "\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    csv += runs[i].name;
+    csv += csv_text(runs[i].name);
     for (const auto& [k, v] : results[i].metrics) csv += "," + csv_number(v);
     csv += "\n";
   }
@@ -164,7 +173,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     table += "\n";
     for (std::size_t i = 0; i < runs.size(); ++i) {
       if (!in_sweep[i]) continue;
-      table += base_names[i] + "," + sweep_values[i];
+      table += csv_text(base_names[i]) + "," + csv_text(sweep_values[i]);
       for (const auto& [k, v] : results[i].metrics) table += "," + csv_number(v);
       table += "\n";
     }
@@ -175,10 +184,12 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   std::string json = "{\n  \"name\": " + json_string(title_name) + ",\n  \"description\": " +
                      json_string(title_description) + ",\n  \"runs\": [\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    json += "    {\"name\": \"" + runs[i].name + "\", \"dir\": \"" + runs[i].name + "\", \"controller\": \"" +
-            runs[i].controller.choice + "\", \"inner_loop\": \"" + runs[i].inner_loop.choice + "\", \"metrics\": {";
+    json += "    {\"name\": " + json_string(runs[i].name) + ", \"dir\": " + json_string(runs[i].name) +
+            ", \"controller\": " + json_string(runs[i].controller.choice) +
+            ", \"inner_loop\": " + json_string(runs[i].inner_loop.choice) + ", \"metrics\": {";
     for (std::size_t m = 0; m < results[i].metrics.size(); ++m)
-      json += (m ? ", \"" : "\"") + results[i].metrics[m].first + "\": " + number_to_text(results[i].metrics[m].second);
+      json += (m ? ", " : "") + json_string(results[i].metrics[m].first) + ": " +
+              number_to_text(results[i].metrics[m].second);
     json += std::string("}}") + (i + 1 < runs.size() ? "," : "") + "\n";
   }
   json += "  ]";
@@ -186,9 +197,9 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     json += ",\n  \"paper_reference\": {";
     bool first_run = true;
     for (const auto& [name, values] : paper) {
-      json += std::string(first_run ? "" : ", ") + "\"" + name + "\": {";
+      json += std::string(first_run ? "" : ", ") + json_string(name) + ": {";
       for (std::size_t m = 0; m < values.size(); ++m)
-        json += (m ? ", \"" : "\"") + values[m].first + "\": " + number_to_text(values[m].second);
+        json += (m ? ", " : "") + json_string(values[m].first) + ": " + number_to_text(values[m].second);
       json += "}";
       first_run = false;
     }

@@ -83,6 +83,23 @@ TEST(Compare, SweepRepeatsEveryRunForEachValueAndTabulatesThem) {
   EXPECT_GT(metric("polar,50,"), 2.0 * metric("polar,200,"));
 }
 
+// A swept string value may hold quotes: the run names carrying it stay valid JSON and CSV.
+TEST(Compare, RunNamesWithQuotesAreEscapedInTheJsonAndQuotedInTheCsv) {
+  const auto dir = fresh_dir("compare_quotes");
+  const auto r = run_cli("compare " + kTable1 + " --out " + dir.string() +
+                         " --quiet --no-plots --no-report --set duration_s=1 --sweep 'description=say \"hi\",plain'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = read_text(dir / "comparison.json");
+  EXPECT_NE(json.find("{\"name\": \"polar@say \\\"hi\\\"\", \"dir\": \"polar@say \\\"hi\\\"\""), std::string::npos) << json;
+  const auto parsed = testing::run_shell("python3 -c \"import json,sys; d=json.load(open(sys.argv[1])); "
+                                         "print(','.join(r['name'] for r in d['runs']))\" " + (dir / "comparison.json").string());
+  EXPECT_EQ(parsed.output, "polar@say \"hi\",lqr@say \"hi\",polar@plain,lqr@plain\n");
+  const std::string csv = read_text(dir / "comparison.csv");
+  EXPECT_NE(csv.find("\n\"polar@say \"\"hi\"\"\",0."), std::string::npos) << csv;
+  const std::string sweep = read_text(dir / "sweep.csv");
+  EXPECT_NE(sweep.find("\npolar,\"say \"\"hi\"\"\",0."), std::string::npos) << sweep;
+}
+
 TEST(Compare, RefusesAMalformedSweep) {
   const auto r = run_cli("compare " + kTable1 + " --sweep reference.period_s");
   EXPECT_EQ(r.exit_code, 2);
