@@ -362,6 +362,7 @@ std::vector<Eigen::Vector2d> scene_points(const SceneFrame& frame) {
   pts.insert(pts.end(), frame.reference_path.begin(), frame.reference_path.end());
   pts.insert(pts.end(), frame.driven_path.begin(), frame.driven_path.end());
   for (const auto& p : frame.link_poses) pts.emplace_back(p.translation().head<2>());
+  for (const auto& box : frame.ground.boxes) pts.insert(pts.end(), box.footprint.begin(), box.footprint.end());
   return pts;
 }
 
@@ -444,6 +445,27 @@ struct Renderer::Impl {
     // Orphan and refill: the driver can keep drawing the previous contents meanwhile.
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(t.size() * sizeof(float)), t.data(), GL_STREAM_DRAW);
     glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(t.size() / 3));
+  }
+
+  // The ground's boxes: lit solids (perspective views, depth-tested with the robot), or their
+  // footprints in flat kObstacle on the ground layer (top views: what a plan shows).
+  void draw_ground_boxes(const GroundVisual& ground, const Eigen::Matrix4d& vp) {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    for (const auto& b : ground.boxes) {
+      const Eigen::Affine3d model = b.pose * Eigen::Scaling(b.size);
+      set_uniforms(vp * model.matrix(), model.linear().inverse().transpose(), palette::kObstacle, true);
+      glBindVertexArray(box.vao.get());
+      glDrawElements(GL_TRIANGLES, box.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    glDisable(GL_DEPTH_TEST);
+  }
+  void draw_ground_footprints(const GroundVisual& ground, const Eigen::Matrix4d& ground_vp) {
+    scratch.clear();
+    for (const auto& b : ground.boxes)
+      for (std::size_t i = 1; i + 1 < b.footprint.size(); ++i)  // a fan: the outline is convex
+        for (const auto* p : {&b.footprint[0], &b.footprint[i], &b.footprint[i + 1]}) push(scratch, *p, 0.0);
+    draw_flat(scratch, ground_vp, palette::kObstacle);
   }
 
   const GpuMesh& mesh_of(VisualShape::Kind kind) const {
@@ -554,12 +576,18 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   const Eigen::Vector3f light = Eigen::Vector3f(0.4f, 0.3f, 1.0f).normalized();
   glUniform3f(r.u_light, light.x(), light.y(), light.z());
   const Eigen::Matrix4d vp = camera.view_projection();
+  // The ground layers are drawn at z = 0 and sheared onto the ground's plane: z += gradient . xy
+  // (so a path point keeps its x, y, as the planar pose does).
+  Eigen::Matrix4d onto_ground = Eigen::Matrix4d::Identity();
+  onto_ground(2, 0) = frame.ground.gradient.x();
+  onto_ground(2, 1) = frame.ground.gradient.y();
+  const Eigen::Matrix4d ground_vp = vp * onto_ground;
 
   const double px = camera.orthographic ? 2.0 * camera.half_height_m / height : 0.0;
   LineWidth lw;
   lw.eye = camera.eye;
   lw.metres_per_pixel = px;
-  lw.view_projection = vp;
+  lw.view_projection = ground_vp;
   lw.half_w_px = width / 2.0;
   lw.half_h_px = height / 2.0;
 
@@ -590,7 +618,7 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   Triangles& t = r.scratch;
   t.clear();
   add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
-  r.draw_flat(t, vp, palette::kGround);
+  r.draw_flat(t, ground_vp, palette::kGround);
 
   t.clear();
   // Perspective: lines 1 m apart at ground distance d appear focal * height / d^2 pixels
@@ -625,21 +653,23 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
     const double y = (gy0 + i) * step;
     add_line(t, {grid.lo.x(), y}, {grid.hi.x(), y}, lw, 1.2, 0.004, piece, grid_range);
   }
-  r.draw_flat(t, vp, palette::kGridLine);
+  r.draw_flat(t, ground_vp, palette::kGridLine);
 
   // World axes at the origin, 0.3 m long (REP-103: x red, y green).
   t.clear();
   add_line(t, {0.0, 0.0}, {0.3, 0.0}, lw, 3.0, 0.015, 0.1);
-  r.draw_flat(t, vp, palette::kAxisX);
+  r.draw_flat(t, ground_vp, palette::kAxisX);
   t.clear();
   add_line(t, {0.0, 0.0}, {0.0, 0.3}, lw, 3.0, 0.015, 0.1);
-  r.draw_flat(t, vp, palette::kAxisY);
+  r.draw_flat(t, ground_vp, palette::kAxisY);
+
+  if (camera.orthographic) r.draw_ground_footprints(frame.ground, ground_vp);
 
   // Paths: 3 px wide, and at least 1.5 cm on the ground so they read next to the robot.
   const double path_min_m = camera.orthographic ? 0.0 : 0.015;
   t.clear();
   add_polyline(t, frame.reference_path, lw, 3.0, path_min_m, 0.0);
-  r.draw_flat(t, vp, palette::kReference);
+  r.draw_flat(t, ground_vp, palette::kReference);
   if (options.path_fade_s > 0.0 && frame.driven_t_s.size() == frame.driven_path.size()) {
     // Fading with age: the path cut where its fade level (one of kLevels) changes, oldest
     // first, each piece in kDriven mixed towards the ground by its level. The boundary point
@@ -661,23 +691,23 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
       const float w = 0.75f * static_cast<float>(lv) / kLevels;
       t.clear();
       add_polyline(t, piece_points, lw, 3.0, path_min_m, 0.0);
-      r.draw_flat(t, vp, (1.0f - w) * palette::kDriven + w * palette::kGround);
+      r.draw_flat(t, ground_vp, (1.0f - w) * palette::kDriven + w * palette::kGround);
       i = j;
     }
   } else {
     t.clear();
     add_polyline(t, frame.driven_path, lw, 3.0, path_min_m, 0.0);
-    r.draw_flat(t, vp, palette::kDriven);
+    r.draw_flat(t, ground_vp, palette::kDriven);
   }
 
   const double marker = camera.orthographic ? std::max(30.0 * px, 0.06) : 0.15;
   for (const auto& m : options.markers) {
     t.clear();
     add_arrow(t, m, marker, camera.orthographic ? 2.0 * px : 0.01, 0.0);
-    r.draw_flat(t, vp, Eigen::Vector3f(0.15f, 0.15f, 0.15f));
+    r.draw_flat(t, ground_vp, Eigen::Vector3f(0.15f, 0.15f, 0.15f));
     t.clear();
     add_arrow(t, m, marker, 0.0, 0.0);
-    r.draw_flat(t, vp, m.colour);
+    r.draw_flat(t, ground_vp, m.colour);
   }
 
   if (options.draw_robot) {
@@ -699,6 +729,8 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
     }
     glDisable(GL_DEPTH_TEST);
   }
+
+  if (!camera.orthographic) r.draw_ground_boxes(frame.ground, vp);
 
   if (r.samples > 1) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, r.ms_fbo.get());

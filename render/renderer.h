@@ -28,6 +28,8 @@ inline const Eigen::Vector3f kAxisY{0.15f, 0.70f, 0.20f};      //               
 // The robot's body when its URDF colour is too close to a path's (closer than
 // kRobotMinDistance in RGB, 0-1 per channel): slate, far from every path and marker colour.
 inline const Eigen::Vector3f kRobot{0.30f, 0.32f, 0.36f};
+// Boxes on the floor (ground.boxes): sand, far from the paths, markers and the robot.
+inline const Eigen::Vector3f kObstacle{0.72f, 0.58f, 0.38f};
 inline constexpr float kRobotMinDistance = 0.3f;
 }  // namespace palette
 
@@ -87,7 +89,7 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Points the top view must show for a frame: both paths and the robot's links.
+// Points the top view must show for a frame: both paths, the robot's links and the boxes' footprints.
 std::vector<Eigen::Vector2d> scene_points(const SceneFrame& frame);
 
 }  // namespace trackbench::render

@@ -26,8 +26,20 @@ struct RobotVisual {
   std::vector<VisualShape> shapes;
 };
 
-// One frame: where each link is, and the paths so far. z of path points is ignored (drawn
-// slightly above the ground).
+// The floor, fixed for a run (the scenario's ground:): the plane z = gradient . (x, y) through
+// the world origin, and boxes resting on it. The default is the level floor with nothing on it.
+struct GroundVisual {
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();  // dz/dx, dz/dy of the plane
+  struct Box {
+    Eigen::Vector3d size = Eigen::Vector3d::Ones();          // full extents [m]
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // of its centre, in the world
+    std::vector<Eigen::Vector2d> footprint;                  // outline seen from above, counter-clockwise
+  };
+  std::vector<Box> boxes;
+};
+
+// One frame: where each link is, and the paths so far. z of path points is ignored (drawn on
+// the ground's plane).
 struct SceneFrame {
   double t_s = 0.0;
   std::vector<Eigen::Isometry3d> link_poses;  // world pose of each link of RobotVisual
@@ -36,6 +48,9 @@ struct SceneFrame {
   // [s] when the robot was at each driven_path point (same size, or empty): the frames fade
   // the older part of the path (DrawOptions::path_fade_s).
   std::vector<double> driven_t_s;
+  // The floor: the ground layers (grid, paths, markers) lie on its plane, and its boxes are drawn
+  // as boxes in perspective views and as footprints in top views.
+  GroundVisual ground;
 };
 
 }  // namespace trackbench::render

@@ -12,6 +12,7 @@ trackbench_library(trackbench_sim sim
   waypoint_file.cpp
   simulation.cpp
   world.cpp
+  ground.cpp
 )
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -202,6 +203,11 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     return hil_failed(std::move(why));
   }
   MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s, &sim.trajectory(), metric_options(scenario));
+  // On a slope or among boxes: how far the chassis left the surface (the flat floor's metrics.json
+  // stays as it was).
+  std::optional<ChassisExcursion> excursion;
+  if (sim.bullet() && !scenario.physics.ground.flat())
+    excursion.emplace(scenario.physics.ground, sim.bullet()->world().root_transform());
   Progress progress(options.progress);
   const auto start = std::chrono::steady_clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -232,6 +238,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     }
     hil.annotate(rec);
     metrics.add(rec);
+    if (excursion) excursion->add(sim.bullet()->world().root_transform());
     if (csv) {
       append_row(line, rec);
       csv->stream() << line;
@@ -265,6 +272,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"real_time_factor", result.wall_time_s > 0 ? sim_time / result.wall_time_s : 0.0},
                          {"control_ticks", static_cast<double>(result.ticks)},
                          {"physics_steps", static_cast<double>(sim.bullet() ? sim.bullet()->physics_steps() : 0)}});
+  if (excursion) {
+    const MetricList chassis = excursion->metrics();
+    result.metrics.insert(result.metrics.end(), chassis.begin(), chassis.end());
+  }
   const MetricList link = hil.metrics();  // empty unless hil.mode is not off
   result.metrics.insert(result.metrics.end(), link.begin(), link.end());
 

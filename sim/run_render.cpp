@@ -51,11 +51,20 @@ render::RobotVisual robot_visual(const RobotModel& model) {
   return visual;
 }
 
+render::GroundVisual ground_visual(const Ground& ground) {
+  render::GroundVisual visual;
+  visual.gradient = Eigen::Vector2d(ground.height_at(1.0, 0.0), ground.height_at(0.0, 1.0));
+  for (const auto& box : ground.boxes)
+    visual.boxes.push_back({box.size_m, ground.box_pose(box), ground.box_footprint(box)});
+  return visual;
+}
+
 RunFrames::RunFrames(const Scenario& scenario, const Trajectory& trajectory, const std::string& out_dir)
     : recorder_(std::make_unique<render::RunRecorder>(render::render_settings_from(scenario.render),
                                                       robot_visual(scenario.robot),
                                                       reference_polyline(trajectory, scenario.duration_s), out_dir,
-                                                      scenario.name)) {
+                                                      scenario.name)),
+      ground_(ground_visual(scenario.physics.ground)) {
   driven_.emplace_back(scenario.initial_pose.x, scenario.initial_pose.y);
   driven_t_.push_back(0.0);
 }
@@ -66,6 +75,7 @@ render::SceneFrame RunFrames::frame_of(const Simulation& sim, double t_s) const 
   if (sim.bullet()) frame.link_poses = sim.bullet()->world().link_poses();
   frame.driven_path = driven_;
   frame.driven_t_s = driven_t_;
+  frame.ground = ground_;
   return frame;
 }
 

@@ -29,6 +29,10 @@ class RunFrames {
   std::unique_ptr<render::RunRecorder> recorder_;
   std::vector<Eigen::Vector2d> driven_;
   std::vector<double> driven_t_;  // [s] of each driven_ point
+  render::GroundVisual ground_;   // the scenario's floor, the same in every frame
 };
+
+// The floor as the renderer draws it: the plane's gradient, and each box's pose and footprint.
+render::GroundVisual ground_visual(const Ground& ground);
 
 }  // namespace trackbench

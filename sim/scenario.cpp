@@ -141,23 +141,23 @@ std::optional<ParamValue> convert(const YAML::Node& n, const ParamSpec& spec, st
   return std::nullopt;
 }
 
-std::string known_keys(const std::vector<ParamSpec>& specs, const std::string& extra = "") {
+std::string known_keys(const std::vector<ParamSpec>& specs, const std::vector<std::string>& extra = {}) {
   std::string out;
-  if (!extra.empty()) out = extra;
+  for (const auto& e : extra) out += (out.empty() ? "" : ", ") + e;
   for (const auto& s : specs) out += (out.empty() ? "" : ", ") + s.key;
   return out;
 }
 
-// Validates the keys of one mapping against specs; `skip` is a key handled by the caller.
+// Validates the keys of one mapping against specs; `skip` are keys handled by the caller.
 ParamSet load_keys(const Source& src, const YAML::Node& node, const std::string& prefix,
-                   const std::vector<ParamSpec>& specs, const std::string& skip = "") {
+                   const std::vector<ParamSpec>& specs, const std::vector<std::string>& skip = {}) {
   if (node.IsDefined() && !node.IsNull() && !node.IsMap())
     src.fail(node, prefix.empty() ? "(top level)" : prefix.substr(0, prefix.size() - 1),
              "expected a mapping of keys, got " + describe(node));
   if (node.IsMap()) {
     for (const auto& kv : node) {
       const std::string key = kv.first.Scalar();
-      if (key == skip) continue;
+      if (std::find(skip.begin(), skip.end(), key) != skip.end()) continue;
       bool known = false;
       for (const auto& s : specs) known = known || s.key == key;
       if (!known) src.fail(kv.first, prefix + key, "unknown key (known: " + known_keys(specs, skip) + ")");
@@ -179,6 +179,27 @@ ParamSet load_keys(const Source& src, const YAML::Node& node, const std::string&
     set.set(spec.key, *converted);
   }
   return set;
+}
+
+// A list of mappings (ListSpec): each item's keys validated like a section's, named KEY[i].key in
+// messages; an empty list when the key is left out or null.
+std::vector<ParamSet> load_list(const Source& src, const YAML::Node& section_node, const std::string& prefix,
+                                const ListSpec& list) {
+  const YAML::Node node = child_of(section_node, list.key);
+  const std::string path = prefix + list.key;
+  std::vector<ParamSet> items;
+  if (!node.IsDefined() || node.IsNull()) return items;
+  const std::string keys = "{" + known_keys(list.item_keys) + "}";
+  if (!node.IsSequence()) src.fail(node, path, "expected a list of mappings " + keys + ", got " + describe(node));
+  if (node.size() > list.max_items)
+    src.fail(node, path, "expected at most " + std::to_string(list.max_items) + " items, got " + std::to_string(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const YAML::Node item = node[i];
+    const std::string item_path = path + "[" + std::to_string(i) + "]";
+    if (!item.IsMap()) src.fail(item, item_path, "expected a mapping " + keys + ", got " + describe(item));
+    items.push_back(load_keys(src, item, item_path + ".", list.item_keys));
+  }
+  return items;
 }
 
 // Runs a section's cross-key check; its message starts with the key to blame.
@@ -506,7 +527,7 @@ MotorModelDescription load_motor_description(const std::string& path) {
     }
     form = static_cast<MotorForm>(it - names.begin());
   }
-  const ParamSet set = load_keys(src, root, "", motor_form_specs(form), "form");
+  const ParamSet set = load_keys(src, root, "", motor_form_specs(form), {"form"});
   try {
     return describe_motor(form, set);
   } catch (const std::invalid_argument& e) {
@@ -800,6 +821,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   };
   std::vector<Resolved> resolved_sections;
   std::map<std::string, ParamSet> fixed;
+  std::map<std::string, std::vector<ParamSet>> fixed_lists;  // by full key, "ground.boxes"
   for (const auto& section : schema) {
     const std::string prefix = section.name.empty() ? "" : section.name + ".";
     if (section.name.empty()) {
@@ -825,7 +847,10 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     }
     const YAML::Node node = child_of(root, section.name);
     if (section.selector.empty()) {
-      fixed[section.name] = load_keys(src, node, prefix, section.keys);
+      std::vector<std::string> list_keys;
+      for (const auto& list : section.lists) list_keys.push_back(list.key);
+      fixed[section.name] = load_keys(src, node, prefix, section.keys, list_keys);
+      for (const auto& list : section.lists) fixed_lists[prefix + list.key] = load_list(src, node, prefix, list);
       run_check(src, node, prefix, section.check, fixed[section.name]);
     } else {
       std::string choice = section.default_choice;
@@ -868,7 +893,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
                             "): to replace the whole section, --set '" + section.name + "={" + section.selector +
                             ": " + choice + "}'");
         }
-      ParamSet set = load_keys(src, node, prefix, *keys, section.selector);
+      ParamSet set = load_keys(src, node, prefix, *keys, {section.selector});
       if (section.name == "reference" && choice == "route") read_route_file(src, node, set);
       run_check(src, node, prefix, section.check_for(choice), set);
       SelectedSection picked{choice, set};
@@ -1117,6 +1142,54 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     p.left_motor = motor_for("left", p.motor_gain_scale_left, p.motor_bandwidth_scale_left);
     p.right_motor = motor_for("right", p.motor_gain_scale_right, p.motor_bandwidth_scale_right);
   }
+  // Ground: the plane and the boxes on it, checked against the robot where it starts.
+  {
+    const ParamSet& ground = fixed["ground"];
+    const YAML::Node ground_node = child_of(root, "ground");
+    const YAML::Node boxes_node = child_of(ground_node, "boxes");
+    Ground& g = sc.physics.ground;
+    g.slope_rad = ground.number("slope_rad");
+    g.uphill_heading_rad = ground.number("uphill_heading_rad");
+    for (const ParamSet& item : fixed_lists["ground.boxes"]) {
+      GroundBox box;
+      const NumberList& size = item.number_list("size_m");
+      const NumberList& at = item.number_list("position_m");
+      box.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+      box.position_m = Eigen::Vector2d(at[0], at[1]);
+      box.yaw_rad = item.number("yaw_rad");
+      if (item.has("friction")) box.friction = item.number("friction");
+      g.boxes.push_back(box);
+    }
+    // The first key that makes the ground other than the level, empty floor, for messages.
+    const YAML::Node slope_node = child_of(ground_node, "slope_rad");
+    const bool sloped = !g.level();
+    const YAML::Node feature = sloped ? (slope_node.IsDefined() ? slope_node : ground_node) : boxes_node;
+    const std::string feature_key = sloped ? "ground.slope_rad" : "ground.boxes";
+    if (!g.flat() && sc.plant.model == Scenario::PlantSettings::Model::kKinematic)
+      src.fail(feature, feature_key,
+               "plant.model is kinematic, which has no ground contact: a slope or a box would do nothing (use "
+               "plant.model: bullet)");
+    if (!g.flat() && fixed["hil"].string("mode") == "plant_on_board")
+      src.fail(feature, feature_key, "hil.mode is plant_on_board: the ground is the real robot's floor, not simulated");
+    // A box inside the robot at t = 0 would throw it off at the first step. The robot's
+    // rectangle seen from above is compared as it is on the level (on a slope its projection is
+    // shorter by cos(slope): a conservative test).
+    const Eigen::AlignedBox2d reach = robot_footprint(sc.plant.robot, sc.plant.wheels, sc.physics.wheel_sphere_collision);
+    const Eigen::Rotation2Dd heading(sc.initial_pose.theta);
+    const Eigen::Vector2d start(sc.initial_pose.x, sc.initial_pose.y);
+    std::vector<Eigen::Vector2d> outline;
+    for (const auto& corner : {Eigen::AlignedBox2d::BottomLeft, Eigen::AlignedBox2d::BottomRight,
+                               Eigen::AlignedBox2d::TopRight, Eigen::AlignedBox2d::TopLeft})
+      outline.push_back(start + heading * reach.corner(corner));
+    for (std::size_t i = 0; i < g.boxes.size(); ++i)
+      if (convex_polygons_overlap(outline, g.box_footprint(g.boxes[i])))
+        src.fail(boxes_node[i], "ground.boxes[" + std::to_string(i) + "]",
+                 "overlaps the robot at initial_pose (x " + format_value(sc.initial_pose.x) + ", y " +
+                     format_value(sc.initial_pose.y) + ", theta " + format_value(sc.initial_pose.theta) +
+                     "), whose footprint reaches from " + format_value(reach.min().x()) + " to " +
+                     format_value(reach.max().x()) + " m along its x and " + format_value(reach.min().y()) + " to " +
+                     format_value(reach.max().y()) + " m along its y: move the box or the robot");
+  }
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];
@@ -1163,6 +1236,18 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     out << YAML::Key << section.name << YAML::Value << YAML::BeginMap;
     if (section.selector.empty()) {
       emit_set(out, section.keys, fixed[section.name], section.name + ".", resolved_notes);
+      for (const auto& list : section.lists) {
+        const std::vector<ParamSet>& items = fixed_lists[section.name + "." + list.key];
+        out << YAML::Key << list.key << YAML::Value;
+        if (items.empty()) out << YAML::Flow;  // "boxes: []"; else one flow mapping per line
+        out << YAML::BeginSeq;
+        for (const auto& item : items) {
+          out << YAML::Flow << YAML::BeginMap;
+          emit_set(out, list.item_keys, item);
+          out << YAML::EndMap;
+        }
+        out << YAML::EndSeq;
+      }
     } else {
       for (const auto& r : resolved_sections) {
         if (r.section != &section) continue;

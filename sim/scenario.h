@@ -17,6 +17,15 @@
 
 namespace trackbench {
 
+// A key of a fixed section whose value is a list of mappings, each validated against item_keys
+// (`ground.boxes: [{size_m: [...], position_m: [...]}, ...]`); an empty list when left out.
+struct ListSpec {
+  std::string key;
+  std::string doc;
+  std::vector<ParamSpec> item_keys;
+  std::size_t max_items = 0;
+};
+
 // One section of a scenario file. A fixed section has a fixed list of keys; a selected section
 // (reference, controller, inner_loop) has a selector key whose value picks its other keys from a
 // registry.
@@ -30,6 +39,7 @@ struct SectionSpec {
   std::function<const std::vector<ParamSpec>*(const std::string&)> keys_for;
   std::function<ParamSetCheck(const std::string&)> check_for;
   ParamSetCheck check;  // cross-key rules of a fixed section; may be empty
+  std::vector<ListSpec> lists = {};  // keys of a fixed section that hold lists of mappings
 };
 
 // The whole schema, in the order of the documentation and of scenario.resolved.yaml.

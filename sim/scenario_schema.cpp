@@ -141,6 +141,50 @@ std::vector<SectionSpec> build_schema() {
                },
                "", "", {}, {}, {}, {}});
 
+  SectionSpec ground_section{
+      "ground",
+      "The floor: a plane through the world origin, level or tilted, and static boxes resting on it (a bump, a "
+      "step, a wall), with the ground's friction and no restitution (docs/physics.md, section Ground). Gravity "
+      "stays along -z; the pose the controller observes is the planar (x, y, yaw) projection of the axle "
+      "midpoint's frame. Bullet plant only.",
+      {
+          ParamSpec::number("slope_rad", 0.0, "rad",
+                            "angle of the plane to the horizontal; the robot starts on it, tilted with it. "
+                            "0.35 rad (20 degrees) needs mu > tan(0.35) = 0.36 to hold the robot and about "
+                            "0.5 N m per wheel to climb")
+              .at_least(-0.35)
+              .at_most(0.35),
+          ParamSpec::number("uphill_heading_rad", 0.0, "rad",
+                            "direction of steepest ascent in the world xy plane, counter-clockwise from world "
+                            "x: the surface is z = tan(slope_rad) (x cos(this) + y sin(this))"),
+      },
+      "", "", {}, {}, {}, {}};
+  ground_section.lists.push_back(
+      {"boxes",
+       "static boxes on the floor, each a mapping of the keys below; a box may not overlap the robot's footprint "
+       "at initial_pose",
+       {
+           ParamSpec::number_list("size_m", std::nullopt, "m",
+                                  "full extents (x, y, z) along the box's own axes; z is its height above "
+                                  "the ground surface")
+               .with_length(3)
+               .greater_than(0)
+               .at_most(100),
+           ParamSpec::number_list("position_m", std::nullopt, "m",
+                                  "world (x, y) of the centre of its bottom face; it rests on the surface there "
+                                  "(tilted with a slope)")
+               .with_length(2)
+               .world_coordinate(),
+           ParamSpec::number("yaw_rad", 0.0, "rad", "heading of the box's x axis seen from above, from world x"),
+           ParamSpec::number("friction", std::nullopt, "",
+                             "Coulomb friction of the box (Bullet multiplies it by the wheel's); when not "
+                             "given, physics.ground_friction")
+               .at_least(0)
+               .optional_key(),
+       },
+       1000});
+  s.push_back(ground_section);
+
   s.push_back({"plant",
                "The robot as it really is, when it differs from what the controller believes: every key here "
                "changes the simulated robot only; the controller and the inner loops keep the URDF's geometry "
@@ -350,6 +394,11 @@ std::string scenario_keys_markdown() {
     if (section.selector.empty()) {
       md << "| key | type | unit | default | rule | meaning |\n|---|---|---|---|---|---|\n";
       for (const auto& k : section.keys) md << markdown_row(prefix + k.key, k);
+      for (const auto& list : section.lists) {
+        md << "| `" << prefix << list.key << "` | list | | `[]` | at most " << list.max_items
+           << " | " << list.doc << " |\n";
+        for (const auto& k : list.item_keys) md << markdown_row(prefix + list.key + "[]." + k.key, k);
+      }
       md << "\n";
       continue;
     }

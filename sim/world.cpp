@@ -77,6 +77,8 @@ struct World::Impl {
 
   std::unique_ptr<btCollisionShape> ground_shape;
   std::unique_ptr<btRigidBody> ground;
+  std::vector<std::unique_ptr<btCollisionShape>> box_shapes;  // ground.boxes, static
+  std::vector<std::unique_ptr<btRigidBody>> boxes;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;  // children of the compounds too
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
@@ -86,12 +88,41 @@ struct World::Impl {
   WheelJoints wheels;
   PhysicsSettings settings;
 
+  // The plane, level (the z = 0 plane of old, built as before so a level run keeps its bits) or
+  // tilted about a line through the origin, and the boxes resting on it: static bodies with the
+  // ground's friction (a box may have its own) and no restitution, rolling or spinning friction.
+  // Bullet multiplies the two bodies' friction coefficients.
+  void add_ground() {
+    const Ground& g = settings.ground;
+    ground_shape = g.level() ? std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0)
+                             : std::make_unique<btStaticPlaneShape>(bt(g.normal()), 0);
+    ground = std::make_unique<btRigidBody>(0.0, nullptr, ground_shape.get());
+    ground->setFriction(settings.ground_friction);
+    ground->setRollingFriction(0.0);
+    ground->setSpinningFriction(0.0);
+    ground->setRestitution(0.0);
+    world->addRigidBody(ground.get());
+    for (const GroundBox& box : g.boxes) {
+      box_shapes.push_back(std::make_unique<btBoxShape>(bt(Eigen::Vector3d(box.size_m / 2.0))));
+      btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, box_shapes.back().get());
+      info.m_startWorldTransform = bt(g.box_pose(box));
+      boxes.push_back(std::make_unique<btRigidBody>(info));
+      btRigidBody& box_body = *boxes.back();
+      box_body.setFriction(box.friction >= 0.0 ? box.friction : settings.ground_friction);
+      box_body.setRollingFriction(0.0);
+      box_body.setSpinningFriction(0.0);
+      box_body.setRestitution(0.0);
+      world->addRigidBody(&box_body);
+    }
+  }
+
   ~Impl() {
     if (!world) return;
     world->removeMultiBodyConstraint(left_motor.get());
     world->removeMultiBodyConstraint(right_motor.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     world->removeMultiBody(body.get());
+    for (auto& b : boxes) world->removeRigidBody(b.get());
     world->removeRigidBody(ground.get());
   }
 };
@@ -108,14 +139,7 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   // (toolchain-notes); 50 removes it at half the speed (docs/physics.md).
   m.world->getSolverInfo().m_numIterations = settings.solver_iterations;
 
-  // Ground: the z = 0 plane. Bullet multiplies the two bodies' friction coefficients.
-  m.ground_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
-  m.ground = std::make_unique<btRigidBody>(0.0, nullptr, m.ground_shape.get());
-  m.ground->setFriction(settings.ground_friction);
-  m.ground->setRollingFriction(0.0);
-  m.ground->setSpinningFriction(0.0);
-  m.ground->setRestitution(0.0);
-  m.world->addRigidBody(m.ground.get());
+  m.add_ground();
 
   const int n_links = static_cast<int>(model.links.size()) - 1;  // the root is the base
   std::vector<PrincipalInertia> inertia;
@@ -163,10 +187,19 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   // plant's wheels may differ from the URDF's, with their joints moved to keep the chassis level).
   const JointModel& left_joint = model.joints[wheels.left_joint];
   const Eigen::Vector3d wheel_centre = left_joint.origin.translation();
+  const double wheel_centre_height = round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z();
   Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
-  root.translation() =
-      Eigen::Vector3d(start.x, start.y, round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z());
-  root.linear() = Eigen::AngleAxisd(start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  if (settings.ground.level()) {
+    root.translation() = Eigen::Vector3d(start.x, start.y, wheel_centre_height);
+    root.linear() = Eigen::AngleAxisd(start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  } else {
+    // Tilted with the plane, the root `wheel_centre_height` from it along its normal, and right
+    // above (start.x, start.y), so the planar pose the controller sees at t = 0 is `start`: the
+    // root's distance to the plane n . p = cos(a) z - sin(a) (d . xy) is that height when
+    // z = h(x, y) + height / cos(a).
+    root = settings.ground.surface_frame(start.x, start.y, start.theta);
+    root.translation().z() += wheel_centre_height / std::cos(settings.ground.slope_rad);
+  }
   m.body->setBaseWorldTransform(bt(Eigen::Isometry3d(root * inertia[0].frame)));
   m.world->addMultiBody(m.body.get());
 

@@ -1,5 +1,5 @@
-// The Bullet world: a ground plane and the robot as one btMultiBody, owned here and nowhere
-// else. Only sim/world.cpp includes Bullet headers; callers see the project's value types.
+// The Bullet world: a ground plane (level or tilted), static boxes on it and the robot as one
+// btMultiBody, owned here and nowhere else. Only sim/world.cpp includes Bullet headers; callers see the project's value types.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "sim/ground.h"
 #include "sim/robot_model.h"
 
 namespace trackbench {
@@ -25,11 +26,13 @@ struct PhysicsSettings {
   bool wheel_sphere_collision = true;  // replace the wheel collision by a sphere of its radius
   double max_wheel_torque_Nm = 2.0;    // the joint velocity motor's torque limit
   std::string caster_link = "caster";  // gets caster_friction; empty for none
+  Ground ground;                       // the floor: level and empty unless `ground:` says otherwise
 };
 
 class World {
  public:
-  // Places the robot with its axle midpoint at `start` and its wheels on the ground, at rest.
+  // Places the robot with its axle midpoint above `start` and its wheels on the ground, at rest;
+  // on a slope tilted with the plane, its heading seen from above start.theta.
   World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSettings& settings,
         const Pose2& start);
   ~World();
