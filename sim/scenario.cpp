@@ -32,7 +32,8 @@ struct Source {
 
   std::string where(const YAML::Node& node, const std::string& key_path) const {
     for (const auto& [path, text] : overrides) {
-      if (key_path == path || key_path.rfind(path + ".", 0) == 0 || path.rfind(key_path + ".", 0) == 0)
+      if (key_path == path || key_path.rfind(path + ".", 0) == 0 || key_path.rfind(path + "[", 0) == 0 ||
+          path.rfind(key_path + ".", 0) == 0)
         return text;
     }
     if (node.IsDefined() && !node.Mark().is_null()) return file + ":" + std::to_string(node.Mark().line + 1);
