@@ -8,7 +8,7 @@ trackbench_add_test(render_tests
 
 # The pictures through the CLI (trackbench compare --frames), decoded and searched for labels.
 if(TARGET trackbench)
-  trackbench_add_test(render_cli_tests SOURCES render_cli_test.cpp LIBS trackbench_render PNG::PNG)
+  trackbench_add_test(render_cli_tests SOURCES render_cli_test.cpp ground_render_test.cpp LIBS trackbench_render PNG::PNG)
   add_dependencies(render_cli_tests trackbench)
   target_compile_definitions(render_cli_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
 
