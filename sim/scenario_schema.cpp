@@ -150,8 +150,8 @@ std::vector<SectionSpec> build_schema() {
       {
           ParamSpec::number("slope_rad", 0.0, "rad",
                             "angle of the plane to the horizontal; the robot starts on it, tilted with it. "
-                            "0.35 rad (20 degrees) needs mu > tan(0.35) = 0.36 to hold the robot and about "
-                            "0.5 N m per wheel to climb")
+                            "0.35 rad (20 degrees) needs mu > tan(0.35) = 0.37 to hold the robot and costs "
+                            "the stock robot 0.30 N m per wheel of the 2 N m limit to hold or climb")
               .at_least(-0.35)
               .at_most(0.35),
           ParamSpec::number("uphill_heading_rad", 0.0, "rad",
