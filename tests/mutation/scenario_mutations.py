@@ -194,7 +194,8 @@ def free_udp_port():
 
 
 MESSAGE = re.compile(r"^(?P<file>[^:\n]+):(?P<line>[0-9]+): (?P<rest>.+)$")
-KEY = re.compile(r"^[A-Za-z0-9_\[\].-]+: ")
+# "(top level)" is the key the loader names when the file as a whole is not a mapping of sections.
+KEY = re.compile(r"^([A-Za-z0-9_\[\].-]+|\(top level\)): ")
 KEYLESS = ("malformed YAML", "a second YAML document")
 # sim/scenario.h: an error in an override is "--set key=value: key.path: ..."; --entry names itself.
 COMMAND_LINE = re.compile(r"^(--set [^:\n]+: [A-Za-z0-9_\[\].-]+: |--entry [^:\n]+: ).+$")
