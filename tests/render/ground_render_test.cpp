@@ -105,6 +105,34 @@ TEST(GroundRender, AFrameWithABoxDiffersFromTheEmptyFloorsOnlyWhereTheBoxProject
   EXPECT_GT(in_colour, 0.85 * static_cast<double>(d.where.size()));
 }
 
+TEST(GroundRender, OnASlopeThePathIsDrawnOnTheTiltedPlaneWhereTheCameraSeesItsPoints) {
+  // Uphill along +x at 0.3 rad: the reference line's point at x = 1 m lies at z = tan(0.3) =
+  // 0.309 m. Through the scenario's camera that point is reference blue on the slope, and is not
+  // on the level floor (there the line passes 0.309 m lower, tens of pixels down the image).
+  const fs::path level = run_still("slope_level", "");
+  const fs::path sloped = run_still("slope", "ground:\n  slope_rad: 0.3\n");
+  const Image a = testing::read_png(level / "frames" / "frame_000000.png");
+  const Image b = testing::read_png(sloped / "frames" / "frame_000000.png");
+  const Camera camera = Camera::look_at({-0.5, -1.0, 1.0}, {0.8, 0.4, 0.0}, 50.0, 320.0 / 240.0);
+  const Eigen::Vector3f blue = palette::kReference * 255.0f;
+  const auto blue_near = [&](const Image& img, const Eigen::Vector3d& world) {
+    Eigen::Vector2d px;
+    if (!project_to_pixel(camera, world, img.width, img.height, &px)) return false;
+    // The 3 px ribbon: its centre pixel, or one beside it when the point falls on its edge.
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if ((pixel(img, static_cast<int>(px.x()) + dx, static_cast<int>(px.y()) + dy) - blue).cwiseAbs().maxCoeff() <= 12.0f)
+          return true;
+    return false;
+  };
+  for (const double x : {0.6, 1.0, 1.4}) {
+    const Eigen::Vector3d on_slope(x, 0.0, std::tan(0.3) * x);
+    EXPECT_TRUE(blue_near(b, on_slope)) << x;
+    EXPECT_FALSE(blue_near(a, on_slope)) << x;
+    EXPECT_TRUE(blue_near(a, Eigen::Vector3d(x, 0.0, 0.0))) << x;  // the level floor's, where it should be
+  }
+}
+
 TEST(GroundRender, TrajectoryPngShowsABoxFootprintAsAFilledRectangleInItsColourOnThePath) {
   // 0.3 m along x by 0.1 m across, centred on the reference line at x = 0.75 m: inside the
   // picture's extent without it (the line to 1.5 m, the wheels at +-0.275 m), so the framing is

@@ -331,6 +331,8 @@ TEST(GroundBadInput, EachBadKeyIsOneLineNamingFileLineAndKeyWithExitCodeTwoAndNo
        "initial_pose: {x: 0, y: 0, theta: 1.5707963267948966}\n", "5: ground.boxes[0]: overlaps the robot at initial_pose"},
       {"kinematic", "ground:\n  slope_rad: 0.1\n", "plant: {model: kinematic}\n",
        "4: ground.slope_rad: plant.model is kinematic, which has no ground contact"},
+      {"real_robot", "ground:\n  boxes:\n    - {size_m: [1, 1, 1], position_m: [3, 0]}\n", "hil: {mode: plant_on_board}\n",
+       "5: ground.boxes: hil.mode is plant_on_board: the ground is the real robot's floor"},
   };
   for (const auto& c : cases) {
     const Refusal r = refuse(c.name, c.block, c.extra);
