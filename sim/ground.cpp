@@ -18,8 +18,9 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 
 // Andrew's monotone chain: the convex hull, counter-clockwise, collinear points dropped.
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
-  std::sort(pts.begin(), pts.end(),
-            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
   std::vector<Eigen::Vector2d> hull(2 * pts.size());
   std::size_t k = 0;
   for (const auto& p : pts) {
@@ -146,12 +147,16 @@ Eigen::AlignedBox2d robot_footprint(const RobotModel& robot, const WheelJoints& 
     for (const auto& e : link.collisions) {
       const Geometry& g = e.geometry;
       Eigen::Vector3d half = Eigen::Vector3d::Zero();
-      if (g.kind == Geometry::Kind::kBox) half = g.box_size / 2.0;
-      else if (g.kind == Geometry::Kind::kCylinder) half = Eigen::Vector3d(g.radius_m, g.radius_m, g.length_m / 2.0);
-      else if (g.kind == Geometry::Kind::kSphere) half = Eigen::Vector3d::Constant(g.radius_m);
+      if (g.kind == Geometry::Kind::kBox)
+        half = g.box_size / 2.0;
+      else if (g.kind == Geometry::Kind::kCylinder)
+        half = Eigen::Vector3d(g.radius_m, g.radius_m, g.length_m / 2.0);
+      else if (g.kind == Geometry::Kind::kSphere)
+        half = Eigen::Vector3d::Constant(g.radius_m);
       const Eigen::Isometry3d at = frames[li] * e.origin;
       for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d corner(i & 1 ? half.x() : -half.x(), i & 2 ? half.y() : -half.y(), i & 4 ? half.z() : -half.z());
+        const Eigen::Vector3d corner(i & 1 ? half.x() : -half.x(), i & 2 ? half.y() : -half.y(),
+                                     i & 4 ? half.z() : -half.z());
         out.extend((at * corner).head<2>());
       }
     }

@@ -17,7 +17,7 @@ namespace trackbench {
 struct GroundBox {
   Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.1);  // full extents along its own x, y, z
   Eigen::Vector2d position_m = Eigen::Vector2d::Zero();     // world (x, y) of its bottom face's centre
-  double yaw_rad = 0.0;  // its x axis seen from above, counter-clockwise from world x
+  double yaw_rad = 0.0;    // its x axis seen from above, counter-clockwise from world x
   double friction = -1.0;  // Coulomb friction; < 0: the ground's (physics.ground_friction)
 };
 

@@ -187,18 +187,18 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   // plant's wheels may differ from the URDF's, with their joints moved to keep the chassis level).
   const JointModel& left_joint = model.joints[wheels.left_joint];
   const Eigen::Vector3d wheel_centre = left_joint.origin.translation();
-  const double wheel_centre_height = round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z();
+  const double root_height = round_collision_radius(model.links[left_joint.child_link]) - wheel_centre.z();
   Eigen::Isometry3d root = Eigen::Isometry3d::Identity();
   if (settings.ground.level()) {
-    root.translation() = Eigen::Vector3d(start.x, start.y, wheel_centre_height);
+    root.translation() = Eigen::Vector3d(start.x, start.y, root_height);
     root.linear() = Eigen::AngleAxisd(start.theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   } else {
-    // Tilted with the plane, the root `wheel_centre_height` from it along its normal, and right
+    // Tilted with the plane, the root `root_height` from it along its normal, and right
     // above (start.x, start.y), so the planar pose the controller sees at t = 0 is `start`: the
     // root's distance to the plane n . p = cos(a) z - sin(a) (d . xy) is that height when
     // z = h(x, y) + height / cos(a).
     root = settings.ground.surface_frame(start.x, start.y, start.theta);
-    root.translation().z() += wheel_centre_height / std::cos(settings.ground.slope_rad);
+    root.translation().z() += root_height / std::cos(settings.ground.slope_rad);
   }
   m.body->setBaseWorldTransform(bt(Eigen::Isometry3d(root * inertia[0].frame)));
   m.world->addMultiBody(m.body.get());

@@ -45,7 +45,8 @@ fs::path run_still(const std::string& name, const std::string& boxes) {
 }
 
 Eigen::Vector3f pixel(const Image& img, int x, int y) {
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x)) * 3;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x)) * 3;
   return Eigen::Vector3f(img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]);
 }
 
@@ -67,8 +68,8 @@ Difference difference(const Image& a, const Image& b, float threshold = 10.0f) {
 TEST(GroundRender, AFrameWithABoxDiffersFromTheEmptyFloorsOnlyWhereTheBoxProjectsAndInItsColour) {
   // A 0.3 x 0.2 x 0.15 m box at (1.0, 0.6), turned by 0.4 rad, on the level floor.
   const fs::path flat = run_still("frame_flat", "");
-  const fs::path boxed =
-      run_still("frame_box", "ground:\n  boxes:\n    - {size_m: [0.3, 0.2, 0.15], position_m: [1.0, 0.6], yaw_rad: 0.4}\n");
+  const fs::path boxed = run_still(
+      "frame_box", "ground:\n  boxes:\n    - {size_m: [0.3, 0.2, 0.15], position_m: [1.0, 0.6], yaw_rad: 0.4}\n");
   const Image a = testing::read_png(flat / "frames" / "frame_000000.png");
   const Image b = testing::read_png(boxed / "frames" / "frame_000000.png");
   ASSERT_EQ(a.width, 320);
@@ -76,7 +77,8 @@ TEST(GroundRender, AFrameWithABoxDiffersFromTheEmptyFloorsOnlyWhereTheBoxProject
 
   // Where its eight corners land through the scenario's camera.
   const Camera camera = Camera::look_at({-0.5, -1.0, 1.0}, {0.8, 0.4, 0.0}, 50.0, 320.0 / 240.0);
-  const Eigen::Isometry3d pose = Eigen::Translation3d(1.0, 0.6, 0.075) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d pose =
+      Eigen::Translation3d(1.0, 0.6, 0.075) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
   Eigen::AlignedBox2d projected;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d corner(i & 1 ? 0.15 : -0.15, i & 2 ? 0.1 : -0.1, i & 4 ? 0.075 : -0.075);
@@ -121,7 +123,8 @@ TEST(GroundRender, OnASlopeThePathIsDrawnOnTheTiltedPlaneWhereTheCameraSeesItsPo
     // The 3 px ribbon: its centre pixel, or one beside it when the point falls on its edge.
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
-        if ((pixel(img, static_cast<int>(px.x()) + dx, static_cast<int>(px.y()) + dy) - blue).cwiseAbs().maxCoeff() <= 12.0f)
+        if ((pixel(img, static_cast<int>(px.x()) + dx, static_cast<int>(px.y()) + dy) - blue).cwiseAbs().maxCoeff() <=
+            12.0f)
           return true;
     return false;
   };
@@ -138,7 +141,8 @@ TEST(GroundRender, TrajectoryPngShowsABoxFootprintAsAFilledRectangleInItsColourO
   // picture's extent without it (the line to 1.5 m, the wheels at +-0.275 m), so the framing is
   // the same and the two pictures differ by the footprint alone.
   const fs::path flat = run_still("top_flat", "");
-  const fs::path boxed = run_still("top_box", "ground:\n  boxes:\n    - {size_m: [0.3, 0.1, 0.05], position_m: [0.75, 0.0]}\n");
+  const fs::path boxed =
+      run_still("top_box", "ground:\n  boxes:\n    - {size_m: [0.3, 0.1, 0.05], position_m: [0.75, 0.0]}\n");
   const Image a = testing::read_png(flat / "trajectory.png");
   const Image b = testing::read_png(boxed / "trajectory.png");
   ASSERT_EQ(a.width, 600);

@@ -3,6 +3,8 @@
 // lifts the chassis by its height, a tall box is a wall, bad keys are one line and nothing
 // written, and runs repeat bit for bit. The geometry shared by the physics and the frames is
 // tested alone first.
+#include "sim/ground.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 #include <vector>
 
 #include "cli_helpers.h"
-#include "sim/ground.h"
 #include "sim/scenario.h"
 
 namespace trackbench {
@@ -115,9 +116,9 @@ TEST(GroundGeometry, ASurfaceFrameLiesInThePlaneAndProjectsToThePlanarPoseItWasM
   EXPECT_NEAR(f.translation().z(), std::tan(0.3) * (1.5 * std::cos(0.7) - 2.0 * std::sin(0.7)), 1e-12);
   EXPECT_NEAR(f.translation().z(), g.height_at(1.5, -2.0), 1e-15);
   EXPECT_NEAR(std::atan2(f.linear()(1, 0), f.linear()(0, 0)), 2.0, 1e-12);  // heading seen from above
-  EXPECT_NEAR(g.normal().dot(f.linear().col(0)), 0.0, 1e-12);              // x in the plane
-  EXPECT_NEAR((f.linear().col(2) - g.normal()).norm(), 0.0, 1e-12);        // z along the normal
-  EXPECT_NEAR(std::acos(g.normal().z()), 0.3, 1e-12);                      // the plane's angle
+  EXPECT_NEAR(g.normal().dot(f.linear().col(0)), 0.0, 1e-12);               // x in the plane
+  EXPECT_NEAR((f.linear().col(2) - g.normal()).norm(), 0.0, 1e-12);         // z along the normal
+  EXPECT_NEAR(std::acos(g.normal().z()), 0.3, 1e-12);                       // the plane's angle
   EXPECT_NEAR((f.linear().transpose() * f.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
 }
 
@@ -195,8 +196,9 @@ TEST(GroundSlope, WithTooLittleMotorTorqueTheRobotRollsDownAtTheNetForceOverItsE
   const double a = 0.2, tau = 0.1, r = robot.wheel_radius_m;
   const double accel = (robot.mass_kg * kGravity * std::sin(a) - 2.0 * tau / r) /
                        (robot.mass_kg + 2.0 * robot.wheel_inertia_kgm2 / (r * r));
-  const CliRun rolls = run("rolls", kDrive,
-                        "--set ground.slope_rad=0.2 --set 'controller.schedule=[[0,0,0]]' --set motor.max_torque_Nm=0.1");
+  const CliRun rolls =
+      run("rolls", kDrive,
+          "--set ground.slope_rad=0.2 --set 'controller.schedule=[[0,0,0]]' --set motor.max_torque_Nm=0.1");
   ASSERT_EQ(rolls.cli.exit_code, 0) << rolls.cli.output;
   const auto& t = rolls.log.column.at("t");
   const auto& x = rolls.log.column.at("x");
@@ -208,9 +210,9 @@ TEST(GroundSlope, WithTooLittleMotorTorqueTheRobotRollsDownAtTheNetForceOverItsE
 TEST(GroundSlope, TheRobotStartsOnTheTiltedSurfaceAtItsInitialPlanarPoseWithoutABounce) {
   // Uphill towards 0.7 rad, the robot at (0.5, -0.3) heading 2.0 rad, not aligned with the slope.
   const CliRun r = run("start", kDrive,
-                    "--set ground.slope_rad=0.3 --set ground.uphill_heading_rad=0.7 --set initial_pose.x=0.5 "
-                    "--set initial_pose.y=-0.3 --set initial_pose.theta=2.0 --set 'controller.schedule=[[0,0,0]]' "
-                    "--set duration_s=1");
+                       "--set ground.slope_rad=0.3 --set ground.uphill_heading_rad=0.7 --set initial_pose.x=0.5 "
+                       "--set initial_pose.y=-0.3 --set initial_pose.theta=2.0 --set 'controller.schedule=[[0,0,0]]' "
+                       "--set duration_s=1");
   ASSERT_EQ(r.cli.exit_code, 0) << r.cli.output;
   EXPECT_NEAR(r.log.column.at("x")[0], 0.5, 1e-12);
   EXPECT_NEAR(r.log.column.at("y")[0], -0.3, 1e-12);
@@ -309,29 +311,38 @@ TEST(GroundBadInput, EachBadKeyIsOneLineNamingFileLineAndKeyWithExitCodeTwoAndNo
     std::string name, block, extra, starts;  // `starts`: the message after "FILE:"
   };
   const std::vector<Case> cases = {
-      {"steep", "ground:\n  slope_rad: 0.4\n", "", "3: ground.slope_rad: expected a number (in [-0.35, 0.35]), got 0.4"},
+      {"steep", "ground:\n  slope_rad: 0.4\n", "",
+       "3: ground.slope_rad: expected a number (in [-0.35, 0.35]), got 0.4"},
       {"nan_slope", "ground:\n  slope_rad: .nan\n", "", "3: ground.slope_rad: expected a number"},
       {"negative_size", "ground:\n  boxes:\n    - {size_m: [0.3, -0.1, 0.01], position_m: [1, 0]}\n", "",
        "4: ground.boxes[0].size_m: expected a list of numbers (3 numbers, each in (0, 100]), got [0.3, -0.1, 0.01]"},
-      {"zero_size", "ground:\n  boxes:\n    - {size_m: [0.3, 1, 0.01], position_m: [2, 0]}\n    - {size_m: [0, 1, 1], position_m: [3, 0]}\n",
+      {"zero_size",
+       "ground:\n  boxes:\n    - {size_m: [0.3, 1, 0.01], position_m: [2, 0]}\n    - {size_m: [0, 1, 1], position_m: "
+       "[3, 0]}\n",
        "", "5: ground.boxes[1].size_m: expected a list of numbers (3 numbers, each in (0, 100]), got [0, 1, 1]"},
       {"nan_position", "ground:\n  boxes:\n    - {size_m: [0.3, 1, 0.01], position_m: [.nan, 0]}\n", "",
        "4: ground.boxes[0].position_m: expected a list of numbers (2 numbers, each in [-10000, 10000]), got [nan, 0]"},
-      {"missing_size", "ground:\n  boxes:\n    - {position_m: [1, 0]}\n", "", "4: ground.boxes[0].size_m: required key is missing"},
+      {"missing_size", "ground:\n  boxes:\n    - {position_m: [1, 0]}\n", "",
+       "4: ground.boxes[0].size_m: required key is missing"},
       {"unknown_key", "ground:\n  boxes:\n    - {size_m: [1, 1, 1], position_m: [3, 0], colour: red}\n", "",
        "4: ground.boxes[0].colour: unknown key (known: size_m, position_m, yaw_rad, friction)"},
-      {"not_a_list", "ground:\n  boxes: 3\n", "", "3: ground.boxes: expected a list of mappings {size_m, position_m, yaw_rad, friction}, got '3'"},
+      {"not_a_list", "ground:\n  boxes: 3\n", "",
+       "3: ground.boxes: expected a list of mappings {size_m, position_m, yaw_rad, friction}, got '3'"},
       {"not_a_mapping", "ground:\n  boxes:\n    - [1, 1, 1]\n", "", "4: ground.boxes[0]: expected a mapping"},
-      {"string_size", "ground:\n  boxes:\n    - {size_m: big, position_m: [3, 0]}\n", "", "4: ground.boxes[0].size_m: expected a list of numbers (3 numbers, each in (0, 100]), got 'big'"},
-      {"unknown_ground_key", "ground:\n  tilt: 0.1\n", "", "3: ground.tilt: unknown key (known: boxes, slope_rad, uphill_heading_rad)"},
+      {"string_size", "ground:\n  boxes:\n    - {size_m: big, position_m: [3, 0]}\n", "",
+       "4: ground.boxes[0].size_m: expected a list of numbers (3 numbers, each in (0, 100]), got 'big'"},
+      {"unknown_ground_key", "ground:\n  tilt: 0.1\n", "",
+       "3: ground.tilt: unknown key (known: boxes, slope_rad, uphill_heading_rad)"},
       // The robot's chassis reaches 0.10 m ahead of the axle: a box from x = 0.05 m is inside it.
       {"overlap", "ground:\n  boxes:\n    - {size_m: [0.3, 0.3, 0.05], position_m: [0.2, 0.0]}\n", "",
        "4: ground.boxes[0]: overlaps the robot at initial_pose (x 0, y 0, theta 0)"},
       {"overlap_turned", "ground:\n  boxes:\n    - {size_m: [0.3, 0.3, 0.05], position_m: [0.0, 0.2]}\n",
-       "initial_pose: {x: 0, y: 0, theta: 1.5707963267948966}\n", "5: ground.boxes[0]: overlaps the robot at initial_pose"},
+       "initial_pose: {x: 0, y: 0, theta: 1.5707963267948966}\n",
+       "5: ground.boxes[0]: overlaps the robot at initial_pose"},
       {"kinematic", "ground:\n  slope_rad: 0.1\n", "plant: {model: kinematic}\n",
        "4: ground.slope_rad: plant.model is kinematic, which has no ground contact"},
-      {"real_robot", "ground:\n  boxes:\n    - {size_m: [1, 1, 1], position_m: [3, 0]}\n", "hil: {mode: plant_on_board}\n",
+      {"real_robot", "ground:\n  boxes:\n    - {size_m: [1, 1, 1], position_m: [3, 0]}\n",
+       "hil: {mode: plant_on_board}\n",
        "5: ground.boxes: hil.mode is plant_on_board: the ground is the real robot's floor"},
   };
   for (const auto& c : cases) {
@@ -342,7 +353,8 @@ TEST(GroundBadInput, EachBadKeyIsOneLineNamingFileLineAndKeyWithExitCodeTwoAndNo
     EXPECT_FALSE(r.wrote) << c.name;
   }
   // Just clear of the chassis (its front at 0.10 m, the box from 0.105 m) is accepted.
-  const Refusal clear = refuse("clear", "ground:\n  boxes:\n    - {size_m: [0.3, 0.3, 0.05], position_m: [0.255, 0.0]}\n");
+  const Refusal clear =
+      refuse("clear", "ground:\n  boxes:\n    - {size_m: [0.3, 0.3, 0.05], position_m: [0.255, 0.0]}\n");
   EXPECT_EQ(clear.result.exit_code, 0) << clear.result.output;
 }
 
@@ -352,7 +364,10 @@ TEST(GroundBadInput, ABadBoxGivenWithSetNamesTheSetArgument) {
   const auto r = run_cli("run " + file + " --quiet --out " + (dir / "out").string() +
                          " --set 'ground.boxes=[{size_m: [1, 1], position_m: [3, 0]}]'");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output.rfind("--set ground.boxes=[{size_m: [1, 1], position_m: [3, 0]}]: ground.boxes[0].size_m: expected a list of numbers (3 numbers, each in (0, 100]), got 2 numbers", 0), 0u)
+  EXPECT_EQ(r.output.rfind("--set ground.boxes=[{size_m: [1, 1], position_m: [3, 0]}]: ground.boxes[0].size_m: "
+                           "expected a list of numbers (3 numbers, each in (0, 100]), got 2 numbers",
+                           0),
+            0u)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
