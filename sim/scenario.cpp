@@ -6,6 +6,7 @@
 #include <cctype>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -1182,14 +1183,19 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     for (const auto& corner : {Eigen::AlignedBox2d::BottomLeft, Eigen::AlignedBox2d::BottomRight,
                                Eigen::AlignedBox2d::TopRight, Eigen::AlignedBox2d::TopLeft})
       outline.push_back(start + heading * reach.corner(corner));
+    const auto mm = [](double metres) {  // the footprint to the millimetre, for the message
+      char text[32];
+      std::snprintf(text, sizeof text, "%.3f", metres);
+      return std::string(text);
+    };
     for (std::size_t i = 0; i < g.boxes.size(); ++i)
       if (convex_polygons_overlap(outline, g.box_footprint(g.boxes[i])))
         src.fail(boxes_node[i], "ground.boxes[" + std::to_string(i) + "]",
                  "overlaps the robot at initial_pose (x " + format_value(sc.initial_pose.x) + ", y " +
                      format_value(sc.initial_pose.y) + ", theta " + format_value(sc.initial_pose.theta) +
-                     "), whose footprint reaches from " + format_value(reach.min().x()) + " to " +
-                     format_value(reach.max().x()) + " m along its x and " + format_value(reach.min().y()) + " to " +
-                     format_value(reach.max().y()) + " m along its y: move the box or the robot");
+                     "), whose footprint reaches from " + mm(reach.min().x()) + " to " + mm(reach.max().x()) +
+                     " m along its x and " + mm(reach.min().y()) + " to " + mm(reach.max().y()) +
+                     " m along its y: move the box or the robot");
   }
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
