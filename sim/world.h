@@ -1,5 +1,5 @@
-// The Bullet world: a ground plane and the robot as one btMultiBody, owned here and nowhere
-// else. Only sim/world.cpp includes Bullet headers; callers see the project's value types.
+// The Bullet world: a ground plane (level or tilted), static boxes on it and the robot as one
+// btMultiBody, owned here and nowhere else. Only sim/world.cpp includes Bullet headers; callers see the project's value types.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/types.h"
+#include "sim/ground.h"
 #include "sim/robot_model.h"
 
 namespace trackbench {
@@ -27,12 +28,13 @@ struct PhysicsSettings {
   // Ball casters get caster_friction (a free ball barely drags); a swivel caster's wheel rolls, so
   // it gets wheel_friction and, with wheel_sphere_collision, a sphere of its radius.
   std::vector<Caster> casters;
+  Ground ground;  // the floor: level and empty unless `ground:` says otherwise
 };
 
 class World {
  public:
-  // Places the robot with its axle midpoint (wheels.axle_midpoint) at `start` and its wheels on
-  // the ground, at rest.
+  // Places the robot with its axle midpoint (wheels.axle_midpoint) above `start` and its wheels on
+  // the ground, at rest; on a slope tilted with the plane, its heading seen from above start.theta.
   World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSettings& settings,
         const Pose2& start);
   ~World();
