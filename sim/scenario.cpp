@@ -1237,7 +1237,9 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     // A box inside the robot at t = 0 would throw it off at the first step. The robot's
     // rectangle seen from above is compared as it is on the level (on a slope its projection is
     // shorter by cos(slope): a conservative test).
-    const Eigen::AlignedBox2d reach = robot_footprint(sc.plant.robot, sc.plant.wheels, sc.physics.wheel_sphere_collision);
+    // In the root frame, then about the axle midpoint, the point initial_pose places.
+    Eigen::AlignedBox2d reach = robot_footprint(sc.plant.robot, sc.plant.wheels, sc.physics.wheel_sphere_collision);
+    reach.translate(-sc.plant.wheels.axle_midpoint);
     const Eigen::Rotation2Dd heading(sc.initial_pose.theta);
     const Eigen::Vector2d start(sc.initial_pose.x, sc.initial_pose.y);
     std::vector<Eigen::Vector2d> outline;
@@ -1256,7 +1258,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
                      format_value(sc.initial_pose.y) + ", theta " + format_value(sc.initial_pose.theta) +
                      "), whose footprint reaches from " + mm(reach.min().x()) + " to " + mm(reach.max().x()) +
                      " m along its x and " + mm(reach.min().y()) + " to " + mm(reach.max().y()) +
-                     " m along its y: move the box or the robot");
+                     " m along its y from the axle midpoint: move the box or the robot");
   }
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];

@@ -203,6 +203,30 @@ TEST(UrdfDetect, ThePoseIsTheAxleMidpointsWhereverTheRootFrameIs) {
   EXPECT_NEAR(max_radius, 0.12, 0.01);  // the root frame circles the axle at 0.06 m: a diameter of 0.12 m away
 }
 
+// The ground's check that no box starts inside the robot places the robot's footprint about the
+// axle midpoint too: with the root 0.06 m behind the axle, the chassis and caster span x in [-0.18, -0.01]
+// and the wheels reach 0.033 m forward of the axle.
+TEST(UrdfDetect, TheBoxOverlapCheckPlacesTheRobotAtItsAxleMidpoint) {
+  const auto dir = fresh_dir("urdf_detect_axle_boxes");
+  std::string urdf = small_robot();
+  for (const char* y : {"0.080000", "-0.080000"}) {
+    const std::string from = std::string("<origin xyz=\"0 ") + y + " 0\"/>";
+    urdf.replace(urdf.find(from), from.size(), std::string("<origin xyz=\"0.06 ") + y + " 0\"/>");
+  }
+  const std::string path = write_text(dir / "offset.urdf", urdf);
+  const auto run = [&](double box_x) {
+    const std::string box = "[{size_m: [0.02, 0.4, 0.01], position_m: [" + std::to_string(box_x) + ", 0]}]";
+    return run_cli("run " + kScenarios + "open_loop_straight.yaml --quiet --set duration_s=0.1 --set robot.urdf=" + path +
+                   " --set 'ground.boxes=" + box + "' --out " + (dir / "out").string());
+  };
+  EXPECT_EQ(run(0.05).exit_code, 0);  // just ahead of the wheels: clear (in the root frame it was inside)
+  const auto inside = run(-0.16);     // under the chassis' rear: refused (in the root frame it was behind)
+  EXPECT_EQ(inside.exit_code, 2);
+  EXPECT_NE(inside.output.find("ground.boxes[0]: overlaps the robot at initial_pose"), std::string::npos) << inside.output;
+  EXPECT_NE(inside.output.find("whose footprint reaches from -0.180 to 0.033 m along its x"), std::string::npos)
+      << inside.output;
+}
+
 // A swivel caster (a wheel on a horizontal joint, trailing below a vertical one) is found by its
 // joints and rolls with the wheels' friction: in a spin in place the swivel turns across the path
 // and the caster rolls, so the wheels need almost no torque once at speed. The same caster welded
