@@ -27,6 +27,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED CONFIG)  # no version file: do not ask for a version
+# URDF meshes (STL, OBJ, COLLADA); only sim/mesh_file.cpp includes it. Debian's config finds draco.
+find_package(assimp REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 

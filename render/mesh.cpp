@@ -90,4 +90,27 @@ Mesh make_sphere(int rings, int segments) {
   return m;
 }
 
+Mesh fitted_mesh(const TriangleMesh& mesh) {
+  Mesh m;
+  const Eigen::AlignedBox3d bounds = mesh.bounds();
+  const Eigen::Vector3d centre = bounds.center();
+  const Eigen::Vector3d extent = (bounds.sizes().array() > 0.0).select(bounds.sizes(), 1.0);
+  const auto fitted = [&](std::uint32_t i) {
+    return Eigen::Vector3d((mesh.vertices[i].cast<double>() - centre).cwiseQuotient(extent));
+  };
+  m.vertices.reserve(mesh.triangles.size() * 18);
+  m.indices.reserve(mesh.triangles.size() * 3);
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = fitted(t[0]), b = fitted(t[1]), c = fitted(t[2]);
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    // A degenerate triangle covers no pixel; any unit normal keeps the shader finite.
+    n = n.norm() > 0.0 ? n.normalized() : Eigen::Vector3d::UnitZ();
+    for (const auto* p : {&a, &b, &c}) {
+      m.indices.push_back(next_index(m));
+      push_vertex(m, p->x(), p->y(), p->z(), n.x(), n.y(), n.z());
+    }
+  }
+  return m;
+}
+
 }  // namespace trackbench::render

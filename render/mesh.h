@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/triangle_mesh.h"
+
 namespace trackbench::render {
 
 struct Mesh {
@@ -16,5 +18,10 @@ struct Mesh {
 Mesh make_box();                         // unit cube centred on the origin: [-0.5, 0.5]^3
 Mesh make_cylinder(int segments = 32);   // radius 1, length 1, axis z, centred (as URDF)
 Mesh make_sphere(int rings = 16, int segments = 32);  // radius 1
+// A file's mesh fitted into the unit cube centred on the origin (its bounds mapped onto
+// [-0.5, 0.5]^3; an axis it is flat along is only centred), so that a VisualShape's size scales
+// it like a box. Three vertices per triangle with the triangle's normal (CAD meshes have sharp
+// edges everywhere; smoothing across them would blur the shape).
+Mesh fitted_mesh(const TriangleMesh& mesh);
 
 }  // namespace trackbench::render

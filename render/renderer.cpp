@@ -372,6 +372,10 @@ struct Renderer::Impl {
   Program program;
   GLint u_mvp = -1, u_normal = -1, u_color = -1, u_lit = -1, u_light = -1;
   GpuMesh box, cylinder, sphere;
+  // The robot's mesh files, each uploaded once; shape_mesh[i] indexes it for shape i (-1: a
+  // primitive).
+  std::vector<GpuMesh> meshes;
+  std::vector<int> shape_mesh;
   VertexArray flat_vao;
   Buffer flat_vbo;
   int default_samples = 0, max_samples = 0;
@@ -451,6 +455,7 @@ struct Renderer::Impl {
       case VisualShape::Kind::kBox: return box;
       case VisualShape::Kind::kCylinder: return cylinder;
       case VisualShape::Kind::kSphere: return sphere;
+      case VisualShape::Kind::kMesh: break;  // its own, in meshes
     }
     return box;
   }
@@ -465,6 +470,8 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
     if (link < 0 || (!robot.link_names.empty() && link >= static_cast<int>(robot.link_names.size())))
       throw std::invalid_argument("RobotVisual shape " + std::to_string(i) + ": link index " +
                                   std::to_string(link) + " out of range");
+    if (robot.shapes[i].kind == VisualShape::Kind::kMesh && !robot.shapes[i].mesh)
+      throw std::invalid_argument("RobotVisual shape " + std::to_string(i) + ": a mesh shape without a mesh");
   }
   impl_ = std::make_unique<Impl>();
   Impl& r = *impl_;
@@ -479,7 +486,7 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
     for (const auto& path : {palette::kReference, palette::kDriven, palette::kStart, palette::kEnd})
       if ((c - path).norm() < palette::kRobotMinDistance) c = palette::kRobot;
     r.shape_colours.push_back(c);
-    const double volume = shape.size.prod();
+    const double volume = shape.size.cwiseAbs().prod();  // a mirrored mesh's size is negative
     if (volume > largest) {
       largest = volume;
       r.main_colour = c;
@@ -511,6 +518,16 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
   r.box = upload(make_box());
   r.cylinder = upload(make_cylinder(40));
   r.sphere = upload(make_sphere(16, 32));
+  std::map<const TriangleMesh*, int> uploaded;
+  for (const auto& shape : r.robot.shapes) {
+    int index = -1;
+    if (shape.kind == VisualShape::Kind::kMesh) {
+      const auto [it, added] = uploaded.emplace(shape.mesh.get(), static_cast<int>(r.meshes.size()));
+      if (added) r.meshes.push_back(upload(fitted_mesh(*shape.mesh)));
+      index = it->second;
+    }
+    r.shape_mesh.push_back(index);
+  }
 
   r.flat_vao = new_vertex_array();
   r.flat_vbo = new_buffer();
@@ -692,7 +709,8 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
       const Eigen::Isometry3d pose = frame.link_poses[static_cast<std::size_t>(s.link)] * s.origin;
       const Eigen::Affine3d model = pose * Eigen::Scaling(s.size);
       const Eigen::Matrix3d normal = model.linear().inverse().transpose();
-      const GpuMesh& mesh = r.mesh_of(s.kind);
+      const GpuMesh& mesh = s.kind == VisualShape::Kind::kMesh ? r.meshes[static_cast<std::size_t>(r.shape_mesh[i])]
+                                                              : r.mesh_of(s.kind);
       r.set_uniforms(vp * model.matrix(), normal, r.shape_colours[i], true);
       glBindVertexArray(mesh.vao.get());
       glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);

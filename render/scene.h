@@ -4,18 +4,26 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "core/triangle_mesh.h"
 
 namespace trackbench::render {
 
 struct VisualShape {
-  enum class Kind { kBox, kCylinder, kSphere };
+  enum class Kind { kBox, kCylinder, kSphere, kMesh };
   Kind kind = Kind::kBox;
   // kBox: full extents (x, y, z); kCylinder: (radius, radius, length), axis along local z as in
-  // URDF; kSphere: (radius, radius, radius).
+  // URDF; kSphere: (radius, radius, radius); kMesh: like kBox, the full extents of the mesh's
+  // scaled bounds (negative where the URDF scale mirrors; an axis the mesh is flat along counts
+  // as 1 m before the scale), the mesh drawn fitted into that box (render/mesh.h, fitted_mesh).
   Eigen::Vector3d size = Eigen::Vector3d::Ones();
-  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in its link's frame
+  // In its link's frame; kMesh: the centre of the mesh's bounds.
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  // kMesh: the triangles (uploaded once per Renderer, shared by every shape that draws them).
+  std::shared_ptr<const TriangleMesh> mesh;
   Eigen::Vector4f rgba{0.7f, 0.7f, 0.7f, 1.0f};
   int link = 0;  // index into SceneFrame::link_poses
 };

@@ -1,6 +1,8 @@
 trackbench_library(trackbench_sim sim
   bullet_plant.cpp
   kinematic_plant.cpp
+  mesh_file.cpp
+  package_path.cpp
   plant_effects.cpp
   hil_link.cpp
   metrics.cpp
@@ -15,7 +17,7 @@ trackbench_library(trackbench_sim sim
 )
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil
-  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp)
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp)
 # Where relative model paths in a scenario are looked for after the scenario's own folder.
 # The source tree while it exists, else the installed copy (share/trackbench).
 target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}"

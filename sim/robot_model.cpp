@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/input_file.h"
+#include "sim/mesh_file.h"
 #include "sim/metrics.h"
 
 namespace trackbench {
@@ -168,7 +169,8 @@ void check_number_text(const std::string& path, const UrdfElements& elements) {
         const TiXmlElement* shape = geometry ? geometry->FirstChildElement() : nullptr;
         if (!shape) continue;
         const std::string kind = shape->Value();
-        for (const char* attribute : {"size", "radius", "length"}) check_numbers(path, part, shape, attribute, kind + " " + attribute);
+        for (const char* attribute : {"size", "radius", "length", "scale"})
+          check_numbers(path, part, shape, attribute, kind + " " + attribute);
       }
     }
   }
@@ -219,9 +221,51 @@ const TiXmlElement* element_named_in(const std::vector<std::string>& messages, c
   return elements.robot;
 }
 
+// Reads the mesh files of one URDF: each file once (a chassis's visual and collision are often
+// the same file), and the robot's triangles bounded in all.
+struct MeshReader {
+  std::string urdf_dir;
+  const PackagePath& packages;
+  std::map<std::string, std::shared_ptr<const TriangleMesh>> by_path;
+  std::size_t triangles = 0;
+
+  // "FILE:LINE: link 'NAME' visual 0: mesh 'URI': [RESOLVED: ]what"
+  void read(const std::string& where, const std::string& what, const urdf::Mesh& m, const TiXmlElement* shape,
+            Geometry& out) {
+    const std::string uri = m.filename;
+    const std::string at = what + ": mesh '" + uri + "'";
+    out.kind = Geometry::Kind::kMesh;
+    out.mesh_uri = uri;
+    out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+    if (!out.mesh_scale.allFinite() || out.mesh_scale.cwiseAbs().minCoeff() == 0.0)
+      fail(where, at + ": scale must be 3 finite non-zero numbers, got '" + attribute_text(shape, "scale") + "'");
+    try {
+      out.mesh_path = resolve_uri(uri, urdf_dir, packages);
+    } catch (const ConfigError& e) {
+      fail(where, at + ": " + e.what());
+    }
+    if (const auto it = by_path.find(out.mesh_path); it != by_path.end()) {
+      out.mesh = it->second;
+      return;
+    }
+    try {
+      out.mesh = load_mesh_file(out.mesh_path);
+    } catch (const ConfigError& e) {
+      const std::string why = e.what();
+      // read_input_file's messages start with the path already.
+      fail(where, at + ": " + (why.rfind(out.mesh_path + ": ", 0) == 0 ? why : out.mesh_path + ": " + why));
+    }
+    triangles += out.mesh->triangles.size();
+    if (triangles > kMaxRobotMeshTriangles)
+      fail(where, at + ": the URDF's meshes hold more than " + std::to_string(kMaxRobotMeshTriangles) +
+                      " triangles in all (docs/outputs.md, Limits)");
+    by_path.emplace(out.mesh_path, out.mesh);
+  }
+};
+
 // `shape` is the <box>, <cylinder>, <sphere> or <mesh> element, for the text of its attributes.
 Geometry to_geometry(const std::string& where, const std::string& what, const urdf::GeometrySharedPtr& g,
-                     const TiXmlElement* shape) {
+                     const TiXmlElement* shape, MeshReader& meshes) {
   if (!g) fail(where, what + ": no geometry");
   Geometry out;
   const auto got = [shape](const char* attribute) { return "'" + attribute_text(shape, attribute) + "'"; };
@@ -253,8 +297,8 @@ Geometry to_geometry(const std::string& where, const std::string& what, const ur
       break;
     }
     case urdf::Geometry::MESH: {
-      const auto& m = static_cast<const urdf::Mesh&>(*g);
-      fail(where, what + ": mesh geometry ('" + m.filename + "') is not supported; use box, cylinder or sphere");
+      meshes.read(where, what, static_cast<const urdf::Mesh&>(*g), shape, out);
+      break;
     }
   }
   return out;
@@ -269,7 +313,7 @@ const TiXmlElement* shape_of(const TiXmlElement* link, const char* tag, std::siz
 
 }  // namespace
 
-RobotModel load_urdf(const std::string& path) {
+RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   const std::string xml = read_input_file(path, kMaxUrdfFileBytes, "a URDF file");
 
   // TinyXML first: it knows the line of an XML syntax error, which urdfdom does not pass on, and
@@ -299,6 +343,7 @@ RobotModel load_urdf(const std::string& path) {
   RobotModel model;
   model.name = urdf->getName();
   model.source_path = path;
+  MeshReader meshes{std::filesystem::absolute(path).parent_path().string(), packages, {}, 0};
 
   // Depth-first from the root so that every parent precedes its children (btMultiBody needs it).
   // The recursion is bounded: a wheeled robot is two or three links deep, and a chain of thousands
@@ -336,17 +381,21 @@ RobotModel load_urdf(const std::string& path) {
       const auto& c = link->collision_array[i];
       const TiXmlElement* shape = shape_of(element, "collision", i);
       lm.collisions.push_back({to_eigen(c->origin), to_geometry(shape ? at_line(path, shape) : at,
-                                                                where + " collision " + std::to_string(i), c->geometry, shape)});
+                                                                where + " collision " + std::to_string(i), c->geometry, shape, meshes),
+                               {}});
     }
     for (size_t i = 0; i < link->visual_array.size(); ++i) {
       const auto& v = link->visual_array[i];
       const TiXmlElement* shape = shape_of(element, "visual", i);
       VisualElement ve{to_eigen(v->origin),
-                       to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape),
+                       to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape,
+                                   meshes),
                        {}};
       if (v->material) {
         const auto& c = v->material->color;
         ve.rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a);
+      } else if (ve.geometry.mesh && ve.geometry.mesh->diffuse_rgba) {
+        ve.rgba = *ve.geometry.mesh->diffuse_rgba;
       }
       lm.visuals.push_back(ve);
     }
@@ -391,7 +440,38 @@ RobotModel load_urdf(const std::string& path) {
   // Child indices are known only once each child has been visited.
   for (size_t li = 0; li < model.links.size(); ++li)
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);
+  // What can be a wheel (find_wheels' rule) gets a round collision from its mesh.
+  for (const JointModel& j : model.joints) {
+    if ((j.kind != JointModel::Kind::kContinuous && j.kind != JointModel::Kind::kRevolute) || j.parent_link != 0) continue;
+    if (std::abs(std::abs((j.origin.linear() * j.axis).y()) - 1.0) > 1e-6) continue;
+    for (auto& c : model.links[j.child_link].collisions)
+      if (c.geometry.kind == Geometry::Kind::kMesh) c = fitted_cylinder(c, j.axis);
+  }
   return model;
+}
+
+CollisionElement fitted_cylinder(const CollisionElement& mesh_collision, const Eigen::Vector3d& axis) {
+  const Geometry& g = mesh_collision.geometry;
+  // Columns u, w, a: a right-handed frame whose z is the axis (URDF cylinders lie along z).
+  Eigen::Matrix3d frame;
+  const Eigen::Vector3d a = axis.normalized();
+  frame.col(0) = a.unitOrthogonal();
+  frame.col(1) = a.cross(frame.col(0));
+  frame.col(2) = a;
+  Eigen::AlignedBox3d box;
+  for (const auto& v : g.mesh->vertices) {
+    const Eigen::Vector3d in_link = mesh_collision.origin * Eigen::Vector3d(v.cast<double>().cwiseProduct(g.mesh_scale));
+    box.extend(Eigen::Vector3d(frame.transpose() * in_link));
+  }
+  CollisionElement out;
+  out.fitted_from_mesh = g.mesh_path;
+  out.geometry.kind = Geometry::Kind::kCylinder;
+  const Eigen::Vector3d size = box.sizes();
+  out.geometry.radius_m = std::max(size.x(), size.y()) / 2.0;
+  out.geometry.length_m = size.z();
+  out.origin.linear() = frame;
+  out.origin.translation() = frame * box.center();
+  return out;
 }
 
 WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, const std::string& right_joint) {

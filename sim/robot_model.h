@@ -6,30 +6,44 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/triangle_mesh.h"
 #include "core/types.h"
+#include "sim/package_path.h"
 
 namespace trackbench {
 
 struct Geometry {
-  enum class Kind { kBox, kCylinder, kSphere };
+  enum class Kind { kBox, kCylinder, kSphere, kMesh };
   Kind kind = Kind::kBox;
   Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  // full extents [m], kBox
   double radius_m = 0.0;                               // kCylinder, kSphere
   double length_m = 0.0;                               // kCylinder, along its local z (URDF)
+  // kMesh: the <mesh filename> as written, the file it resolved to, the <mesh scale> (each
+  // factor finite and non-zero; a negative one mirrors) and the file's triangles, unscaled.
+  std::string mesh_uri;
+  std::string mesh_path;
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();
+  std::shared_ptr<const TriangleMesh> mesh;
 };
 
 struct CollisionElement {
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
   Geometry geometry;
+  // A wheel's mesh collision becomes a cylinder fitted to the mesh about the joint axis (a hull
+  // would roll bumpily, and the kinematics need a radius): the mesh file it was fitted to, else
+  // empty.
+  std::string fitted_from_mesh;
 };
 
 struct VisualElement {
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // in the link frame
   Geometry geometry;
+  // The URDF <material> colour; without one, a mesh file's own diffuse colour; else this grey.
   Eigen::Vector4f rgba{0.7f, 0.7f, 0.7f, 1.0f};
 };
 
@@ -70,16 +84,29 @@ struct RobotModel {
   double total_mass_kg() const;
 };
 
-// Parses a URDF file. Throws ConfigError with a one-line message "FILE:LINE: link 'NAME': what"
-// (the line of the element at fault, from TinyXML; urdfdom keeps none) for: a missing, unreadable
-// or too large file (kMaxUrdfFileBytes), malformed XML, a URDF urdfdom refuses, a link with no
-// inertial, a mass or inertia that is not a finite number (the text found is quoted) or a mass
-// <= 0, a non-positive-definite inertia, a mesh geometry ("not supported"), a floating or planar
-// joint, a tree deeper than kMaxUrdfDepth links or with more than kMaxUrdfLinks links.
+// Parses a URDF file and reads the mesh files it names (sim/mesh_file.h: STL, OBJ, COLLADA;
+// package:// URIs found through `packages`, sim/package_path.h). Throws ConfigError with a
+// one-line message "FILE:LINE: link 'NAME': what" (the line of the element at fault, from
+// TinyXML; urdfdom keeps none) for: a missing, unreadable or too large file (kMaxUrdfFileBytes),
+// malformed XML, a URDF urdfdom refuses, a link with no inertial, a mass or inertia that is not a
+// finite number (the text found is quoted) or a mass <= 0, a non-positive-definite inertia, a
+// floating or planar joint, a tree deeper than kMaxUrdfDepth links or with more than
+// kMaxUrdfLinks links; and for a mesh ("FILE:LINE: link 'NAME' visual 0: mesh 'URI': what") whose
+// URI does not resolve, whose file is missing, unreadable, too large, not a mesh assimp reads,
+// without triangles or with too many (kMaxMeshTriangles, kMaxRobotMeshTriangles), or whose scale
+// has a zero factor.
+// A mesh collision of a link that can be a wheel (its joint continuous or revolute, from the
+// root, about the root's y axis) is replaced by a cylinder fitted to it (fitted_from_mesh).
 inline constexpr int kMaxUrdfDepth = 64;
 inline constexpr int kMaxUrdfLinks = 1000;
 inline constexpr std::uintmax_t kMaxUrdfFileBytes = 4 * 1024 * 1024;
-RobotModel load_urdf(const std::string& path);
+RobotModel load_urdf(const std::string& path, const PackagePath& packages = {});
+
+// The cylinder about `axis` (a unit vector in the link frame, through the link origin's
+// direction) that bounds a mesh collision: length the mesh's extent along the axis, radius half
+// its larger extent across it, centred on the mesh's bounds. Its origin puts the cylinder's z
+// along the axis.
+CollisionElement fitted_cylinder(const CollisionElement& mesh_collision, const Eigen::Vector3d& axis);
 
 // The wheel geometry the kinematics need, from the two wheel joints: the radius of the wheel
 // link's collision cylinder or sphere, and half the distance between the joint origins.

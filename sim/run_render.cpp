@@ -24,6 +24,17 @@ render::VisualShape to_shape(const VisualElement& v, int link) {
       s.kind = render::VisualShape::Kind::kSphere;
       s.size = Eigen::Vector3d::Constant(v.geometry.radius_m);
       break;
+    case Geometry::Kind::kMesh: {
+      // The renderer draws a mesh fitted into its bounds' box (render/scene.h): the box of the
+      // unscaled bounds times the scale, signed, so that a mirroring scale mirrors the drawing.
+      const Eigen::AlignedBox3d bounds = v.geometry.mesh->bounds();
+      s.kind = render::VisualShape::Kind::kMesh;
+      s.mesh = v.geometry.mesh;
+      const Eigen::Vector3d extent = (bounds.sizes().array() > 0.0).select(bounds.sizes(), 1.0);
+      s.size = extent.cwiseProduct(v.geometry.mesh_scale);
+      s.origin = v.origin * Eigen::Translation3d(bounds.center().cwiseProduct(v.geometry.mesh_scale));
+      break;
+    }
   }
   return s;
 }

@@ -900,7 +900,34 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   const YAML::Node robot_node = child_of(root, "robot");
   const auto robot_key = [&](const char* k) { return child_of(robot_node, k); };
   sc.urdf_path = resolve_path(src, robot_key("urdf"), "robot.urdf", robot.string("urdf"));
-  sc.robot = load_urdf(sc.urdf_path);
+  // package:// folders: the scenario's (relative to it; to where the command runs in --set), then
+  // the environment's. scenario.resolved.yaml holds them all, so its run finds the same files.
+  std::vector<std::string> package_dirs;
+  if (robot.has("package_path")) {
+    const bool from_command_line = src.overrides.count("robot.package_path") != 0;
+    std::stringstream list(robot.string("package_path"));
+    for (std::string dir; std::getline(list, dir, ':');) {
+      if (dir.empty()) continue;
+      const fs::path d(dir);
+      const fs::path base = from_command_line ? fs::current_path() : fs::absolute(fs::path(src.file).parent_path());
+      package_dirs.push_back((d.is_absolute() ? d : base / d).lexically_normal().string());
+    }
+  }
+  const PackagePath packages = package_path_from_environment(package_dirs);
+  sc.robot = load_urdf(sc.urdf_path, packages);
+  if (!packages.entries.empty()) {
+    std::string all;
+    for (const auto& e : packages.entries) all += (all.empty() ? "" : ":") + e.dir;
+    robot.set("package_path", all);
+    if (packages.entries.size() > package_dirs.size())
+      resolved_notes["robot.package_path"] = "with TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH after the scenario's";
+  }
+  for (const auto& link : sc.robot.links)
+    for (const auto& c : link.collisions)
+      if (!c.fitted_from_mesh.empty())
+        resolved_notes["robot.urdf"] += (resolved_notes["robot.urdf"].empty() ? "" : "; ") + ("link '" + link.name +
+            "': its mesh collision is a cylinder fitted about the wheel axis, radius " +
+            format_value(c.geometry.radius_m) + " m, length " + format_value(c.geometry.length_m) + " m");
   if (robot.has("left_wheel_joint") != robot.has("right_wheel_joint"))
     src.fail(robot_node.IsDefined() ? robot_node : root, robot.has("left_wheel_joint") ? "robot.right_wheel_joint" : "robot.left_wheel_joint",
              "name both wheel joints or neither (then they are found in the URDF)");
@@ -996,6 +1023,8 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.physics.caster_friction = physics.number("caster_friction");
   sc.physics.body_friction = physics.number("body_friction");
   sc.physics.wheel_sphere_collision = physics.string("wheel_collision") == "sphere";
+  sc.physics.mesh_collision = physics.string("mesh_collision") == "box" ? PhysicsSettings::MeshCollision::kBox
+                                                                      : PhysicsSettings::MeshCollision::kHull;
   // The wheels' limits: the scenario's, else the URDF's <limit> on the wheel joints (the smaller
   // of the two), else the built-in default; scenario.resolved.yaml notes which.
   const auto wheel_limit = [&](ParamSet& section, const std::string& key, double JointModel::*urdf_field,

@@ -60,6 +60,13 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::string("urdf", std::string("models/diffbot.urdf"),
                                      "URDF file; relative paths are tried against the scenario's folder, "
                                      "then the trackbench data folder"),
+                   ParamSpec::string("package_path", std::nullopt,
+                                     "folders where the URDF's package://NAME/... meshes are looked for, "
+                                     "colon-separated, before TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH; "
+                                     "relative ones are relative to the scenario's folder (to the working "
+                                     "folder in --set). NAME is a folder NAME in one of them, or a folder up to 3 "
+                                     "levels below whose package.xml says <name>NAME</name> (docs/physics.md)")
+                       .optional_key(),
                    ParamSpec::string("left_wheel_joint", std::nullopt,
                                      "continuous joint of the left wheel (axis along the root's y); when not "
                                      "given, found in the URDF: the two continuous or revolute joints from the "
@@ -138,6 +145,11 @@ std::vector<SectionSpec> build_schema() {
                                      "sphere: a sphere of the wheel radius (contact exactly under the wheel "
                                      "centre); urdf: the URDF's cylinder (contact jumps between rim edges)")
                        .one_of({"sphere", "urdf"}),
+                   ParamSpec::string("mesh_collision", std::string("hull"),
+                                     "a URDF mesh collision (but a wheel's, always a cylinder fitted about "
+                                     "its axle): hull: its convex hull (reduced to about 42 points above 100); "
+                                     "box: the box of its axis-aligned bounds, cheaper and cruder")
+                       .one_of({"hull", "box"}),
                },
                "", "", {}, {}, {}, {}});
 

@@ -6,6 +6,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <BulletCollision/CollisionShapes/btShapeHull.h>
 
 #include <cmath>
 
@@ -55,14 +56,51 @@ PrincipalInertia principal_inertia(const LinkModel& link) {
   return out;
 }
 
-btCollisionShape* make_shape(const Geometry& g) {
-  switch (g.kind) {
-    case Geometry::Kind::kBox: return new btBoxShape(bt(Eigen::Vector3d(g.box_size / 2.0)));
-    // URDF cylinders lie along their local z.
-    case Geometry::Kind::kCylinder: return new btCylinderShapeZ(btVector3(g.radius_m, g.radius_m, g.length_m / 2.0));
-    case Geometry::Kind::kSphere: return new btSphereShape(g.radius_m);
+// A hull of more points than this is reduced by btShapeHull to about 42 of its support points
+// (docs/physics.md): collision cost grows with the points, and a chassis needs no finer shape.
+constexpr int kMaxHullPoints = 100;
+// Bullet adds a convex hull's margin outside its points (0.04 m by default, which would lift a
+// chassis hull by 4 cm); 1 mm keeps contacts stable and the shape where the mesh is.
+constexpr double kHullMargin_m = 0.001;
+
+// The convex hull of a mesh with its URDF scale applied, in the mesh's frame.
+btConvexHullShape* mesh_hull(const Geometry& g) {
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const auto& v : g.mesh->vertices) hull->addPoint(bt(Eigen::Vector3d(v.cast<double>().cwiseProduct(g.mesh_scale))), false);
+  hull->recalcLocalAabb();
+  if (hull->getNumPoints() > kMaxHullPoints) {
+    hull->setMargin(0.0);  // btShapeHull samples the support points, margin included
+    btShapeHull reduced(hull.get());
+    reduced.buildHull(0.0);
+    auto small = std::make_unique<btConvexHullShape>();
+    for (int i = 0; i < reduced.numVertices(); ++i) small->addPoint(reduced.getVertexPointer()[i], false);
+    small->recalcLocalAabb();
+    hull = std::move(small);
   }
-  return nullptr;
+  hull->setMargin(kHullMargin_m);
+  return hull.release();
+}
+
+// The Bullet shape of a geometry and its centre in the element's frame (the origin but for the
+// box of a mesh's bounds).
+std::pair<btCollisionShape*, Eigen::Isometry3d> make_shape(const Geometry& g, PhysicsSettings::MeshCollision mesh_mode) {
+  const Eigen::Isometry3d at_origin = Eigen::Isometry3d::Identity();
+  switch (g.kind) {
+    case Geometry::Kind::kBox: return {new btBoxShape(bt(Eigen::Vector3d(g.box_size / 2.0))), at_origin};
+    // URDF cylinders lie along their local z.
+    case Geometry::Kind::kCylinder:
+      return {new btCylinderShapeZ(btVector3(g.radius_m, g.radius_m, g.length_m / 2.0)), at_origin};
+    case Geometry::Kind::kSphere: return {new btSphereShape(g.radius_m), at_origin};
+    case Geometry::Kind::kMesh: {
+      if (mesh_mode == PhysicsSettings::MeshCollision::kHull) return {mesh_hull(g), at_origin};
+      const Eigen::AlignedBox3d bounds = g.mesh->bounds(g.mesh_scale);
+      Eigen::Isometry3d centre = Eigen::Isometry3d::Identity();
+      centre.translation() = bounds.center();
+      // A flat mesh (a plate of zero thickness) still gets a box Bullet can collide with.
+      return {new btBoxShape(bt(Eigen::Vector3d(bounds.sizes().cwiseMax(2e-3) / 2.0))), centre};
+    }
+  }
+  return {nullptr, at_origin};
 }
 
 }  // namespace
@@ -193,8 +231,9 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
     if (elements.empty()) continue;
     auto compound = std::make_unique<btCompoundShape>();
     for (const auto& e : elements) {
-      m.shapes.emplace_back(make_shape(e.geometry));
-      compound->addChildShape(bt(Eigen::Isometry3d(m.com_to_link[li] * e.origin)), m.shapes.back().get());
+      const auto [shape, centre] = make_shape(e.geometry, settings.mesh_collision);
+      m.shapes.emplace_back(shape);
+      compound->addChildShape(bt(Eigen::Isometry3d(m.com_to_link[li] * e.origin * centre)), m.shapes.back().get());
     }
     auto collider = std::make_unique<btMultiBodyLinkCollider>(m.body.get(), li - 1);
     collider->setCollisionShape(compound.get());

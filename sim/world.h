@@ -23,6 +23,10 @@ struct PhysicsSettings {
   double caster_friction = 0.0;
   double body_friction = 0.5;  // every other link (the chassis, should it touch the ground)
   bool wheel_sphere_collision = true;  // replace the wheel collision by a sphere of its radius
+  // A mesh collision (other than a wheel's, fitted with a cylinder at load): its convex hull, or
+  // the box of its axis-aligned bounds in the mesh's frame.
+  enum class MeshCollision { kHull, kBox };
+  MeshCollision mesh_collision = MeshCollision::kHull;
   double max_wheel_torque_Nm = 2.0;    // the joint velocity motor's torque limit
   std::string caster_link = "caster";  // gets caster_friction; empty for none
 };

@@ -1,0 +1,117 @@
+#include "sim/mesh_file.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
+#include "core/input_file.h"
+
+namespace trackbench {
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// The colour a file gives the material of most of its triangles; nothing for assimp's own
+// default material (what an STL or an OBJ without .mtl gets), which is not the file's.
+std::optional<Eigen::Vector4f> file_colour(const aiScene& scene, const std::map<unsigned, std::size_t>& per_material) {
+  if (per_material.empty()) return std::nullopt;
+  const auto most = std::max_element(per_material.begin(), per_material.end(),
+                                     [](const auto& a, const auto& b) { return a.second < b.second; });
+  if (most->first >= scene.mNumMaterials) return std::nullopt;
+  const aiMaterial& m = *scene.mMaterials[most->first];
+  aiString name;
+  if (m.Get(AI_MATKEY_NAME, name) == AI_SUCCESS && std::string(name.C_Str()) == AI_DEFAULT_MATERIAL_NAME)
+    return std::nullopt;
+  aiColor4D c;
+  if (m.Get(AI_MATKEY_COLOR_DIFFUSE, c) != AI_SUCCESS) return std::nullopt;
+  const Eigen::Vector4f rgba(c.r, c.g, c.b, c.a);
+  if (!rgba.allFinite()) return std::nullopt;
+  return rgba.cwiseMax(0.0f).cwiseMin(1.0f);
+}
+
+}  // namespace
+
+std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".stl" && ext != ".obj" && ext != ".dae")
+    throw ConfigError("mesh format '" + ext + "' is not supported (STL, OBJ or COLLADA .dae)");
+  // Size and readability first, with the messages every input file of trackbench gives; assimp
+  // then reads the file by name, so that an OBJ finds its .mtl beside it.
+  (void)read_input_file(path, kMaxMeshFileBytes, "a mesh file");
+
+  Assimp::Importer importer;
+  // ROS tools (RViz since 1.13.23, MoveIt's geometric_shapes) drop the rotation assimp adds for
+  // <up_axis> Z_UP (assimp's own convention is Y up) and keep the <unit> scale: do the same.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  // Points and lines go to their own meshes (skipped below); polygons become triangles.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                                     aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+  if (!scene || !scene->mRootNode) {
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "no scene";
+    throw ConfigError("not a mesh assimp can read: " + why);
+  }
+
+  auto mesh = std::make_shared<TriangleMesh>();
+  std::map<unsigned, std::size_t> triangles_per_material;
+  // Depth-first through the node tree with each node's transform to the root; the tree is
+  // bounded like the URDF's, a corrupt file must not overflow the stack.
+  struct Pending {
+    const aiNode* node;
+    aiMatrix4x4 to_root;
+    int depth;
+  };
+  std::vector<Pending> stack{{scene->mRootNode, scene->mRootNode->mTransformation, 0}};
+  while (!stack.empty()) {
+    const Pending p = stack.back();
+    stack.pop_back();
+    if (p.depth > 256) throw ConfigError("its node tree is deeper than 256");
+    for (unsigned i = 0; i < p.node->mNumMeshes; ++i) {
+      if (p.node->mMeshes[i] >= scene->mNumMeshes) continue;
+      const aiMesh& m = *scene->mMeshes[p.node->mMeshes[i]];
+      if (!(m.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+      const auto base = static_cast<std::uint32_t>(mesh->vertices.size());
+      for (unsigned v = 0; v < m.mNumVertices; ++v) {
+        const aiVector3D q = p.to_root * m.mVertices[v];
+        mesh->vertices.emplace_back(q.x, q.y, q.z);
+        if (!mesh->vertices.back().allFinite()) throw ConfigError("a vertex is not a finite number");
+      }
+      for (unsigned f = 0; f < m.mNumFaces; ++f) {
+        const aiFace& face = m.mFaces[f];
+        if (face.mNumIndices != 3) continue;
+        if (face.mIndices[0] >= m.mNumVertices || face.mIndices[1] >= m.mNumVertices ||
+            face.mIndices[2] >= m.mNumVertices)
+          continue;
+        mesh->triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+        ++triangles_per_material[m.mMaterialIndex];
+        if (mesh->triangles.size() > kMaxMeshTriangles)
+          throw ConfigError("more than " + std::to_string(kMaxMeshTriangles) +
+                            " triangles (docs/outputs.md, Limits; a coarser mesh, or a box or cylinder, will do)");
+      }
+    }
+    for (unsigned c = 0; c < p.node->mNumChildren; ++c) {
+      const aiNode* child = p.node->mChildren[c];
+      stack.push_back({child, p.to_root * child->mTransformation, p.depth + 1});
+    }
+  }
+  if (mesh->triangles.empty()) throw ConfigError("has no triangles");
+  mesh->diffuse_rgba = file_colour(*scene, triangles_per_material);
+  return mesh;
+}
+
+}  // namespace trackbench

@@ -1,0 +1,28 @@
+// Reading the triangle meshes a URDF's <mesh filename> names: STL (ASCII and binary), OBJ and
+// COLLADA (.dae), through assimp, which no other file of trackbench includes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/triangle_mesh.h"
+
+namespace trackbench {
+
+// Limits (docs/outputs.md, Limits): a binary STL of 500 000 triangles is 25 MB; published robot
+// descriptions ship meshes of a few thousand to a few 100 000 triangles.
+inline constexpr std::uintmax_t kMaxMeshFileBytes = 32 * 1024 * 1024;
+inline constexpr std::size_t kMaxMeshTriangles = 500000;         // in one file
+inline constexpr std::size_t kMaxRobotMeshTriangles = 2000000;  // in all the files of one URDF
+
+// The file's triangles in its own frame, in metres: every node's transform applied, a COLLADA
+// <unit meter> applied, a COLLADA <up_axis> ignored (ROS tools read the file's coordinates as
+// the link's, docs/physics.md). Throws ConfigError with the reason alone ("PATH: no such file",
+// "PATH: cannot be read (...)", "PATH: ... larger than ...", "not a mesh assimp can read: ...",
+// "has no triangles", "more than N triangles", "mesh format '.ply' is not supported ..."), for the
+// URDF loader to put after the element it came from.
+std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path);
+
+}  // namespace trackbench
