@@ -59,13 +59,20 @@ std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // Points and lines go to their own meshes (skipped below); polygons become triangles.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                     aiProcess_SortByPType | aiProcess_ValidateDataStructure);
-  if (!scene || !scene->mRootNode) {
+  const auto unreadable = [&importer] {
     std::string why = importer.GetErrorString();
-    if (why.empty()) why = "no scene";
-    throw ConfigError("not a mesh assimp can read: " + why);
-  }
+    return ConfigError("not a mesh assimp can read: " + (why.empty() ? std::string("no scene") : why));
+  };
+  const aiScene* scene = importer.ReadFile(path, 0);
+  if (!scene || !scene->mRootNode) throw unreadable();
+  // A file of no faces (an STL of only "solid ... endsolid") is said as such, before the
+  // validation step would call it "a mesh that contains no vertices".
+  std::size_t faces = 0;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) faces += scene->mMeshes[i] ? scene->mMeshes[i]->mNumFaces : 0;
+  if (faces == 0) throw ConfigError("has no triangles");
+  scene = importer.ApplyPostProcessing(aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                       aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (!scene || !scene->mRootNode) throw unreadable();
 
   auto mesh = std::make_shared<TriangleMesh>();
   std::map<unsigned, std::size_t> triangles_per_material;

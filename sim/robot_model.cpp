@@ -387,10 +387,12 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
     for (size_t i = 0; i < link->visual_array.size(); ++i) {
       const auto& v = link->visual_array[i];
       const TiXmlElement* shape = shape_of(element, "visual", i);
-      VisualElement ve{to_eigen(v->origin),
-                       to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape,
-                                   meshes),
-                       {}};
+      // Member by member: `{origin, geometry, {}}` gave rgba an Eigen default, which is uninitialised
+      // (a visual without a material got whatever the stack held instead of the default grey).
+      VisualElement ve;
+      ve.origin = to_eigen(v->origin);
+      ve.geometry =
+          to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape, meshes);
       if (v->material) {
         const auto& c = v->material->color;
         ve.rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a);

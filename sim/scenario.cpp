@@ -6,6 +6,7 @@
 #include <cctype>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -193,6 +194,13 @@ void run_check(const Source& src, const YAML::Node& node, const std::string& pre
   // "schedule: ..." may name a key that is not written (a default): fall back to the section.
   const YAML::Node at = !key.empty() && child_of(node, key).IsDefined() ? child_of(node, key) : node;
   src.fail(at, prefix + (key.empty() ? "" : key), what);
+}
+
+// 6 significant digits: a fitted wheel's radius from float vertices reads 0.06, not 0.0599999986.
+std::string short_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
 }
 
 std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
@@ -927,7 +935,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
       if (!c.fitted_from_mesh.empty())
         resolved_notes["robot.urdf"] += (resolved_notes["robot.urdf"].empty() ? "" : "; ") + ("link '" + link.name +
             "': its mesh collision is a cylinder fitted about the wheel axis, radius " +
-            format_value(c.geometry.radius_m) + " m, length " + format_value(c.geometry.length_m) + " m");
+            short_number(c.geometry.radius_m) + " m, length " + short_number(c.geometry.length_m) + " m");
   if (robot.has("left_wheel_joint") != robot.has("right_wheel_joint"))
     src.fail(robot_node.IsDefined() ? robot_node : root, robot.has("left_wheel_joint") ? "robot.right_wheel_joint" : "robot.left_wheel_joint",
              "name both wheel joints or neither (then they are found in the URDF)");

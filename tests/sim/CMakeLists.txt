@@ -17,6 +17,7 @@ trackbench_add_test(sim_tests
     route_run_test.cpp
     urdf_limits_test.cpp
     urdf_detect_test.cpp
+    urdf_mesh_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)

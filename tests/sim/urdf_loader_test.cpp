@@ -92,10 +92,12 @@ TEST(UrdfLoader, RejectsAnInertiaThatIsNotPositiveDefinite) {
                                      "ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"");
 }
 
-TEST(UrdfLoader, RejectsAMeshAsNotSupported) {
-  const auto path = temp_urdf("mesh.urdf", robot_xml(kGoodInertial, R"(<mesh filename="wheel.stl"/>)"));
-  EXPECT_EQ(load_error(path),
-            path + ":6: link 'wheel' collision 0: mesh geometry ('wheel.stl') is not supported; use box, cylinder or sphere");
+TEST(UrdfLoader, RejectsAMeshFileThatIsNotThereNamingTheElementAndWhereItLooked) {
+  // A plain file name is relative to the URDF's folder (tests/sim/urdf_mesh_test.cpp has the rest).
+  const auto path = temp_urdf("mesh.urdf", robot_xml(kGoodInertial, R"(<mesh filename="no_such_wheel.stl"/>)"));
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  EXPECT_EQ(load_error(path), path + ":6: link 'wheel' collision 0: mesh 'no_such_wheel.stl': " + dir +
+                                  "/no_such_wheel.stl: no such file");
 }
 
 TEST(UrdfLoader, RejectsAMissingWheelJointNamingIt) {
