@@ -49,5 +49,29 @@ TEST(Mesh, BoxIsTheUnitCube) {
   for (float v : m.vertices) EXPECT_LE(std::abs(v), 1.0f);
 }
 
+TEST(Mesh, AFileMeshIsFittedIntoTheUnitCubeWithItsTrianglesFacingAsWritten) {
+  // A tetrahedron from (1, 2, 3) to (3, 6, 4): its bounds, extents (2, 4, 1) and centre (2, 4, 3.5),
+  // become [-0.5, 0.5]^3, so that a shape's size (the scaled extents) draws it to scale.
+  TriangleMesh file;
+  file.vertices = {{1, 2, 3}, {3, 2, 3}, {1, 6, 3}, {1, 2, 4}};
+  file.triangles = {{{0, 2, 1}}, {{0, 1, 3}}, {{0, 3, 2}}, {{1, 2, 3}}};  // counter-clockwise from outside
+  const Mesh m = fitted_mesh(file);
+  ASSERT_EQ(m.vertex_count(), 12u);  // three per triangle, each with its face's normal
+  Eigen::AlignedBox3d box;
+  for (std::size_t i = 0; i < m.vertex_count(); ++i)
+    box.extend(Eigen::Vector3d(m.vertices[6 * i], m.vertices[6 * i + 1], m.vertices[6 * i + 2]));
+  EXPECT_TRUE(box.min().isApprox(Eigen::Vector3d::Constant(-0.5), 1e-6));
+  EXPECT_TRUE(box.max().isApprox(Eigen::Vector3d::Constant(0.5), 1e-6));
+  // Outward from the tetrahedron's own centroid, (-0.25, -0.25, -0.25) once fitted.
+  const Eigen::Vector3d centroid = Eigen::Vector3d::Constant(-0.25);
+  for (std::size_t v = 0; v < m.vertex_count(); v += 3) {
+    const Eigen::Vector3d p(m.vertices[6 * v], m.vertices[6 * v + 1], m.vertices[6 * v + 2]);
+    const Eigen::Vector3d n(m.vertices[6 * v + 3], m.vertices[6 * v + 4], m.vertices[6 * v + 5]);
+    EXPECT_GT(n.dot(p - centroid), 0.0) << "triangle " << v / 3;
+  }
+  // The bottom face (z = 3) faces -z.
+  EXPECT_NEAR(m.vertices[5], -1.0f, 1e-6f);
+}
+
 }  // namespace
 }  // namespace trackbench::render

@@ -127,5 +127,63 @@ TEST(RenderCli, AMissingFontIsOneLineAndANonZeroExitBeforeAnyFrame) {
   EXPECT_TRUE(fs::exists(bad / "plain" / "trajectory.png"));
 }
 
+// The robot's pixels in the middle of a top-view frame: what is not ground, grid, a path or an
+// axis (each within 60 of its palette colour, 0-255).
+std::vector<bool> robot_mask(const Image& img) {
+  const std::array<std::array<int, 3>, 6> background{{{245, 245, 240}, {184, 186, 191}, {222, 230, 240},
+                                                      {31, 97, 217}, {242, 128, 13}, {217, 38, 38}}};
+  std::vector<bool> mask(static_cast<std::size_t>(img.width * img.height), false);
+  for (int y = 100; y < img.height - 60; ++y)
+    for (int x = 180; x < img.width - 180; ++x) {
+      const auto* p = img.pixel(x, y);
+      bool robot = true;
+      for (const auto& c : background)
+        robot = robot && std::hypot(p[0] - c[0], p[1] - c[1], p[2] - c[2]) > 60.0;
+      mask[static_cast<std::size_t>(y * img.width + x)] = robot;
+    }
+  return mask;
+}
+
+TEST(RenderCli, AMeshRobotIsDrawnWhereDiffbotsPrimitivesOfTheSameSizeAreInItsMeshesColours) {
+  // tests/sim/fixtures/make_mesh_robot.py writes diffbot's geometry as meshes: the deck a binary
+  // STL in millimetres (scale 0.001), the wheels COLLADA in centimetres. Frame 0 of both robots
+  // from the same top camera: their silhouettes must match (a wrong scale, unit or origin moves
+  // or resizes them by tens of pixels), and the colours are the URDF's for the deck (0.55, 0.35,
+  // 0.15) and the file's own yellow (0.9, 0.85, 0.1) for the wheels, which have no URDF material.
+  const fs::path gen = trackbench::testing::fresh_dir("render_cli_mesh_robot");
+  ASSERT_EQ(trackbench::testing::run_shell("/usr/bin/python3 " + std::string(TRACKBENCH_SOURCE_DIR) +
+                                           "/tests/sim/fixtures/make_mesh_robot.py " + gen.string())
+                .exit_code,
+            0);
+  const std::string common = " --quiet --frames --set duration_s=0.1 --set render.every_s=1";
+  const std::string straight = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml";
+  auto r = trackbench::testing::run_cli("run " + straight + " --out " + (gen / "mesh").string() + common +
+                                        " --set robot.urdf=" + (gen / "ws/src/meshbot/urdf/meshbot.urdf").string() +
+                                        " --set robot.package_path=" + (gen / "ws").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = trackbench::testing::run_cli("run " + straight + " --out " + (gen / "diffbot").string() + common);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Image mesh = testing::read_png(gen / "mesh" / "frames" / "frame_000000.png");
+  const Image prim = testing::read_png(gen / "diffbot" / "frames" / "frame_000000.png");
+  ASSERT_EQ(mesh.width, prim.width);
+  const auto a = robot_mask(mesh), b = robot_mask(prim);
+  std::size_t both = 0, either = 0, brown = 0, yellow = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    both += a[i] && b[i];
+    either += a[i] || b[i];
+    if (!a[i]) continue;
+    const auto* p = mesh.rgb.data() + 3 * i;
+    // Lit by the shader's 0.32 + 0.60 key + 0.22 fill: the deck's top reads about (140, 90, 38).
+    if (p[0] > p[1] + 30 && p[1] > p[2] + 30) ++brown;
+    if (p[0] > 150 && p[1] > 140 && p[2] < 90) ++yellow;
+  }
+  // The deck is 0.40 x 0.46 m, about 120 x 140 px in this view: some 16 000 px.
+  EXPECT_GT(either, 10000u);
+  EXPECT_GT(static_cast<double>(both) / static_cast<double>(either), 0.97);
+  EXPECT_GT(brown, 10000u);
+  // Each wheel's tread seen from above, 0.12 x 0.03 m: about 36 x 9 px.
+  EXPECT_GT(yellow, 300u);
+}
+
 }  // namespace
 }  // namespace trackbench::render
