@@ -54,8 +54,9 @@ std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
   (void)read_input_file(path, kMaxMeshFileBytes, "a mesh file");
 
   Assimp::Importer importer;
-  // ROS tools (RViz since 1.13.23, MoveIt's geometric_shapes) drop the rotation assimp adds for
-  // <up_axis> Z_UP (assimp's own convention is Y up) and keep the <unit> scale: do the same.
+  // RViz drops the rotation assimp adds for <up_axis> Z_UP (assimp's own convention is Y up) and
+  // keeps the <unit> scale, and published meshes are made to look right there: do the same
+  // (docs/physics.md, Meshes).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // Points and lines go to their own meshes (skipped below); polygons become triangles.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

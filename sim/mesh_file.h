@@ -18,7 +18,7 @@ inline constexpr std::size_t kMaxMeshTriangles = 500000;         // in one file
 inline constexpr std::size_t kMaxRobotMeshTriangles = 2000000;  // in all the files of one URDF
 
 // The file's triangles in its own frame, in metres: every node's transform applied, a COLLADA
-// <unit meter> applied, a COLLADA <up_axis> ignored (ROS tools read the file's coordinates as
+// <unit meter> applied, a COLLADA <up_axis> ignored (as RViz does: the file's coordinates are
 // the link's, docs/physics.md). Throws ConfigError with the reason alone ("PATH: no such file",
 // "PATH: cannot be read (...)", "PATH: ... larger than ...", "not a mesh assimp can read: ...",
 // "has no triangles", "more than N triangles", "mesh format '.ply' is not supported ..."), for the

@@ -923,7 +923,14 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   }
   const PackagePath packages = package_path_from_environment(package_dirs);
   sc.robot = load_urdf(sc.urdf_path, packages);
-  if (!packages.entries.empty()) {
+  // Written only when it matters (a package:// mesh, or the key given): a ROS_PACKAGE_PATH in
+  // the environment does not belong in the resolved scenario of a robot without meshes.
+  bool uses_packages = robot.has("package_path");
+  for (const auto& link : sc.robot.links) {
+    for (const auto& c : link.collisions) uses_packages = uses_packages || c.geometry.mesh_uri.rfind("package://", 0) == 0;
+    for (const auto& v : link.visuals) uses_packages = uses_packages || v.geometry.mesh_uri.rfind("package://", 0) == 0;
+  }
+  if (uses_packages && !packages.entries.empty()) {
     std::string all;
     for (const auto& e : packages.entries) all += (all.empty() ? "" : ":") + e.dir;
     robot.set("package_path", all);

@@ -318,6 +318,17 @@ TEST(MeshRobot, SpinsAtTheKinematicYawRateWithinTwoPercentFoundThroughTheEnviron
   EXPECT_NE(resolved.find("package_path: \"" + robot.ws.string() + "\""), std::string::npos) << resolved;
 }
 
+TEST(MeshRobot, APackagePathInTheScenarioFileIsRelativeToThatFile) {
+  const MeshRobot robot = make_mesh_robot("mesh_robot_relative");
+  const fs::path dir = robot.ws.parent_path();
+  const std::string scenario =
+      write_text(dir / "s.yaml", "duration_s: 0.1\nrobot: {urdf: ws/src/meshbot/urdf/meshbot.urdf, package_path: ws}\n");
+  const auto r = run_cli("run " + scenario + " --quiet --out " + (dir / "out").string(), "ROS_PACKAGE_PATH= TRACKBENCH_PACKAGE_PATH=");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml").find("package_path: \"" + robot.ws.string() + "\"\n"),
+            std::string::npos);
+}
+
 // ---- bad meshes through the CLI --------------------------------------------------------------
 
 // The line of the URDF that holds `text` (1-based).
