@@ -18,6 +18,7 @@
 #include "sim/mesh_file.h"
 #include "sim/package_path.h"
 #include "sim/robot_model.h"
+#include "sim/world.h"
 
 namespace trackbench {
 namespace {
@@ -209,6 +210,59 @@ TEST(MeshFile, AnotherFormatIsRefusedByName) {
   const fs::path dir = fresh_dir("mesh_format");
   const std::string file = write_text(dir / "m.ply", "ply\n");
   EXPECT_EQ(error_of([&] { load_mesh_file(file); }), "mesh format '.ply' is not supported (STL, OBJ or COLLADA .dae)");
+}
+
+TEST(MeshCollision, ARearSkidMeshTipsTheRobotBackByTheAngleItsScaledHullOrBoxAllows) {
+  // Two wheels (r = 0.06 m) and, instead of a caster, a skid whose collision is a 2 x 2 x 5 cm box
+  // mesh hanging below a point 0.30 m behind the axle, scaled by s along z. The chassis' centre of
+  // mass is behind the axle, so the robot tips back about the axle until the skid's rear bottom
+  // corner (x = -0.31, z = -0.05 s) reaches the ground: 0.06 - 0.31 sin(p) - 0.05 s cos(p) = 0.
+  // s = 1 gives p = 0.0323 rad, s = 1.1 p = 0.0162 rad. The hull has Bullet's margin (1 mm, set in
+  // sim/world.cpp) outside its points, so it stops 0.001 / 0.31 = 0.0032 rad earlier; the box
+  // keeps its margin inside. 0.0015 rad allowed: the contact's slop (about 0.3 mm) over 0.31 m.
+  const fs::path dir = fresh_dir("mesh_collision_skid");
+  write_text(dir / "skid.stl", box_stl({-0.01, -0.01, -0.05}, {0.01, 0.01, 0.0}));
+  for (const double s : {1.0, 1.1}) {
+    const std::string urdf = write_text(dir / "r.urdf", R"(<?xml version="1.0"?>
+<robot name="r">
+  <link name="base_link">
+    <inertial><origin xyz="-0.1 0 0"/><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <link name="skid">
+    <inertial><mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
+    <collision><geometry><mesh filename="skid.stl" scale="1 1 )" + std::to_string(s) + R"("/></geometry></collision>
+  </link>
+  <link name="l"><inertial><mass value="0.2"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+    <collision><geometry><sphere radius="0.06"/></geometry></collision></link>
+  <link name="r"><inertial><mass value="0.2"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+    <collision><geometry><sphere radius="0.06"/></geometry></collision></link>
+  <joint name="lj" type="continuous"><parent link="base_link"/><child link="l"/><origin xyz="0 0.2 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="rj" type="continuous"><parent link="base_link"/><child link="r"/><origin xyz="0 -0.2 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="sj" type="fixed"><parent link="base_link"/><child link="skid"/><origin xyz="-0.3 0 0"/></joint>
+</robot>)");
+    const RobotModel m = load_urdf(urdf);
+    const WheelJoints w = find_wheels(m, "lj", "rj");
+    // The tip angle, by bisection of the contact condition above, with the shape's outer margin.
+    const auto tip_angle = [s](double margin_m) {
+      double lo = 0.0, hi = 0.5;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = (lo + hi) / 2.0;
+        (0.06 - 0.31 * std::sin(mid) - 0.05 * s * std::cos(mid) - margin_m > 0.0 ? lo : hi) = mid;
+      }
+      return lo;
+    };
+    for (const auto mode : {PhysicsSettings::MeshCollision::kHull, PhysicsSettings::MeshCollision::kBox}) {
+      const bool hull = mode == PhysicsSettings::MeshCollision::kHull;
+      PhysicsSettings physics;
+      physics.mesh_collision = mode;
+      physics.caster_link = "skid";
+      World world(m, w, physics, Pose2{});
+      for (int i = 0; i < 2000; ++i) world.step();
+      const Eigen::Matrix3d R = world.root_transform().linear();
+      const double pitch = std::abs(std::atan2(-R(2, 0), R(0, 0)));
+      EXPECT_NEAR(pitch, tip_angle(hull ? 0.001 : 0.0), 0.0015) << "scale " << s << (hull ? " hull" : " box");
+    }
+  }
 }
 
 // ---- the mesh robot --------------------------------------------------------------------------
