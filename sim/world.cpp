@@ -67,17 +67,17 @@ constexpr double kHullMargin_m = 0.001;
 btConvexHullShape* mesh_hull(const Geometry& g) {
   auto hull = std::make_unique<btConvexHullShape>();
   for (const auto& v : g.mesh->vertices) hull->addPoint(bt(Eigen::Vector3d(v.cast<double>().cwiseProduct(g.mesh_scale))), false);
-  hull->recalcLocalAabb();
   if (hull->getNumPoints() > kMaxHullPoints) {
     hull->setMargin(0.0);  // btShapeHull samples the support points, margin included
     btShapeHull reduced(hull.get());
     reduced.buildHull(0.0);
     auto small = std::make_unique<btConvexHullShape>();
     for (int i = 0; i < reduced.numVertices(); ++i) small->addPoint(reduced.getVertexPointer()[i], false);
-    small->recalcLocalAabb();
     hull = std::move(small);
   }
+  // The margin first: the cached bounds include the margin they were computed with.
   hull->setMargin(kHullMargin_m);
+  hull->recalcLocalAabb();
   return hull.release();
 }
 
