@@ -14,7 +14,7 @@ namespace trackbench {
 // Limits (docs/outputs.md, Limits): a binary STL of 500 000 triangles is 25 MB; published robot
 // descriptions ship meshes of a few thousand to a few 100 000 triangles.
 inline constexpr std::uintmax_t kMaxMeshFileBytes = 32 * 1024 * 1024;
-inline constexpr std::size_t kMaxMeshTriangles = 500000;         // in one file
+inline constexpr std::size_t kMaxMeshTriangles = 500000;        // in one file
 inline constexpr std::size_t kMaxRobotMeshTriangles = 2000000;  // in all the files of one URDF
 
 // The file's triangles in its own frame, in metres: every node's transform applied, a COLLADA

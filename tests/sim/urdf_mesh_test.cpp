@@ -50,7 +50,7 @@ void write_package_xml(const fs::path& dir, const std::string& name) {
 
 TEST(PackageUri, APackageIsAFolderOfItsNameOrAFolderWhosePackageXmlNamesIt) {
   const fs::path root = fresh_dir("uri_package_xml");
-  fs::create_directories(root / "a" / "by_folder");              // package://by_folder, no package.xml
+  fs::create_directories(root / "a" / "by_folder");                          // package://by_folder, no package.xml
   write_package_xml(root / "a" / "src" / "robot_src", "robot_description");  // two levels below a
   PackagePath path;
   path.entries.push_back({(root / "a").string(), "robot.package_path"});
@@ -138,9 +138,11 @@ std::string triangle_dae(double x, double y, double z, const std::string& unit_m
   std::ostringstream s;
   s << R"(<?xml version="1.0"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
-  <asset><unit meter=")" << unit_m << R"("/><up_axis>)" << up_axis << R"(</up_axis></asset>
+  <asset><unit meter=")"
+    << unit_m << R"("/><up_axis>)" << up_axis << R"(</up_axis></asset>
   <library_geometries><geometry id="g"><mesh>
-    <source id="p"><float_array id="pa" count="9">)" << x << " 0 0 0 " << y << " 0 0 0 " << z << R"(</float_array>
+    <source id="p"><float_array id="pa" count="9">)"
+    << x << " 0 0 0 " << y << " 0 0 0 " << z << R"(</float_array>
       <technique_common><accessor source="#pa" count="3" stride="3">
         <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
       </accessor></technique_common></source>
@@ -230,7 +232,8 @@ TEST(MeshCollision, ARearSkidMeshTipsTheRobotBackByTheAngleItsScaledHullOrBoxAll
   </link>
   <link name="skid">
     <inertial><mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
-    <collision><geometry><mesh filename="skid.stl" scale="1 1 )" + std::to_string(s) + R"("/></geometry></collision>
+    <collision><geometry><mesh filename="skid.stl" scale="1 1 )" +
+                                                            std::to_string(s) + R"("/></geometry></collision>
   </link>
   <link name="l"><inertial><mass value="0.2"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
     <collision><geometry><sphere radius="0.06"/></geometry></collision></link>
@@ -268,15 +271,15 @@ TEST(MeshCollision, ARearSkidMeshTipsTheRobotBackByTheAngleItsScaledHullOrBoxAll
 // ---- the mesh robot --------------------------------------------------------------------------
 
 struct MeshRobot {
-  fs::path ws;       // the package path
-  fs::path urdf;     // ws/src/meshbot/urdf/meshbot.urdf
-  fs::path meshes;   // ws/src/meshbot/meshes
+  fs::path ws;      // the package path
+  fs::path urdf;    // ws/src/meshbot/urdf/meshbot.urdf
+  fs::path meshes;  // ws/src/meshbot/meshes
 };
 
 MeshRobot make_mesh_robot(const std::string& name) {
   const fs::path dir = fresh_dir(name);
-  const auto r = testing::run_shell("/usr/bin/python3 " + kSource + "/tests/sim/fixtures/make_mesh_robot.py " +
-                                    dir.string());
+  const auto r =
+      testing::run_shell("/usr/bin/python3 " + kSource + "/tests/sim/fixtures/make_mesh_robot.py " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return {dir / "ws", dir / "ws" / "src" / "meshbot" / "urdf" / "meshbot.urdf",
           dir / "ws" / "src" / "meshbot" / "meshes"};
@@ -333,9 +336,10 @@ TEST(MeshRobot, DrivesStraightWithinOnePercentOfTheKinematicsWithAHullOrABoxChas
   const MeshRobot robot = make_mesh_robot("mesh_robot_straight");
   for (const std::string collision : {"hull", "box"}) {
     const fs::path out = fresh_dir("mesh_robot_straight_" + collision);
-    const auto r = run_cli("run " + kSource + "/scenarios/open_loop_straight.yaml --quiet --out " + out.string() +
-                           " --set robot.urdf=" + robot.urdf.string() + " --set robot.package_path=" +
-                           robot.ws.string() + " --set physics.mesh_collision=" + collision);
+    const auto r =
+        run_cli("run " + kSource + "/scenarios/open_loop_straight.yaml --quiet --out " + out.string() +
+                " --set robot.urdf=" + robot.urdf.string() + " --set robot.package_path=" + robot.ws.string() +
+                " --set physics.mesh_collision=" + collision);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto last = trajectory(out).back();
     const double expected = 0.06 * 5.0 * last[0];
@@ -375,9 +379,10 @@ TEST(MeshRobot, SpinsAtTheKinematicYawRateWithinTwoPercentFoundThroughTheEnviron
 TEST(MeshRobot, APackagePathInTheScenarioFileIsRelativeToThatFile) {
   const MeshRobot robot = make_mesh_robot("mesh_robot_relative");
   const fs::path dir = robot.ws.parent_path();
-  const std::string scenario =
-      write_text(dir / "s.yaml", "duration_s: 0.1\nrobot: {urdf: ws/src/meshbot/urdf/meshbot.urdf, package_path: ws}\n");
-  const auto r = run_cli("run " + scenario + " --quiet --out " + (dir / "out").string(), "ROS_PACKAGE_PATH= TRACKBENCH_PACKAGE_PATH=");
+  const std::string scenario = write_text(
+      dir / "s.yaml", "duration_s: 0.1\nrobot: {urdf: ws/src/meshbot/urdf/meshbot.urdf, package_path: ws}\n");
+  const auto r = run_cli("run " + scenario + " --quiet --out " + (dir / "out").string(),
+                         "ROS_PACKAGE_PATH= TRACKBENCH_PACKAGE_PATH=");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml").find("package_path: \"" + robot.ws.string() + "\"\n"),
             std::string::npos);
@@ -450,10 +455,11 @@ TEST(MeshRobotBadInput, AnUnresolvedPackageSaysWhereItLooked) {
   fs::create_directories(elsewhere);
   const auto r = run_refused(robot, out, "ROS_PACKAGE_PATH= TRACKBENCH_PACKAGE_PATH=" + elsewhere.string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, chassis_error(robot, "no package 'meshbot_description' in the package path: looked for a "
-                                           "folder 'meshbot_description' or a package.xml named "
-                                           "'meshbot_description' up to 3 levels below " +
-                                               elsewhere.string() + " (TRACKBENCH_PACKAGE_PATH)"));
+  EXPECT_EQ(r.output, chassis_error(robot,
+                                    "no package 'meshbot_description' in the package path: looked for a "
+                                    "folder 'meshbot_description' or a package.xml named "
+                                    "'meshbot_description' up to 3 levels below " +
+                                        elsewhere.string() + " (TRACKBENCH_PACKAGE_PATH)"));
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -464,7 +470,8 @@ TEST(MeshRobotBadInput, AGarbageColladaFileIsOneLineWithAssimpsReason) {
   const fs::path out = robot.ws.parent_path() / "out";
   const auto r = run_refused(robot, out);
   EXPECT_EQ(r.exit_code, 2);
-  const int line = line_of(robot.urdf, "<collision><geometry><mesh filename=\"package://meshbot_description/meshes/wheel");
+  const int line =
+      line_of(robot.urdf, "<collision><geometry><mesh filename=\"package://meshbot_description/meshes/wheel");
   EXPECT_EQ(r.output, robot.urdf.string() + ":" + std::to_string(line) +
                           ": link 'left_wheel' collision 0: mesh 'package://meshbot_description/meshes/wheel.dae': " +
                           (robot.meshes / "wheel.dae").string() +
