@@ -146,19 +146,20 @@ Eigen::AlignedBox2d robot_footprint(const RobotModel& robot, const WheelJoints& 
     }
     for (const auto& e : link.collisions) {
       const Geometry& g = e.geometry;
-      Eigen::Vector3d half = Eigen::Vector3d::Zero();
+      // The element's bounds in its own frame: centred for the primitives, the file's for a mesh.
+      Eigen::AlignedBox3d local(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
       if (g.kind == Geometry::Kind::kBox)
-        half = g.box_size / 2.0;
+        local = Eigen::AlignedBox3d(-g.box_size / 2.0, g.box_size / 2.0);
       else if (g.kind == Geometry::Kind::kCylinder)
-        half = Eigen::Vector3d(g.radius_m, g.radius_m, g.length_m / 2.0);
+        local = Eigen::AlignedBox3d(-Eigen::Vector3d(g.radius_m, g.radius_m, g.length_m / 2.0),
+                                    Eigen::Vector3d(g.radius_m, g.radius_m, g.length_m / 2.0));
       else if (g.kind == Geometry::Kind::kSphere)
-        half = Eigen::Vector3d::Constant(g.radius_m);
+        local = Eigen::AlignedBox3d(-Eigen::Vector3d::Constant(g.radius_m), Eigen::Vector3d::Constant(g.radius_m));
+      else if (g.kind == Geometry::Kind::kMesh && g.mesh && !g.mesh->vertices.empty())
+        local = g.mesh->bounds(g.mesh_scale);
       const Eigen::Isometry3d at = frames[li] * e.origin;
-      for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d corner(i & 1 ? half.x() : -half.x(), i & 2 ? half.y() : -half.y(),
-                                     i & 4 ? half.z() : -half.z());
-        out.extend((at * corner).head<2>());
-      }
+      for (int i = 0; i < 8; ++i)
+        out.extend((at * local.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i))).head<2>());
     }
   }
   return out;
