@@ -51,7 +51,8 @@ struct ParamSpec {
   static ParamSpec string(std::string key, std::optional<std::string> def, std::string doc);
   static ParamSpec number_list(std::string key, std::optional<NumberList> def, std::string unit, std::string doc);
   static ParamSpec number_matrix(std::string key, std::optional<NumberMatrix> def, std::string unit, std::string doc);
-  // Names (links, folders): each non-empty and distinct; the list may be empty ("none").
+  // Names (links, folders): each non-empty and distinct; the list may be empty ("none"); one
+  // name alone may be written without brackets.
   static ParamSpec string_list(std::string key, std::optional<StringList> def, std::string doc);
   ParamSpec&& greater_than(double v) &&;
   ParamSpec&& at_least(double v) &&;

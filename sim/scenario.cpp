@@ -139,6 +139,8 @@ std::optional<ParamValue> convert(const YAML::Node& n, const ParamSpec& spec, st
       return ParamValue(m);
     }
     case ParamType::kStringList: {
+      // One name alone may be given without brackets (`package_path: ws`, `--set ...=ws`).
+      if (n.IsScalar() && !n.Scalar().empty()) return ParamValue(StringList{n.Scalar()});
       if (!n.IsSequence()) break;
       StringList names;
       for (const auto& e : n) {
@@ -955,9 +957,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   std::vector<std::string> package_dirs;
   if (robot.has("package_path")) {
     const bool from_command_line = src.overrides.count("robot.package_path") != 0;
-    std::stringstream list(robot.string("package_path"));
-    for (std::string dir; std::getline(list, dir, ':');) {
-      if (dir.empty()) continue;
+    for (const std::string& dir : robot.string_list("package_path")) {
       const fs::path d(dir);
       const fs::path base = from_command_line ? fs::current_path() : fs::absolute(fs::path(src.file).parent_path());
       package_dirs.push_back((d.is_absolute() ? d : base / d).lexically_normal().string());
@@ -973,8 +973,8 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     for (const auto& v : link.visuals) uses_packages = uses_packages || v.geometry.mesh_uri.rfind("package://", 0) == 0;
   }
   if (uses_packages && !packages.entries.empty()) {
-    std::string all;
-    for (const auto& e : packages.entries) all += (all.empty() ? "" : ":") + e.dir;
+    StringList all;
+    for (const auto& e : packages.entries) all.push_back(e.dir);
     robot.set("package_path", all);
     if (packages.entries.size() > package_dirs.size())
       resolved_notes["robot.package_path"] = "with TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH after the scenario's";

@@ -60,9 +60,9 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::string("urdf", std::string("models/diffbot.urdf"),
                                      "URDF file; relative paths are tried against the scenario's folder, "
                                      "then the trackbench data folder"),
-                   ParamSpec::string("package_path", std::nullopt,
+                   ParamSpec::string_list("package_path", std::nullopt,
                                      "folders where the URDF's package://NAME/... meshes are looked for, "
-                                     "colon-separated, before TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH; "
+                                     "in order, before TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH; "
                                      "relative ones are relative to the scenario's folder (to the working "
                                      "folder in --set). NAME is a folder NAME in one of them, or a folder up to 3 "
                                      "levels below whose package.xml says <name>NAME</name> (docs/physics.md)")

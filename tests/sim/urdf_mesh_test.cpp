@@ -340,7 +340,7 @@ TEST(MeshRobot, DrivesStraightWithinOnePercentOfTheKinematicsWithAHullOrABoxChas
     const fs::path out = fresh_dir("mesh_robot_straight_" + collision);
     const auto r =
         run_cli("run " + kSource + "/scenarios/open_loop_straight.yaml --quiet --out " + out.string() +
-                " --set robot.urdf=" + robot.urdf.string() + " --set robot.package_path=" + robot.ws.string() +
+                " --set robot.urdf=" + robot.urdf.string() + " --set robot.package_path=[" + robot.ws.string() + "]" +
                 " --set physics.mesh_collision=" + collision);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto last = trajectory(out).back();
@@ -375,18 +375,18 @@ TEST(MeshRobot, SpinsAtTheKinematicYawRateWithinTwoPercentFoundThroughTheEnviron
                           "0.06 m, length 0.03 m"),
             std::string::npos)
       << resolved;
-  EXPECT_NE(resolved.find("package_path: \"" + robot.ws.string() + "\""), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("package_path: [\"" + robot.ws.string() + "\"]"), std::string::npos) << resolved;
 }
 
 TEST(MeshRobot, APackagePathInTheScenarioFileIsRelativeToThatFile) {
   const MeshRobot robot = make_mesh_robot("mesh_robot_relative");
   const fs::path dir = robot.ws.parent_path();
   const std::string scenario = write_text(
-      dir / "s.yaml", "duration_s: 0.1\nrobot: {urdf: ws/src/meshbot/urdf/meshbot.urdf, package_path: ws}\n");
+      dir / "s.yaml", "duration_s: 0.1\nrobot: {urdf: ws/src/meshbot/urdf/meshbot.urdf, package_path: [ws]}\n");
   const auto r = run_cli("run " + scenario + " --quiet --out " + (dir / "out").string(),
                          "ROS_PACKAGE_PATH= TRACKBENCH_PACKAGE_PATH=");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml").find("package_path: \"" + robot.ws.string() + "\"\n"),
+  EXPECT_NE(read_text(dir / "out" / "scenario.resolved.yaml").find("package_path: [\"" + robot.ws.string() + "\"]\n"),
             std::string::npos);
 }
 
@@ -407,7 +407,7 @@ int line_of(const fs::path& file, const std::string& text) {
 testing::CliResult run_refused(const MeshRobot& robot, const fs::path& out, const std::string& env = "") {
   return run_cli("run " + kSource + "/scenarios/open_loop_straight.yaml --quiet --out " + out.string() +
                      " --set robot.urdf=" + robot.urdf.string() +
-                     (env.empty() ? " --set robot.package_path=" + robot.ws.string() : ""),
+                     (env.empty() ? " --set robot.package_path=[" + robot.ws.string() + "]" : ""),
                  env);
 }
 
