@@ -11,6 +11,7 @@ trackbench_library(trackbench_render render
   image.cpp
   mesh.cpp
   overlay.cpp
+  polyline.cpp
   recorder.cpp
   renderer.cpp
   settings.cpp

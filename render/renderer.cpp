@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,7 @@
 
 #include "render/mesh.h"
 #include "render/overlay.h"
+#include "render/polyline.h"
 #include "render/text.h"
 
 namespace trackbench::render {
@@ -156,6 +158,21 @@ void main() {
 }
 )";
 
+// The ground layers (ground, grid, axes, paths, markers) are unlit: a shader that only
+// writes the colour, the same bytes as the lit one's u_lit = 0, for about half the
+// rasterisation time under llvmpipe (docs/rendering.md).
+constexpr const char* kFlatVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_mvp;
+void main() { gl_Position = u_mvp * vec4(a_position, 1.0); }
+)";
+
+constexpr const char* kFlatFragmentShader = R"(#version 330 core
+uniform vec3 u_color;
+out vec4 frag_color;
+void main() { frag_color = vec4(u_color, 1.0); }
+)";
+
 Shader compile(GLenum type, const char* source) {
   Shader s(glCreateShader(type));
   glShaderSource(s.get(), 1, &source, nullptr);
@@ -170,9 +187,9 @@ Shader compile(GLenum type, const char* source) {
   return s;
 }
 
-Program link_program() {
-  Shader vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  Shader fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+Program link_program(const char* vertex_source, const char* fragment_source) {
+  Shader vs = compile(GL_VERTEX_SHADER, vertex_source);
+  Shader fs = compile(GL_FRAGMENT_SHADER, fragment_source);
   Program p(glCreateProgram());
   glAttachShader(p.get(), vs.get());
   glAttachShader(p.get(), fs.get());
@@ -311,24 +328,30 @@ void add_disc(Triangles& t, const Eigen::Vector2d& c, double radius, double z, i
 }
 
 // A poly-line as a ribbon of `width` metres: a quad per segment plus a disc at every kept
-// vertex for round joins. Points closer than a quarter width to the last kept one are
-// skipped, which keeps a 1 kHz driven path cheap without a visible change.
+// vertex for round joins. The points are thinned first to within kThinningPx of the line
+// (render/polyline.h): a 100 Hz driven path has a point every millimetre or two and llvmpipe
+// pays per triangle (13,000 triangles a frame before, at the end of a 30 s circle). In
+// perspective a segment stays under 0.25 m, as the grid's pieces, so its width follows the
+// distance.
 void add_polyline(Triangles& t, const std::vector<Eigen::Vector2d>& points, const LineWidth& lw, double pixels,
                   double min_m, double z) {
   if (points.empty()) return;
+  constexpr double kThinningPx = 0.1;
+  const PolylineTolerance tolerance = [&lw](const Eigen::Vector2d& p, const Eigen::Vector2d& normal) {
+    return lw.at(p, normal, kThinningPx, 0.0);
+  };
+  const double max_segment_m = lw.metres_per_pixel > 0.0 ? std::numeric_limits<double>::infinity() : 0.25;
+  const std::vector<std::size_t> kept = simplify_polyline(points, tolerance, max_segment_m);
   Eigen::Vector2d last = points.front();
-  const Eigen::Vector2d n0 = points.size() > 1 ? ground_normal(points[0], points[1]) : Eigen::Vector2d(0, 1);
-  double last_w = lw.at(last, n0, pixels, min_m);
-  add_disc(t, last, last_w / 2.0, z, 8);
-  for (std::size_t i = 1; i < points.size(); ++i) {
-    const bool final_point = i + 1 == points.size();
-    if ((points[i] - last).norm() < last_w / 4.0 && !final_point) continue;
-    const Eigen::Vector2d n = ground_normal(last, points[i]);
-    const double w = lw.at(points[i], n, pixels, min_m);
-    add_segment(t, last, points[i], lw.at(last, n, pixels, min_m), w, z);
-    add_disc(t, points[i], w / 2.0, z, 8);
-    last = points[i];
-    last_w = w;
+  const Eigen::Vector2d n0 = kept.size() > 1 ? ground_normal(last, points[kept[1]]) : Eigen::Vector2d(0, 1);
+  add_disc(t, last, lw.at(last, n0, pixels, min_m) / 2.0, z, 8);
+  for (std::size_t k = 1; k < kept.size(); ++k) {
+    const Eigen::Vector2d& p = points[kept[k]];
+    const Eigen::Vector2d n = ground_normal(last, p);
+    const double w = lw.at(p, n, pixels, min_m);
+    add_segment(t, last, p, lw.at(last, n, pixels, min_m), w, z);
+    add_disc(t, p, w / 2.0, z, 8);
+    last = p;
   }
 }
 
@@ -371,6 +394,8 @@ struct Renderer::Impl {
   std::string renderer_name, version;
   Program program;
   GLint u_mvp = -1, u_normal = -1, u_color = -1, u_lit = -1, u_light = -1;
+  Program flat_program;
+  GLint flat_mvp = -1, flat_color = -1;
   GpuMesh box, cylinder, sphere;
   VertexArray flat_vao;
   Buffer flat_vbo;
@@ -438,7 +463,10 @@ struct Renderer::Impl {
 
   void draw_flat(const Triangles& t, const Eigen::Matrix4d& mvp, const Eigen::Vector3f& colour) {
     if (t.empty()) return;
-    set_uniforms(mvp, Eigen::Matrix3d::Identity(), colour, false);
+    const Eigen::Matrix4f m = mvp.cast<float>();
+    glUseProgram(flat_program.get());
+    glUniformMatrix4fv(flat_mvp, 1, GL_FALSE, m.data());
+    glUniform3f(flat_color, colour.x(), colour.y(), colour.z());
     glBindVertexArray(flat_vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, flat_vbo.get());
     // Orphan and refill: the driver can keep drawing the previous contents meanwhile.
@@ -501,7 +529,10 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
   r.max_samples = static_cast<int>(max_samples);
   r.default_samples = std::min(msaa_samples, r.max_samples);
 
-  r.program = link_program();
+  r.program = link_program(kVertexShader, kFragmentShader);
+  r.flat_program = link_program(kFlatVertexShader, kFlatFragmentShader);
+  r.flat_mvp = glGetUniformLocation(r.flat_program.get(), "u_mvp");
+  r.flat_color = glGetUniformLocation(r.flat_program.get(), "u_color");
   r.u_mvp = glGetUniformLocation(r.program.get(), "u_mvp");
   r.u_normal = glGetUniformLocation(r.program.get(), "u_normal_matrix");
   r.u_color = glGetUniformLocation(r.program.get(), "u_color");
@@ -548,7 +579,10 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   r.ensure_framebuffers(width, height, options.msaa_samples);
   glBindFramebuffer(GL_FRAMEBUFFER, r.samples > 1 ? r.ms_fbo.get() : r.resolve_fbo.get());
   glViewport(0, 0, width, height);
-  glClearColor(palette::kSky.x(), palette::kSky.y(), palette::kSky.z(), 1.0f);
+  // The top view sees nothing but ground: clearing to its colour gives the same pixels as
+  // drawing it, without a full-screen pass of the rasteriser. Perspective views clear to the sky.
+  const Eigen::Vector3f& background = camera.orthographic ? palette::kGround : palette::kSky;
+  glClearColor(background.x(), background.y(), background.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glUseProgram(r.program.get());
   const Eigen::Vector3f light = Eigen::Vector3f(0.4f, 0.3f, 1.0f).normalized();
@@ -589,8 +623,10 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   glDisable(GL_CULL_FACE);
   Triangles& t = r.scratch;
   t.clear();
-  add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
-  r.draw_flat(t, vp, palette::kGround);
+  if (!camera.orthographic) {
+    add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
+    r.draw_flat(t, vp, palette::kGround);
+  }
 
   t.clear();
   // Perspective: lines 1 m apart at ground distance d appear focal * height / d^2 pixels
@@ -683,6 +719,7 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   if (options.draw_robot) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
+    glUseProgram(r.program.get());
     for (std::size_t i = 0; i < r.robot.shapes.size(); ++i) {
       const VisualShape& s = r.robot.shapes[i];
       if (s.link >= static_cast<int>(frame.link_poses.size()))
