@@ -1,7 +1,8 @@
 # The off-screen renderer. OSMesa (llvmpipe) only: linking libGL as well (OpenGL::GL) sends
 # the gl* calls to libGL, GL_VERSION comes back null and frames are black.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(PNG REQUIRED)
+# PNG files: our own container around libdeflate (render/image.cpp), faster than libpng + zlib.
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # Labels: FreeType rasterises the glyphs; the font file is found at run time (render/text.h).
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_package(Threads REQUIRED)
@@ -17,7 +18,7 @@ trackbench_library(trackbench_render render
   settings.cpp
   text.cpp
 )
-# GL, libpng and FreeType stay private: no public header of render/ includes them.
+# GL, libdeflate and FreeType stay private: no public header of render/ includes them.
 target_link_libraries(trackbench_render
   PUBLIC trackbench_core Eigen3::Eigen Threads::Threads
-  PRIVATE PkgConfig::OSMESA PNG::PNG PkgConfig::FREETYPE)
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBDEFLATE PkgConfig::FREETYPE)

@@ -152,6 +152,7 @@ struct RunRecorder::Impl {
   BoundedQueue<RenderJob> render_queue{2};
   BoundedQueue<EncodeJob> encode_queue;
   std::thread render_thread;
+  std::vector<std::unique_ptr<PngWriter>> writers;  // one per encoder thread
   std::vector<std::thread> encoders;
   std::size_t frames = 0;
   std::optional<PoseMarker> start;
@@ -185,8 +186,12 @@ struct RunRecorder::Impl {
       render_thread.join();
       throw;
     }
-    if (settings.enabled)
-      for (int i = 0; i < std::max(1, settings.encode_threads); ++i) encoders.emplace_back([this] { encode_loop(); });
+    if (settings.enabled) {
+      // Made here, so that bad options throw in the caller; each encoder thread owns one.
+      writers.resize(static_cast<std::size_t>(std::max(1, settings.encode_threads)));
+      for (auto& w : writers) w = std::make_unique<PngWriter>(png);
+      for (auto& w : writers) encoders.emplace_back([this, &w] { encode_loop(*w); });
+    }
   }
 
   ~Impl() {
@@ -253,11 +258,11 @@ struct RunRecorder::Impl {
     }
   }
 
-  void encode_loop() {
+  void encode_loop(PngWriter& writer) {
     while (auto job = encode_queue.pop()) {
       if (!failed()) {
         try {
-          write_png(job->path, job->image, png);
+          writer.write(job->path, job->image);
         } catch (const std::exception& e) {
           set_error(e.what());
         }

@@ -3,7 +3,7 @@ if(NOT TARGET trackbench_render)
 endif()
 find_package(PNG REQUIRED)
 trackbench_add_test(render_tests
-  SOURCES settings_test.cpp camera_test.cpp mesh_test.cpp renderer_test.cpp recorder_test.cpp text_test.cpp scene_motion_test.cpp polyline_test.cpp
+  SOURCES settings_test.cpp camera_test.cpp mesh_test.cpp renderer_test.cpp recorder_test.cpp text_test.cpp scene_motion_test.cpp polyline_test.cpp image_test.cpp
   LIBS trackbench_render PNG::PNG)
 
 # The pictures through the CLI (trackbench compare --frames), decoded and searched for labels.
