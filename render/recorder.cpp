@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <condition_variable>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
@@ -19,6 +20,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/error.h"
 #include "render/renderer.h"
 #include "render/text.h"
 
@@ -352,10 +354,19 @@ RunRecorder::RunRecorder(const RenderSettings& settings, const RobotVisual& robo
                          std::string run_name) {
   if (!(settings.every_s > 0.0)) throw std::invalid_argument("render.every_s: expected a number > 0");
   if (settings.text) (void)find_font();  // a missing font fails before any folder is made
+  // A frames folder that cannot be made or written into is bad input (the --out the user
+  // gave): one line and exit 2 before the run starts, rather than a failed frame later.
+  const std::filesystem::path folder = settings.enabled ? out_dir / "frames" : out_dir;
   std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (!ec && settings.enabled) std::filesystem::create_directories(out_dir / "frames", ec);
-  if (ec) throw std::runtime_error("cannot create " + (out_dir / "frames").string() + ": " + ec.message());
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw ConfigError(folder.string() + ": cannot create the folder: " + ec.message());
+  if (settings.enabled) {
+    const std::filesystem::path probe = folder / ".write_probe.tmp";
+    std::FILE* f = std::fopen(probe.c_str(), "wb");
+    if (!f) throw ConfigError(folder.string() + ": cannot write into the folder: " + std::strerror(errno));
+    std::fclose(f);
+    std::filesystem::remove(probe, ec);
+  }
   impl_ = std::make_unique<Impl>(settings, robot, std::move(reference_path), std::move(out_dir), std::move(run_name));
 }
 

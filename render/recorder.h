@@ -38,7 +38,8 @@ class RunRecorder {
  public:
   // Creates out_dir/frames (for frames) and the OpenGL context, and finds the font when
   // settings.text (find_font()); throws std::runtime_error if any fails, before a frame is
-  // written. reference_path is drawn when a frame's own reference_path is empty. run_name
+  // written, and ConfigError (core/error.h, exit 2 in the CLI) for a folder that cannot be
+  // created or written into, naming it. reference_path is drawn when a frame's own reference_path is empty. run_name
   // labels the driven path and heads every picture.
   RunRecorder(const RenderSettings& settings, const RobotVisual& robot,
               std::vector<Eigen::Vector2d> reference_path, std::filesystem::path out_dir,
