@@ -284,8 +284,11 @@ struct RunRecorder::Impl {
   void write_trajectory(Renderer& renderer, const SceneFrame& f, std::optional<PoseMarker> first) {
     DrawOptions opts = base_options();
     opts.draw_robot = false;  // the poses are the arrows; the robot would hide the path's end
-    // One image for a report: anti-alias it whatever the frames use (4x costs ~3x the render
-    // time under llvmpipe, a few tens of milliseconds once).
+    // One image for a report: anti-alias it whatever the frames use. 2 x 2 supersampling
+    // rather than 4x MSAA: the same four samples a pixel, but with the frames' shader variants
+    // (the first MSAA image of a process costs ~80 ms of llvmpipe compiling, ~100 ms in all
+    // against ~20 ms). MSAA remains the fallback for images too large to supersample.
+    opts.supersample = 2;
     opts.msaa_samples = std::max(settings.msaa_samples, 4);
     PoseMarker s;
     if (first) {

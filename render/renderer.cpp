@@ -371,6 +371,28 @@ struct Rect {
   Eigen::Vector2d lo, hi;
 };
 
+// Averages factor x factor blocks of a bottom-up RGB buffer (as glReadPixels gives it) into
+// `out`, top row first, rounded to nearest in integers: the same bytes on every machine.
+void box_filter_down(const std::vector<std::uint8_t>& src, int src_w, int src_h, int factor, Image* out) {
+  const int w = src_w / factor, h = src_h / factor;
+  const std::size_t row = static_cast<std::size_t>(w) * 3, src_row = static_cast<std::size_t>(src_w) * 3;
+  out->width = w;
+  out->height = h;
+  out->rgb.resize(row * static_cast<std::size_t>(h));
+  std::vector<std::uint32_t> sums(row);
+  const auto n = static_cast<std::uint32_t>(factor * factor);
+  for (int y = 0; y < h; ++y) {
+    std::fill(sums.begin(), sums.end(), 0u);
+    for (int dy = 0; dy < factor; ++dy) {
+      const std::uint8_t* in = src.data() + static_cast<std::size_t>(src_h - 1 - (y * factor + dy)) * src_row;
+      for (std::size_t x = 0; x < static_cast<std::size_t>(w); ++x)
+        for (std::size_t k = 0; k < static_cast<std::size_t>(factor) * 3; ++k) sums[x * 3 + k % 3] += in[x * factor * 3 + k];
+    }
+    std::uint8_t* dst = out->rgb.data() + static_cast<std::size_t>(y) * row;
+    for (std::size_t i = 0; i < row; ++i) dst[i] = static_cast<std::uint8_t>((sums[i] + n / 2) / n);
+  }
+}
+
 std::string hex(GLenum v) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "0x%04X", static_cast<unsigned>(v));
@@ -400,6 +422,8 @@ struct Renderer::Impl {
   VertexArray flat_vao;
   Buffer flat_vbo;
   int default_samples = 0, max_samples = 0;
+  int max_renderbuffer_size = 0;
+  std::vector<std::uint8_t> supersampled;  // read-back of a supersampled image
   // Framebuffers for the current image size and sample count: a multisampled one drawn into
   // and a plain one resolved into and read back.
   int fb_width = 0, fb_height = 0, samples = -1;
@@ -528,6 +552,9 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   r.max_samples = static_cast<int>(max_samples);
   r.default_samples = std::min(msaa_samples, r.max_samples);
+  GLint max_renderbuffer = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_renderbuffer);
+  r.max_renderbuffer_size = static_cast<int>(max_renderbuffer);
 
   r.program = link_program(kVertexShader, kFragmentShader);
   r.flat_program = link_program(kFlatVertexShader, kFlatFragmentShader);
@@ -576,9 +603,18 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   if (width <= 0 || height <= 0) throw std::invalid_argument("Renderer::render: empty image size");
   Impl& r = *impl_;
   r.context.make_current();
-  r.ensure_framebuffers(width, height, options.msaa_samples);
+  // Supersampled: the framebuffer and viewport are `ss` times larger; everything below is laid
+  // out for width x height, so only the sampling density changes.
+  constexpr double kMaxSupersampledPixels = 4096.0 * 4096.0;
+  int ss = std::max(1, options.supersample);
+  if (ss > 1 && (width * static_cast<double>(ss) > r.max_renderbuffer_size ||
+                 height * static_cast<double>(ss) > r.max_renderbuffer_size ||
+                 static_cast<double>(width) * height * ss * ss > kMaxSupersampledPixels))
+    ss = 1;
+  const int fb_w = width * ss, fb_h = height * ss;
+  r.ensure_framebuffers(fb_w, fb_h, ss > 1 ? 0 : options.msaa_samples);
   glBindFramebuffer(GL_FRAMEBUFFER, r.samples > 1 ? r.ms_fbo.get() : r.resolve_fbo.get());
-  glViewport(0, 0, width, height);
+  glViewport(0, 0, fb_w, fb_h);
   // The top view sees nothing but ground: clearing to its colour gives the same pixels as
   // drawing it, without a full-screen pass of the rasteriser. Perspective views clear to the sky.
   const Eigen::Vector3f& background = camera.orthographic ? palette::kGround : palette::kSky;
@@ -744,16 +780,22 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, r.resolve_fbo.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  out->width = width;
-  out->height = height;
-  const std::size_t row = static_cast<std::size_t>(width) * 3;
-  out->rgb.resize(row * static_cast<std::size_t>(height));
-  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
-  // GL rows come bottom-up; images here are top row first.
-  for (int y = 0; y < height / 2; ++y) {
-    std::swap_ranges(out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)),
-                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y + 1)),
-                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
+  if (ss > 1) {
+    r.supersampled.resize(static_cast<std::size_t>(fb_w) * static_cast<std::size_t>(fb_h) * 3);
+    glReadPixels(0, 0, fb_w, fb_h, GL_RGB, GL_UNSIGNED_BYTE, r.supersampled.data());
+    box_filter_down(r.supersampled, fb_w, fb_h, ss, out);
+  } else {
+    out->width = width;
+    out->height = height;
+    const std::size_t row = static_cast<std::size_t>(width) * 3;
+    out->rgb.resize(row * static_cast<std::size_t>(height));
+    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
+    // GL rows come bottom-up; images here are top row first.
+    for (int y = 0; y < height / 2; ++y) {
+      std::swap_ranges(out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)),
+                       out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y + 1)),
+                       out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
+    }
   }
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + hex(err) + " while rendering");

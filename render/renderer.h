@@ -52,6 +52,11 @@ struct DrawOptions {
   double path_fade_s = 0.0;
   bool draw_robot = true;
   int msaa_samples = -1;               // -1: the renderer's default; 0 or 1: off
+  // > 1: anti-aliasing by drawing at this many times the width and height and averaging down
+  // (the layout, line widths and text stay those of the final size). llvmpipe needs no new
+  // shader variants for it, which MSAA costs (~80 ms the first time in a process). Falls back
+  // to msaa_samples when the enlarged image would pass GL's limit or 4096 x 4096 pixels.
+  int supersample = 1;
 };
 
 class Renderer {

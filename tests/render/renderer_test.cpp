@@ -191,6 +191,47 @@ TEST(Renderer, AFrameFarFromTheOriginOrMillionsOfMetresWideReturnsAtOnce) {
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 30.0);
 }
 
+TEST(Renderer, SupersamplingBlendsTheEdgesAndKeepsTheFlatColoursAndTheLayout) {
+  // A circle in the top view without the robot: drawn plain, every pixel is one of the five
+  // flat colours (ground, grid, x and y axes, reference); supersampled 2 x 2, the edges get
+  // the mixtures in between, while a mid-cell ground pixel keeps its exact colour and the
+  // circle stays where it was (its rightmost column at x = 1 m -> 320 + 160 = 480 px).
+  // Pixel (100, 200) is world (-1.375, 0.25), inside a grid cell.
+  SceneFrame f;
+  f.reference_path = testing::circle(400, 1.0);
+  for (auto& p : f.reference_path) p.y() -= 1.0;  // centred on the origin
+  DrawOptions opts;
+  opts.legend = false;
+  opts.text = false;  // glyphs are anti-aliased in both
+  opts.draw_robot = false;
+  opts.msaa_samples = 0;
+  const Camera cam = Camera::top({0.0, 0.0}, 2.0, 1.5);  // 160 px per metre
+  const Image plain = shared_renderer().render(f, cam, 640, 480, opts);
+  opts.supersample = 2;
+  const Image smooth = shared_renderer().render(f, cam, 640, 480, opts);
+  ASSERT_EQ(smooth.width, 640);
+  ASSERT_EQ(smooth.height, 480);
+  const auto colours = [](const Image& img) {
+    std::set<int> c;
+    for (std::size_t i = 0; i < img.rgb.size(); i += 3) c.insert(img.rgb[i] << 16 | img.rgb[i + 1] << 8 | img.rgb[i + 2]);
+    return c.size();
+  };
+  EXPECT_LE(colours(plain), 5u);
+  // Four samples a pixel mix two colours that meet in 1, 2 or 3 quarters: at least three new
+  // colours along the circle's edges and three along the grid lines'.
+  EXPECT_GE(colours(smooth), colours(plain) + 6);
+  EXPECT_EQ(rgb_at(plain, 100, 200), rgb_at(smooth, 100, 200));
+  EXPECT_TRUE(is_ground(rgb_at(smooth, 100, 200)));
+  const auto rightmost_blue = [](const Image& img) {
+    int right = -1;
+    for (int x = 0; x < img.width; ++x)
+      if (img.pixel(x, 240)[2] > img.pixel(x, 240)[0] + 60) right = x;  // blue dominates
+    return right;
+  };
+  EXPECT_NEAR(rightmost_blue(plain), 481, 1);  // 3 px wide around 480
+  EXPECT_NEAR(rightmost_blue(smooth), rightmost_blue(plain), 1);
+}
+
 TEST(PngFilter, RejectsAnUnknownFilterName) {
   EXPECT_EQ(png_filter_from("sub"), PngFilter::kSub);
   EXPECT_THROW(png_filter_from("fast"), std::invalid_argument);
