@@ -6,6 +6,7 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <unistd.h>
 
@@ -63,6 +64,22 @@ double kinematic_seconds(const Scenario& sc) {
 
 // The same run with a 640x480 frame every 0.1 s of simulated time written to disk, with or
 // without the labels (legend names, time, scale bar, ticks).
+// Bytes of the PNG files in out_dir/frames.
+std::uintmax_t frames_bytes(const std::filesystem::path& out_dir) {
+  std::uintmax_t bytes = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out_dir / "frames", ec))
+    if (e.path().extension() == ".png") bytes += e.file_size(ec);
+  return bytes;
+}
+
+// The 1-minute load average: the machine is shared, and the wall-clock figures mean little
+// above about 1.5 on 2 cores.
+double load_average() {
+  double load[1] = {0.0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1.0;
+}
+
 double framed_seconds(const Scenario& sc, const std::string& out_dir, std::int64_t* frames, bool text, double* cpu_s) {
   Scenario framed = sc;
   framed.render.set("enabled", true);
@@ -90,6 +107,8 @@ int run_bench(const Scenario& sc, int repeats) {
   double bare = 1e300, quiet = 1e300, logged = 1e300, framed = 1e300, plain = 1e300, kinematic = 1e300;
   double logged_cpu = 1e300, framed_cpu = 1e300, plain_cpu = 1e300;  // [s] process CPU, best of the repeats
   std::int64_t frames = 0;
+  std::uintmax_t bytes_text = 0, bytes_plain = 0;  // [B] of the frames of one run
+  const double load_before = load_average();
   // Interleaved repetitions, best of each: the least disturbed by whatever else runs.
   for (int r = 0; r < repeats; ++r) {
     bare = std::min(bare, bare_loop_seconds(sc));
@@ -97,8 +116,10 @@ int run_bench(const Scenario& sc, int repeats) {
     kinematic = std::min(kinematic, kinematic_seconds(sc));
     logged = std::min(logged, testbed_seconds(sc, log_dir.string(), &logged_cpu));
     framed = std::min(framed, framed_seconds(sc, frames_dir.string(), &frames, true, &framed_cpu));
+    bytes_text = frames_bytes(frames_dir);
     std::filesystem::remove_all(frames_dir);
     plain = std::min(plain, framed_seconds(sc, frames_dir.string(), &frames, false, &plain_cpu));
+    bytes_plain = frames_bytes(frames_dir);
     std::filesystem::remove_all(frames_dir);
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rrepetition %d / %d", r + 1, repeats);
   }
@@ -110,7 +131,8 @@ int run_bench(const Scenario& sc, int repeats) {
   std::printf("scenario %s: %.0f s simulated, %lld ticks of %.3f s, %d substeps (dt %.4f s), %d solver iterations\n",
               sc.name.c_str(), sc.duration_s, static_cast<long long>(sc.ticks()), sc.period_s, sc.substeps,
               sc.physics.dt_s, sc.physics.solver_iterations);
-  std::printf("best of %d runs each:\n", repeats);
+  std::printf("best of %d runs each; load average %.2f before, %.2f after (on %ld cores)\n", repeats, load_before,
+              load_average(), sysconf(_SC_NPROCESSORS_ONLN));
   std::printf("%-28s %12s %12s %12s %10s\n", "loop", "wall [s]", "steps/s", "ticks/s", "real time");
   const auto row = [&](const char* name, double s) {
     std::printf("%-28s %12.3f %12.0f %12.0f %9.1fx\n", name, s, steps / s, ticks / s, sc.duration_s / s);
@@ -127,10 +149,10 @@ int run_bench(const Scenario& sc, int repeats) {
   const double n = static_cast<double>(frames);
   std::printf("frames: %lld PNG files of 640x480 (one per 0.1 s simulated), written while the physics runs:\n",
               static_cast<long long>(frames));
-  std::printf("  with text:    %.0f frames/s; the run takes %.2fx the run without frames\n", n / framed,
-              framed / logged);
-  std::printf("  without text: %.0f frames/s; the run takes %.2fx the run without frames\n", n / plain,
-              plain / logged);
+  std::printf("  with text:    %.0f frames/s; the run takes %.2fx the run without frames; %.1f kB per frame\n",
+              n / framed, framed / logged, static_cast<double>(bytes_text) / n / 1e3);
+  std::printf("  without text: %.0f frames/s; the run takes %.2fx the run without frames; %.1f kB per frame\n",
+              n / plain, plain / logged, static_cast<double>(bytes_plain) / n / 1e3);
   std::printf("  text costs %+.1f %% of the framed run's wall time (%+.2f ms per frame)\n",
               100.0 * (framed - plain) / plain, 1e3 * (framed - plain) / n);
   // CPU per frame over the run without frames: render + read-back + text + PNG encode + write.

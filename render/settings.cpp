@@ -51,7 +51,8 @@ std::vector<ParamSpec> render_param_specs() {
       "always shows the whole path in full colour.").at_least(0.0));
   s.push_back(ParamSpec::integer("msaa_samples", d.msaa_samples,
       "Multisample anti-aliasing of the frames (0 or 1: off). 2 or 4 remove the stair-steps on "
-      "lines and edges but triple llvmpipe's render time; trajectory.png always uses 4.").at_least(0).at_most(16));
+      "lines and edges but triple llvmpipe's render time; trajectory.png is always anti-aliased "
+      "(2 x 2 supersampled).").at_least(0).at_most(16));
   s.push_back(ParamSpec::boolean("legend", d.legend,
       "Draw the legend, top left: a swatch and a name for the reference (blue), the driven path "
       "(orange, named after the run) and the robot; without text, swatches only."));
@@ -60,12 +61,14 @@ std::vector<ParamSpec> render_param_specs() {
       "legend names, run name and simulated time, and in the top view a scale bar and axis ticks. "
       "false draws no text and needs no font."));
   s.push_back(ParamSpec::integer("png_compression", d.png_compression,
-      "zlib level of the PNG frames, 0 (none, ~900 kB per 640x480 frame) to 9 (slowest). "
-      "1 is the measured sweet spot: half the time of 6 for files about 1.7x larger (18-26 kB).")
+      "Deflate level (libdeflate) of the PNG frames, 0 (stored, ~920 kB per 640x480 frame) to 9 "
+      "(slowest). 1 is the measured sweet spot: about 1.2 ms of CPU per 640x480 frame for 13-14 kB; "
+      "6 takes about 1.5x the time for files 10 % smaller.")
       .at_least(0).at_most(9));
   s.push_back(ParamSpec::string("png_filter", d.png_filter,
-      "PNG row filter of the frames. none is fastest and smallest on rendered frames (flat "
-      "colours); adaptive tries all five per row and is 4-5x slower.")
+      "PNG row filter of the frames. none is the fastest on rendered frames (flat colours); up "
+      "and adaptive (all five filters tried per row) give files about 20 % smaller for 1.5-3x "
+      "the encoding time.")
       .one_of({"none", "sub", "up", "paeth", "adaptive"}));
   s.push_back(ParamSpec::integer("encode_threads", d.encode_threads,
       "Background threads encoding PNG files. More than the free cores only adds contention.")

@@ -31,15 +31,15 @@ struct RenderSettings {
   double chase_height_m = 1.0;                       // chase camera: above the ground
   double chase_smoothing_s = 0.5;  // [s] time constant of the chase camera's heading; 0: rigid
   double path_fade_s = 30.0;       // [s] frames fade the driven path older than this; 0: never
-  // Anti-aliasing of the frames (trajectory.png always gets 4x). Off by default: under
+  // Anti-aliasing of the frames (trajectory.png is always 2 x 2 supersampled). Off by default: under
   // llvmpipe 2x and 4x both cost about 3x the render time, which breaks 100 frames/s.
   int msaa_samples = 0;
   bool legend = true;                                // swatch + name per path, top left
   bool text = true;  // labels (legend names, run name, time, scale bar, ticks); needs a font
-  // zlib level 0-9 and PNG row filter, chosen by measurement (bench/render, docs/rendering.md):
-  // level 1 without filtering encodes a 640x480 frame in about 1.5 ms of CPU for 18-26 kB;
-  // level 6 doubles the time, any filter costs more than it saves on these flat-coloured
-  // images, and the adaptive filter is 4-5x slower.
+  // Deflate level 0-9 (libdeflate) and PNG row filter, chosen by measurement (bench/render,
+  // docs/rendering.md): level 1 without filtering encodes a 640x480 frame in about 1.2 ms of
+  // CPU for 13-14 kB; higher levels and the filters cost 1.5-3x the time for files 10-20 %
+  // smaller.
   int png_compression = 1;
   std::string png_filter = "none";  // none | sub | up | paeth | adaptive
   int encode_threads = 1;    // PNG encoder threads (the simulation thread renders)

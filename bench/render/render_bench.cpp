@@ -65,7 +65,8 @@ BENCHMARK(BM_RenderAndReadBack)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 
-// One PNG at 640x480: view x zlib level x filter (0 none, 1 sub, 2 up, 3 paeth, 4 all five).
+// One PNG at 640x480 by one PngWriter, as an encoder thread does: view x deflate level x filter
+// (0 none, 1 sub, 2 up, 3 paeth, 4 adaptive).
 void BM_EncodeAndWrite(benchmark::State& state) {
   const int view = static_cast<int>(state.range(0));
   const int level = static_cast<int>(state.range(1));
@@ -73,7 +74,8 @@ void BM_EncodeAndWrite(benchmark::State& state) {
   const SceneFrame f = typical_frame();
   const Image img = renderer().render(f, camera_for(view, f, 640, 480), 640, 480);
   const auto path = bench_dir("encode") / "frame.png";
-  for (auto _ : state) write_png(path, img, {level, filter});
+  PngWriter writer({level, filter});
+  for (auto _ : state) writer.write(path, img);
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["kB"] = double(std::filesystem::file_size(path)) / 1000.0;
 }
