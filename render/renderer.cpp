@@ -424,6 +424,7 @@ struct Renderer::Impl {
   int default_samples = 0, max_samples = 0;
   int max_renderbuffer_size = 0;
   std::vector<std::uint8_t> supersampled;  // read-back of a supersampled image
+  std::vector<std::uint8_t> rgba;          // read-back of a plain one
   // Framebuffers for the current image size and sample count: a multisampled one drawn into
   // and a plain one resolved into and read back.
   int fb_width = 0, fb_height = 0, samples = -1;
@@ -785,16 +786,22 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
     glReadPixels(0, 0, fb_w, fb_h, GL_RGB, GL_UNSIGNED_BYTE, r.supersampled.data());
     box_filter_down(r.supersampled, fb_w, fb_h, ss, out);
   } else {
+    // RGBA is the framebuffer's own layout, which llvmpipe copies out as it is; RGB goes
+    // through a conversion per pixel that cost more than dropping alpha here, while the rows
+    // are flipped anyway (GL gives them bottom-up; images here are top row first).
     out->width = width;
     out->height = height;
-    const std::size_t row = static_cast<std::size_t>(width) * 3;
-    out->rgb.resize(row * static_cast<std::size_t>(height));
-    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
-    // GL rows come bottom-up; images here are top row first.
-    for (int y = 0; y < height / 2; ++y) {
-      std::swap_ranges(out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)),
-                       out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y + 1)),
-                       out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
+    const std::size_t w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
+    r.rgba.resize(w * h * 4);
+    out->rgb.resize(w * h * 3);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, r.rgba.data());
+    for (std::size_t y = 0; y < h; ++y) {
+      const std::uint8_t* src = r.rgba.data() + (h - 1 - y) * w * 4;
+      std::uint8_t* dst = out->rgb.data() + y * w * 3;
+      // Four bytes a pixel, each store's fourth byte overwritten by the next pixel's first;
+      // the row's last pixel takes three, so nothing is written past the row.
+      for (std::size_t x = 0; x + 1 < w; ++x) std::memcpy(dst + 3 * x, src + 4 * x, 4);
+      std::memcpy(dst + 3 * (w - 1), src + 4 * (w - 1), 3);
     }
   }
   const GLenum err = glGetError();
