@@ -2,13 +2,14 @@
 // the same model and settings, in one process, so the ratio is measured under the same load.
 #include "apps/bench_command.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
-#include <unistd.h>
 
 #include "sim/run.h"
 #include "sim/world.h"

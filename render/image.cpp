@@ -28,13 +28,14 @@ std::uint8_t paeth_predictor(int left, int up, int up_left) {
 
 // One row of n bytes filtered into out; prior is the row above (null for the first row, whose
 // "row above" is zeros).
-void filter_row(RowFilter type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n,
-                std::uint8_t* out) {
+void filter_row(RowFilter type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n, std::uint8_t* out) {
   const auto left = [&](std::size_t i) { return i >= kBytesPerPixel ? row[i - kBytesPerPixel] : 0; };
   const auto up = [&](std::size_t i) { return prior ? prior[i] : 0; };
   const auto up_left = [&](std::size_t i) { return prior && i >= kBytesPerPixel ? prior[i - kBytesPerPixel] : 0; };
   switch (type) {
-    case kRowNone: std::memcpy(out, row, n); return;
+    case kRowNone:
+      std::memcpy(out, row, n);
+      return;
     case kRowSub:
       for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - left(i));
       return;
@@ -45,7 +46,8 @@ void filter_row(RowFilter type, const std::uint8_t* row, const std::uint8_t* pri
       for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - ((left(i) + up(i)) >> 1));
       return;
     case kRowPaeth:
-      for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - paeth_predictor(left(i), up(i), up_left(i)));
+      for (std::size_t i = 0; i < n; ++i)
+        out[i] = static_cast<std::uint8_t>(row[i] - paeth_predictor(left(i), up(i), up_left(i)));
       return;
   }
 }
@@ -59,11 +61,15 @@ std::uint64_t signed_sum(const std::uint8_t* bytes, std::size_t n) {
 
 RowFilter fixed_filter(PngFilter f) {
   switch (f) {
-    case PngFilter::kSub: return kRowSub;
-    case PngFilter::kUp: return kRowUp;
-    case PngFilter::kPaeth: return kRowPaeth;
+    case PngFilter::kSub:
+      return kRowSub;
+    case PngFilter::kUp:
+      return kRowUp;
+    case PngFilter::kPaeth:
+      return kRowPaeth;
     case PngFilter::kNone:
-    case PngFilter::kAdaptive: break;
+    case PngFilter::kAdaptive:
+      break;
   }
   return kRowNone;
 }

@@ -27,8 +27,8 @@ std::vector<std::size_t> simplify_polyline(const std::vector<Eigen::Vector2d>& p
       const double d = v.norm();
       const double angle = have_ref ? std::atan2(ref.x() * v.y() - ref.y() * v.x(), ref.dot(v)) : 0.0;
       // A point at the anchor only ends a chord of nothing, while nothing lies farther out.
-      const bool fits = d > kCoincident ? angle >= lo && angle <= hi && d >= reach && d <= max_segment_m
-                                        : reach <= kCoincident;
+      const bool fits =
+          d > kCoincident ? angle >= lo && angle <= hi && d >= reach && d <= max_segment_m : reach <= kCoincident;
       if (!fits && j > anchor + 1) break;
       last_fit = j;
       if (!(d > kCoincident)) continue;
@@ -36,7 +36,7 @@ std::vector<std::size_t> simplify_polyline(const std::vector<Eigen::Vector2d>& p
       const Eigen::Vector2d u = v / d;
       double t = tolerance_m(points[j], Eigen::Vector2d(-u.y(), u.x()));
       if (!(t >= 0.0)) t = 0.0;  // NaN or negative: keep the line exact
-      if (!(t < d)) continue;  // within tolerance of the anchor itself: no constraint
+      if (!(t < d)) continue;    // within tolerance of the anchor itself: no constraint
       // The chord passes within t of this point when its direction is within asin(t / d) of it.
       const double half = std::asin(t / d);
       const double at = have_ref ? angle : 0.0;

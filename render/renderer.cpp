@@ -386,7 +386,8 @@ void box_filter_down(const std::vector<std::uint8_t>& src, int src_w, int src_h,
     for (int dy = 0; dy < factor; ++dy) {
       const std::uint8_t* in = src.data() + static_cast<std::size_t>(src_h - 1 - (y * factor + dy)) * src_row;
       for (std::size_t x = 0; x < static_cast<std::size_t>(w); ++x)
-        for (std::size_t k = 0; k < static_cast<std::size_t>(factor) * 3; ++k) sums[x * 3 + k % 3] += in[x * factor * 3 + k];
+        for (std::size_t k = 0; k < static_cast<std::size_t>(factor) * 3; ++k)
+          sums[x * 3 + k % 3] += in[x * factor * 3 + k];
     }
     std::uint8_t* dst = out->rgb.data() + static_cast<std::size_t>(y) * row;
     for (std::size_t i = 0; i < row; ++i) dst[i] = static_cast<std::uint8_t>((sums[i] + n / 2) / n);

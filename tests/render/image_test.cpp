@@ -33,9 +33,12 @@ Image test_image() {
       auto* p = img.rgb.data() + (static_cast<std::size_t>(y * img.width + x)) * 3;
       state = state * 1664525u + 1013904223u;
       for (int c = 0; c < 3; ++c) {
-        if (y < 12) p[c] = static_cast<std::uint8_t>(40 * c + 100);               // flat
-        else if (y < 24) p[c] = static_cast<std::uint8_t>(4 * x + 3 * y + 50 * c);  // gradient
-        else p[c] = static_cast<std::uint8_t>(state >> (8 * c + 5));               // noise
+        if (y < 12)
+          p[c] = static_cast<std::uint8_t>(40 * c + 100);  // flat
+        else if (y < 24)
+          p[c] = static_cast<std::uint8_t>(4 * x + 3 * y + 50 * c);  // gradient
+        else
+          p[c] = static_cast<std::uint8_t>(state >> (8 * c + 5));  // noise
       }
     }
   return img;

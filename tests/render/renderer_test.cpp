@@ -213,7 +213,8 @@ TEST(Renderer, SupersamplingBlendsTheEdgesAndKeepsTheFlatColoursAndTheLayout) {
   ASSERT_EQ(smooth.height, 480);
   const auto colours = [](const Image& img) {
     std::set<int> c;
-    for (std::size_t i = 0; i < img.rgb.size(); i += 3) c.insert(img.rgb[i] << 16 | img.rgb[i + 1] << 8 | img.rgb[i + 2]);
+    for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+      c.insert(img.rgb[i] << 16 | img.rgb[i + 1] << 8 | img.rgb[i + 2]);
     return c.size();
   };
   EXPECT_LE(colours(plain), 5u);
