@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <future>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "core/error.h"
 #include "render/renderer.h"
 #include "render/text.h"
 
@@ -152,6 +154,7 @@ struct RunRecorder::Impl {
   BoundedQueue<RenderJob> render_queue{2};
   BoundedQueue<EncodeJob> encode_queue;
   std::thread render_thread;
+  std::vector<std::unique_ptr<PngWriter>> writers;  // one per encoder thread
   std::vector<std::thread> encoders;
   std::size_t frames = 0;
   std::optional<PoseMarker> start;
@@ -185,8 +188,12 @@ struct RunRecorder::Impl {
       render_thread.join();
       throw;
     }
-    if (settings.enabled)
-      for (int i = 0; i < std::max(1, settings.encode_threads); ++i) encoders.emplace_back([this] { encode_loop(); });
+    if (settings.enabled) {
+      // Made here, so that bad options throw in the caller; each encoder thread owns one.
+      writers.resize(static_cast<std::size_t>(std::max(1, settings.encode_threads)));
+      for (auto& w : writers) w = std::make_unique<PngWriter>(png);
+      for (auto& w : writers) encoders.emplace_back([this, &w] { encode_loop(*w); });
+    }
   }
 
   ~Impl() {
@@ -253,11 +260,11 @@ struct RunRecorder::Impl {
     }
   }
 
-  void encode_loop() {
+  void encode_loop(PngWriter& writer) {
     while (auto job = encode_queue.pop()) {
       if (!failed()) {
         try {
-          write_png(job->path, job->image, png);
+          writer.write(job->path, job->image);
         } catch (const std::exception& e) {
           set_error(e.what());
         }
@@ -277,8 +284,11 @@ struct RunRecorder::Impl {
   void write_trajectory(Renderer& renderer, const SceneFrame& f, std::optional<PoseMarker> first) {
     DrawOptions opts = base_options();
     opts.draw_robot = false;  // the poses are the arrows; the robot would hide the path's end
-    // One image for a report: anti-alias it whatever the frames use (4x costs ~3x the render
-    // time under llvmpipe, a few tens of milliseconds once).
+    // One image for a report: anti-alias it whatever the frames use. 2 x 2 supersampling
+    // rather than 4x MSAA: the same four samples a pixel, but with the frames' shader variants
+    // (the first MSAA image of a process costs ~80 ms of llvmpipe compiling, ~100 ms in all
+    // against ~20 ms). MSAA remains the fallback for images too large to supersample.
+    opts.supersample = 2;
     opts.msaa_samples = std::max(settings.msaa_samples, 4);
     PoseMarker s;
     if (first) {
@@ -347,10 +357,19 @@ RunRecorder::RunRecorder(const RenderSettings& settings, const RobotVisual& robo
                          std::string run_name) {
   if (!(settings.every_s > 0.0)) throw std::invalid_argument("render.every_s: expected a number > 0");
   if (settings.text) (void)find_font();  // a missing font fails before any folder is made
+  // A frames folder that cannot be made or written into is bad input (the --out the user
+  // gave): one line and exit 2 before the run starts, rather than a failed frame later.
+  const std::filesystem::path folder = settings.enabled ? out_dir / "frames" : out_dir;
   std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (!ec && settings.enabled) std::filesystem::create_directories(out_dir / "frames", ec);
-  if (ec) throw std::runtime_error("cannot create " + (out_dir / "frames").string() + ": " + ec.message());
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw ConfigError(folder.string() + ": cannot create the folder: " + ec.message());
+  if (settings.enabled) {
+    const std::filesystem::path probe = folder / ".write_probe.tmp";
+    std::FILE* f = std::fopen(probe.c_str(), "wb");
+    if (!f) throw ConfigError(folder.string() + ": cannot write into the folder: " + std::strerror(errno));
+    std::fclose(f);
+    std::filesystem::remove(probe, ec);
+  }
   impl_ = std::make_unique<Impl>(settings, robot, std::move(reference_path), std::move(out_dir), std::move(run_name));
 }
 

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,7 @@
 
 #include "render/mesh.h"
 #include "render/overlay.h"
+#include "render/polyline.h"
 #include "render/text.h"
 
 namespace trackbench::render {
@@ -156,6 +158,21 @@ void main() {
 }
 )";
 
+// The ground layers (ground, grid, axes, paths, markers) are unlit: a shader that only
+// writes the colour, the same bytes as the lit one's u_lit = 0, for about half the
+// rasterisation time under llvmpipe (docs/rendering.md).
+constexpr const char* kFlatVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_mvp;
+void main() { gl_Position = u_mvp * vec4(a_position, 1.0); }
+)";
+
+constexpr const char* kFlatFragmentShader = R"(#version 330 core
+uniform vec3 u_color;
+out vec4 frag_color;
+void main() { frag_color = vec4(u_color, 1.0); }
+)";
+
 Shader compile(GLenum type, const char* source) {
   Shader s(glCreateShader(type));
   glShaderSource(s.get(), 1, &source, nullptr);
@@ -170,9 +187,9 @@ Shader compile(GLenum type, const char* source) {
   return s;
 }
 
-Program link_program() {
-  Shader vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  Shader fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+Program link_program(const char* vertex_source, const char* fragment_source) {
+  Shader vs = compile(GL_VERTEX_SHADER, vertex_source);
+  Shader fs = compile(GL_FRAGMENT_SHADER, fragment_source);
   Program p(glCreateProgram());
   glAttachShader(p.get(), vs.get());
   glAttachShader(p.get(), fs.get());
@@ -311,24 +328,30 @@ void add_disc(Triangles& t, const Eigen::Vector2d& c, double radius, double z, i
 }
 
 // A poly-line as a ribbon of `width` metres: a quad per segment plus a disc at every kept
-// vertex for round joins. Points closer than a quarter width to the last kept one are
-// skipped, which keeps a 1 kHz driven path cheap without a visible change.
+// vertex for round joins. The points are thinned first to within kThinningPx of the line
+// (render/polyline.h): a 100 Hz driven path has a point every millimetre or two and llvmpipe
+// pays per triangle (13,000 triangles a frame before, at the end of a 30 s circle). In
+// perspective a segment stays under 0.25 m, as the grid's pieces, so its width follows the
+// distance.
 void add_polyline(Triangles& t, const std::vector<Eigen::Vector2d>& points, const LineWidth& lw, double pixels,
                   double min_m, double z) {
   if (points.empty()) return;
+  constexpr double kThinningPx = 0.1;
+  const PolylineTolerance tolerance = [&lw](const Eigen::Vector2d& p, const Eigen::Vector2d& normal) {
+    return lw.at(p, normal, kThinningPx, 0.0);
+  };
+  const double max_segment_m = lw.metres_per_pixel > 0.0 ? std::numeric_limits<double>::infinity() : 0.25;
+  const std::vector<std::size_t> kept = simplify_polyline(points, tolerance, max_segment_m);
   Eigen::Vector2d last = points.front();
-  const Eigen::Vector2d n0 = points.size() > 1 ? ground_normal(points[0], points[1]) : Eigen::Vector2d(0, 1);
-  double last_w = lw.at(last, n0, pixels, min_m);
-  add_disc(t, last, last_w / 2.0, z, 8);
-  for (std::size_t i = 1; i < points.size(); ++i) {
-    const bool final_point = i + 1 == points.size();
-    if ((points[i] - last).norm() < last_w / 4.0 && !final_point) continue;
-    const Eigen::Vector2d n = ground_normal(last, points[i]);
-    const double w = lw.at(points[i], n, pixels, min_m);
-    add_segment(t, last, points[i], lw.at(last, n, pixels, min_m), w, z);
-    add_disc(t, points[i], w / 2.0, z, 8);
-    last = points[i];
-    last_w = w;
+  const Eigen::Vector2d n0 = kept.size() > 1 ? ground_normal(last, points[kept[1]]) : Eigen::Vector2d(0, 1);
+  add_disc(t, last, lw.at(last, n0, pixels, min_m) / 2.0, z, 8);
+  for (std::size_t k = 1; k < kept.size(); ++k) {
+    const Eigen::Vector2d& p = points[kept[k]];
+    const Eigen::Vector2d n = ground_normal(last, p);
+    const double w = lw.at(p, n, pixels, min_m);
+    add_segment(t, last, p, lw.at(last, n, pixels, min_m), w, z);
+    add_disc(t, p, w / 2.0, z, 8);
+    last = p;
   }
 }
 
@@ -347,6 +370,29 @@ void add_arrow(Triangles& t, const PoseMarker& m, double size, double grow, doub
 struct Rect {
   Eigen::Vector2d lo, hi;
 };
+
+// Averages factor x factor blocks of a bottom-up RGB buffer (as glReadPixels gives it) into
+// `out`, top row first, rounded to nearest in integers: the same bytes on every machine.
+void box_filter_down(const std::vector<std::uint8_t>& src, int src_w, int src_h, int factor, Image* out) {
+  const int w = src_w / factor, h = src_h / factor;
+  const std::size_t row = static_cast<std::size_t>(w) * 3, src_row = static_cast<std::size_t>(src_w) * 3;
+  out->width = w;
+  out->height = h;
+  out->rgb.resize(row * static_cast<std::size_t>(h));
+  std::vector<std::uint32_t> sums(row);
+  const auto n = static_cast<std::uint32_t>(factor * factor);
+  for (int y = 0; y < h; ++y) {
+    std::fill(sums.begin(), sums.end(), 0u);
+    for (int dy = 0; dy < factor; ++dy) {
+      const std::uint8_t* in = src.data() + static_cast<std::size_t>(src_h - 1 - (y * factor + dy)) * src_row;
+      for (std::size_t x = 0; x < static_cast<std::size_t>(w); ++x)
+        for (std::size_t k = 0; k < static_cast<std::size_t>(factor) * 3; ++k)
+          sums[x * 3 + k % 3] += in[x * factor * 3 + k];
+    }
+    std::uint8_t* dst = out->rgb.data() + static_cast<std::size_t>(y) * row;
+    for (std::size_t i = 0; i < row; ++i) dst[i] = static_cast<std::uint8_t>((sums[i] + n / 2) / n);
+  }
+}
 
 std::string hex(GLenum v) {
   char buf[16];
@@ -372,6 +418,8 @@ struct Renderer::Impl {
   std::string renderer_name, version;
   Program program;
   GLint u_mvp = -1, u_normal = -1, u_color = -1, u_lit = -1, u_light = -1;
+  Program flat_program;
+  GLint flat_mvp = -1, flat_color = -1;
   GpuMesh box, cylinder, sphere;
   // The robot's mesh files, each uploaded once; shape_mesh[i] indexes it for shape i (-1: a
   // primitive).
@@ -380,6 +428,9 @@ struct Renderer::Impl {
   VertexArray flat_vao;
   Buffer flat_vbo;
   int default_samples = 0, max_samples = 0;
+  int max_renderbuffer_size = 0;
+  std::vector<std::uint8_t> supersampled;  // read-back of a supersampled image
+  std::vector<std::uint8_t> rgba;          // read-back of a plain one
   // Framebuffers for the current image size and sample count: a multisampled one drawn into
   // and a plain one resolved into and read back.
   int fb_width = 0, fb_height = 0, samples = -1;
@@ -443,7 +494,10 @@ struct Renderer::Impl {
 
   void draw_flat(const Triangles& t, const Eigen::Matrix4d& mvp, const Eigen::Vector3f& colour) {
     if (t.empty()) return;
-    set_uniforms(mvp, Eigen::Matrix3d::Identity(), colour, false);
+    const Eigen::Matrix4f m = mvp.cast<float>();
+    glUseProgram(flat_program.get());
+    glUniformMatrix4fv(flat_mvp, 1, GL_FALSE, m.data());
+    glUniform3f(flat_color, colour.x(), colour.y(), colour.z());
     glBindVertexArray(flat_vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, flat_vbo.get());
     // Orphan and refill: the driver can keep drawing the previous contents meanwhile.
@@ -529,8 +583,14 @@ Renderer::Renderer(RobotVisual robot, int msaa_samples, int raster_threads, std:
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   r.max_samples = static_cast<int>(max_samples);
   r.default_samples = std::min(msaa_samples, r.max_samples);
+  GLint max_renderbuffer = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_renderbuffer);
+  r.max_renderbuffer_size = static_cast<int>(max_renderbuffer);
 
-  r.program = link_program();
+  r.program = link_program(kVertexShader, kFragmentShader);
+  r.flat_program = link_program(kFlatVertexShader, kFlatFragmentShader);
+  r.flat_mvp = glGetUniformLocation(r.flat_program.get(), "u_mvp");
+  r.flat_color = glGetUniformLocation(r.flat_program.get(), "u_color");
   r.u_mvp = glGetUniformLocation(r.program.get(), "u_mvp");
   r.u_normal = glGetUniformLocation(r.program.get(), "u_normal_matrix");
   r.u_color = glGetUniformLocation(r.program.get(), "u_color");
@@ -584,10 +644,22 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   if (width <= 0 || height <= 0) throw std::invalid_argument("Renderer::render: empty image size");
   Impl& r = *impl_;
   r.context.make_current();
-  r.ensure_framebuffers(width, height, options.msaa_samples);
+  // Supersampled: the framebuffer and viewport are `ss` times larger; everything below is laid
+  // out for width x height, so only the sampling density changes.
+  constexpr double kMaxSupersampledPixels = 4096.0 * 4096.0;
+  int ss = std::max(1, options.supersample);
+  if (ss > 1 && (width * static_cast<double>(ss) > r.max_renderbuffer_size ||
+                 height * static_cast<double>(ss) > r.max_renderbuffer_size ||
+                 static_cast<double>(width) * height * ss * ss > kMaxSupersampledPixels))
+    ss = 1;
+  const int fb_w = width * ss, fb_h = height * ss;
+  r.ensure_framebuffers(fb_w, fb_h, ss > 1 ? 0 : options.msaa_samples);
   glBindFramebuffer(GL_FRAMEBUFFER, r.samples > 1 ? r.ms_fbo.get() : r.resolve_fbo.get());
-  glViewport(0, 0, width, height);
-  glClearColor(palette::kSky.x(), palette::kSky.y(), palette::kSky.z(), 1.0f);
+  glViewport(0, 0, fb_w, fb_h);
+  // The top view sees nothing but ground: clearing to its colour gives the same pixels as
+  // drawing it, without a full-screen pass of the rasteriser. Perspective views clear to the sky.
+  const Eigen::Vector3f& background = camera.orthographic ? palette::kGround : palette::kSky;
+  glClearColor(background.x(), background.y(), background.z(), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glUseProgram(r.program.get());
   const Eigen::Vector3f light = Eigen::Vector3f(0.4f, 0.3f, 1.0f).normalized();
@@ -634,8 +706,10 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   glDisable(GL_CULL_FACE);
   Triangles& t = r.scratch;
   t.clear();
-  add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
-  r.draw_flat(t, ground_vp, palette::kGround);
+  if (!camera.orthographic) {  // the top view was cleared to the ground's colour
+    add_quad(t, area.lo, {area.hi.x(), area.lo.y()}, area.hi, {area.lo.x(), area.hi.y()}, 0.0);
+    r.draw_flat(t, ground_vp, palette::kGround);
+  }
 
   t.clear();
   // Perspective: lines 1 m apart at ground distance d appear focal * height / d^2 pixels
@@ -730,6 +804,7 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   if (options.draw_robot) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
+    glUseProgram(r.program.get());
     for (std::size_t i = 0; i < r.robot.shapes.size(); ++i) {
       const VisualShape& s = r.robot.shapes[i];
       if (s.link >= static_cast<int>(frame.link_poses.size()))
@@ -757,16 +832,28 @@ void Renderer::render(const SceneFrame& frame, const Camera& camera, int width, 
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, r.resolve_fbo.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  out->width = width;
-  out->height = height;
-  const std::size_t row = static_cast<std::size_t>(width) * 3;
-  out->rgb.resize(row * static_cast<std::size_t>(height));
-  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, out->rgb.data());
-  // GL rows come bottom-up; images here are top row first.
-  for (int y = 0; y < height / 2; ++y) {
-    std::swap_ranges(out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)),
-                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y + 1)),
-                     out->rgb.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(height - 1 - y)));
+  if (ss > 1) {
+    r.supersampled.resize(static_cast<std::size_t>(fb_w) * static_cast<std::size_t>(fb_h) * 3);
+    glReadPixels(0, 0, fb_w, fb_h, GL_RGB, GL_UNSIGNED_BYTE, r.supersampled.data());
+    box_filter_down(r.supersampled, fb_w, fb_h, ss, out);
+  } else {
+    // RGBA is the framebuffer's own layout, which llvmpipe copies out as it is; RGB goes
+    // through a conversion per pixel that cost more than dropping alpha here, while the rows
+    // are flipped anyway (GL gives them bottom-up; images here are top row first).
+    out->width = width;
+    out->height = height;
+    const std::size_t w = static_cast<std::size_t>(width), h = static_cast<std::size_t>(height);
+    r.rgba.resize(w * h * 4);
+    out->rgb.resize(w * h * 3);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, r.rgba.data());
+    for (std::size_t y = 0; y < h; ++y) {
+      const std::uint8_t* src = r.rgba.data() + (h - 1 - y) * w * 4;
+      std::uint8_t* dst = out->rgb.data() + y * w * 3;
+      // Four bytes a pixel, each store's fourth byte overwritten by the next pixel's first;
+      // the row's last pixel takes three, so nothing is written past the row.
+      for (std::size_t x = 0; x + 1 < w; ++x) std::memcpy(dst + 3 * x, src + 4 * x, 4);
+      std::memcpy(dst + 3 * (w - 1), src + 4 * (w - 1), 3);
+    }
   }
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) throw std::runtime_error("OpenGL error " + hex(err) + " while rendering");
