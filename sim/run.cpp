@@ -1,5 +1,6 @@
 #include "sim/run.h"
 
+#include "core/error.h"
 #include "sim/hil_link.h"
 #include "sim/run_render.h"
 
@@ -165,7 +166,10 @@ void write_file_atomically(const std::string& dir, const std::string& name, cons
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   const bool write = !options.out_dir.empty();
   if (write) {
-    fs::create_directories(options.out_dir);
+    // A folder that cannot be made is bad input (a file in the way, a read-only place): one line, exit 2.
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec) throw ConfigError(options.out_dir + ": cannot create the output folder: " + ec.message());
     remove_earlier_run_outputs(options.out_dir);
   }
   std::unique_ptr<AtomicFile> csv;

@@ -253,6 +253,21 @@ TEST(BadInputLimits, ARerunIntoTheSameFolderLeavesNothingOfTheEarlierRunButTheUs
 
 // ---- item 13: size limits -------------------------------------------------------------------------
 
+// An output folder that cannot be made (a file in its way, a place that takes no folder) is bad
+// input: one line naming it and why, exit 2.
+TEST(BadInputLimits, AnOutputFolderThatCannotBeMadeIsOneLineAndExit2) {
+  const auto dir = fresh_dir("bad_out_dir");
+  write_text(dir / "file", "");
+  const std::string scenario = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml";
+  const std::string blocked = (dir / "file" / "run").string();
+  CliResult r = run_cli("run " + scenario + " --quiet --set duration_s=0.1 --out " + blocked);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, blocked + ": cannot create the output folder: Not a directory\n");
+  r = run_cli("run " + scenario + " --quiet --set duration_s=0.1 --out /proc/self/run");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.output, "/proc/self/run: cannot create the output folder: No such file or directory\n");
+}
+
 TEST(BadInputLimits, AScenarioFileAboveTheSizeLimitIsRefusedBeforeItIsParsed) {
   // A 5 MB file of 500k keys parsed for minutes at 600 MB. Just above the limit: refused by its
   // size, before a byte of YAML is read.
