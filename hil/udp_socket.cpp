@@ -115,6 +115,13 @@ Endpoint UdpSocket::local_endpoint() const {
 void UdpSocket::connect_to(const Endpoint& peer) {
   const sockaddr_in a = to_sockaddr(peer);
   if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) fail("cannot connect to", peer);
+  // connect() filters only what arrives after it: datagrams queued since bind() may be anyone's
+  // (a local flood during the arm handshake got 6 of them read). Discard them, so that only the
+  // peer is ever read; the board sends nothing before it is armed, so nothing of its is lost.
+  // Bounded by the queue, which no one else can refill now.
+  std::uint8_t scratch[1];
+  for (int i = 0; i < 1000000 && ::recv(fd_, scratch, sizeof scratch, MSG_DONTWAIT | MSG_TRUNC) >= 0; ++i) {
+  }
 }
 
 bool UdpSocket::send_to(const Endpoint& to, const std::uint8_t* data, std::size_t size) {

@@ -44,7 +44,8 @@ class UdpSocket {
   // Connects the socket to `peer`: from then on the kernel delivers only datagrams whose source
   // is exactly that address and port; anything another process sends to this port is dropped
   // before it is queued, so it can neither be misread nor crowd the peer's datagrams out of the
-  // bounded receive queue. Throws std::runtime_error naming the peer if the kernel refuses.
+  // bounded receive queue. What was queued before (since the bind) is discarded. Throws
+  // std::runtime_error naming the peer if the kernel refuses.
   void connect_to(const Endpoint& peer);
 
   // Sends one datagram. Returns false on a transient failure (ENOBUFS, EAGAIN, a full queue):
