@@ -33,14 +33,6 @@ std::string md_number(double v) {
 // A CSV cell: empty for NaN (a run that never settled), as in trials.csv.
 std::string csv_number(double v) { return std::isnan(v) ? std::string() : number_to_text(v); }
 
-// A CSV text cell (RFC 4180): quoted, with its quotes doubled, when it holds a comma, a quote or a
-// line break (a swept string value can).
-std::string csv_text(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 const double* find_metric(const MetricList& list, const std::string& key) {
   for (const auto& [k, v] : list)
@@ -160,7 +152,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   for (const auto& [k, v] : first) csv += "," + k;
   csv += "\n";
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    csv += csv_text(runs[i].name);
+    csv += csv_field(runs[i].name);
     for (const auto& [k, v] : results[i].metrics) csv += "," + csv_number(v);
     csv += "\n";
   }
@@ -173,7 +165,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     table += "\n";
     for (std::size_t i = 0; i < runs.size(); ++i) {
       if (!in_sweep[i]) continue;
-      table += csv_text(base_names[i]) + "," + csv_text(sweep_values[i]);
+      table += csv_field(base_names[i]) + "," + csv_field(sweep_values[i]);
       for (const auto& [k, v] : results[i].metrics) table += "," + csv_number(v);
       table += "\n";
     }

@@ -126,20 +126,16 @@ std::vector<std::pair<std::string, double>> ChassisExcursion::metrics() const {
 }
 
 Eigen::AlignedBox2d robot_footprint(const RobotModel& robot, const WheelJoints& wheels, bool wheel_spheres) {
-  std::vector<Eigen::Isometry3d> frames(robot.links.size(), Eigen::Isometry3d::Identity());
-  for (std::size_t li = 1; li < robot.links.size(); ++li) {
-    const JointModel& joint = robot.joints[static_cast<std::size_t>(robot.links[li].parent_joint)];
-    frames[li] = frames[static_cast<std::size_t>(joint.parent_link)] * joint.origin;  // parents come first
-  }
   const int left = robot.joints[static_cast<std::size_t>(wheels.left_joint)].child_link;
   const int right = robot.joints[static_cast<std::size_t>(wheels.right_joint)].child_link;
   Eigen::AlignedBox2d out;
   for (std::size_t li = 0; li < robot.links.size(); ++li) {
     const LinkModel& link = robot.links[li];
+    const Eigen::Isometry3d frame = link_at_rest(robot, static_cast<int>(li));
     const bool wheel = static_cast<int>(li) == left || static_cast<int>(li) == right;
     if (wheel && wheel_spheres) {
       const double r = round_collision_radius(link);
-      const Eigen::Vector2d c = frames[li].translation().head<2>();
+      const Eigen::Vector2d c = frame.translation().head<2>();
       out.extend(c - Eigen::Vector2d::Constant(r));
       out.extend(c + Eigen::Vector2d::Constant(r));
       continue;
@@ -157,7 +153,7 @@ Eigen::AlignedBox2d robot_footprint(const RobotModel& robot, const WheelJoints& 
         local = Eigen::AlignedBox3d(-Eigen::Vector3d::Constant(g.radius_m), Eigen::Vector3d::Constant(g.radius_m));
       else if (g.kind == Geometry::Kind::kMesh && g.mesh && !g.mesh->vertices.empty())
         local = g.mesh->bounds(g.mesh_scale);
-      const Eigen::Isometry3d at = frames[li] * e.origin;
+      const Eigen::Isometry3d at = frame * e.origin;
       for (int i = 0; i < 8; ++i)
         out.extend((at * local.corner(static_cast<Eigen::AlignedBox3d::CornerType>(i))).head<2>());
     }

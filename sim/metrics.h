@@ -79,6 +79,9 @@ std::string metrics_json(const std::vector<std::pair<std::string, std::string>>&
 
 // `s` as a JSON string literal, quotes and control characters escaped.
 std::string json_string(const std::string& s);
+// A CSV text cell (RFC 4180): quoted, its quotes doubled, when it holds a comma, a quote or a
+// line break; as it is otherwise.
+std::string csv_field(const std::string& s);
 
 // Shortest text that reads back to the same double ("0.1", "1e-05", "-3").
 std::string number_to_text(double v);

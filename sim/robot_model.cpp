@@ -304,6 +304,10 @@ Geometry to_geometry(const std::string& where, const std::string& what, const ur
   return out;
 }
 
+bool is_rotary(const JointModel& j) {
+  return j.kind == JointModel::Kind::kContinuous || j.kind == JointModel::Kind::kRevolute;
+}
+
 // The shape element (<box>, <cylinder>, ...) of a link's i-th <collision> or <visual>.
 const TiXmlElement* shape_of(const TiXmlElement* link, const char* tag, std::size_t i) {
   const TiXmlElement* e = nth_child(link, tag, i);
@@ -444,7 +448,7 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);
   // What can be a wheel (find_wheels' rule) gets a round collision from its mesh.
   for (const JointModel& j : model.joints) {
-    if ((j.kind != JointModel::Kind::kContinuous && j.kind != JointModel::Kind::kRevolute) || j.parent_link != 0) continue;
+    if (!is_rotary(j) || j.parent_link != 0) continue;
     if (std::abs(std::abs((j.origin.linear() * j.axis).y()) - 1.0) > 1e-6) continue;
     for (auto& c : model.links[j.child_link].collisions)
       if (c.geometry.kind == Geometry::Kind::kMesh) c = fitted_cylinder(c, j.axis);
@@ -488,7 +492,7 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
     if (j < 0) fail(path, "no joint named '" + names[side] + "' (robot.left_wheel_joint / robot.right_wheel_joint)");
     const JointModel& jm = model.joints[j];
     const std::string at = at_line(path, jm.source_line);
-    if (jm.kind != JointModel::Kind::kContinuous && jm.kind != JointModel::Kind::kRevolute)
+    if (!is_rotary(jm))
       fail(at, "joint '" + jm.name + "': a wheel joint must be continuous or revolute");
     if (jm.parent_link != 0) fail(at, "joint '" + jm.name + "': a wheel must hang directly from the root link");
     const Eigen::Vector3d axis_in_root = jm.origin.linear() * jm.axis;
@@ -520,7 +524,7 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
   std::vector<int> found;
   for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
     const JointModel& jm = model.joints[j];
-    if (jm.kind != JointModel::Kind::kContinuous && jm.kind != JointModel::Kind::kRevolute) continue;
+    if (!is_rotary(jm)) continue;
     if (jm.parent_link != 0 || !(round_collision_radius(model.links[jm.child_link]) > 0.0)) continue;
     if (std::abs(std::abs((jm.origin.linear() * jm.axis).y()) - 1.0) > 1e-6) continue;
     found.push_back(j);
@@ -543,23 +547,18 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
   return ya > yb ? std::make_pair(a.name, b.name) : std::make_pair(b.name, a.name);
 }
 
-namespace {
-
-bool is_rotary(const JointModel& j) {
-  return j.kind == JointModel::Kind::kContinuous || j.kind == JointModel::Kind::kRevolute;
-}
-
-// A link's frame in the root frame with every joint at zero.
-Eigen::Isometry3d link_in_root(const RobotModel& model, int link) {
+Eigen::Isometry3d link_at_rest(const RobotModel& model, int link) {
   Eigen::Isometry3d tf = Eigen::Isometry3d::Identity();
   for (int l = link; model.links[l].parent_joint >= 0; l = model.joints[model.links[l].parent_joint].parent_link)
     tf = model.joints[model.links[l].parent_joint].origin * tf;
   return tf;
 }
 
+namespace {
+
 // A joint's axis in the root frame with every joint at zero.
 Eigen::Vector3d axis_in_root(const RobotModel& model, const JointModel& joint) {
-  return (link_in_root(model, joint.parent_link).linear() * joint.origin.linear() * joint.axis).normalized();
+  return (link_at_rest(model, joint.parent_link).linear() * joint.origin.linear() * joint.axis).normalized();
 }
 
 bool has_sphere(const LinkModel& link) {

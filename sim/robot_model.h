@@ -167,6 +167,9 @@ struct PlantGeometryChange {
 };
 RobotModel changed_robot(const RobotModel& model, const WheelJoints& wheels, const PlantGeometryChange& change);
 
+// A link's frame in the root frame with every joint at zero (the URDF's rest pose).
+Eigen::Isometry3d link_at_rest(const RobotModel& model, int link);
+
 // The radius of a link's round collision (the largest cylinder or sphere), 0 if it has none.
 double round_collision_radius(const LinkModel& link);
 

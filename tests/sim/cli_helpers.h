@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace trackbench::testing {
 
@@ -74,6 +76,26 @@ inline std::string read_text(const std::filesystem::path& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// A CSV text with a header line (trajectory.csv, trials.csv) as its columns by name; an empty
+// cell (a NaN the writer left blank) reads as NaN.
+using CsvColumns = std::map<std::string, std::vector<double>>;
+inline CsvColumns csv_columns(const std::string& text) {
+  CsvColumns columns;
+  std::istringstream in(text);
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::istringstream header(line); std::getline(header, cell, ',');) names.push_back(cell);
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    for (const auto& name : names) {
+      std::getline(row, cell, ',');
+      columns[name].push_back(cell.empty() ? std::nan("") : std::stod(cell));
+    }
+  }
+  return columns;
 }
 
 }  // namespace trackbench::testing

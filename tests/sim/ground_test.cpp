@@ -10,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sstream>
 #include <vector>
 
 #include "cli_helpers.h"
@@ -59,22 +58,7 @@ struct Log {
   }
 };
 
-Log read_log(const fs::path& csv) {
-  std::istringstream in(read_text(csv));
-  std::string line, cell;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  for (std::istringstream header(line); std::getline(header, cell, ',');) names.push_back(cell);
-  Log log;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    for (const auto& name : names) {
-      std::getline(row, cell, ',');
-      log.column[name].push_back(cell.empty() ? std::nan("") : std::stod(cell));
-    }
-  }
-  return log;
-}
+Log read_log(const fs::path& csv) { return Log{testing::csv_columns(read_text(csv))}; }
 
 struct CliRun {
   testing::CliResult cli;

@@ -30,23 +30,7 @@ struct Log {
   std::size_t size() const { return col.at("t").size(); }
 };
 
-Log parse_log(const std::string& text) {
-  Log log;
-  std::vector<std::string> names;
-  std::istringstream in(text);
-  std::string line;
-  std::getline(in, line);
-  for (std::istringstream h(line); std::getline(h, line, ',');) names.push_back(line);
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string cell;
-    for (const auto& n : names) {
-      std::getline(row, cell, ',');
-      log.col[n].push_back(cell.empty() ? NAN : std::stod(cell));
-    }
-  }
-  return log;
-}
+Log parse_log(const std::string& text) { return Log{testing::csv_columns(text)}; }
 
 // Runs `args` (a scenario and its options) into a fresh folder and returns its trajectory.csv.
 Log run_log(const std::string& name, const std::string& args) {

@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -154,21 +153,10 @@ TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrThreeCastersAreOneLineErrorsThatSay
 
 // The columns t, x, y of trajectory.csv.
 std::vector<std::array<double, 3>> read_txy(const fs::path& csv) {
-  std::istringstream in(read_text(csv));
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<std::array<double, 3>> out;
-  while (std::getline(in, line)) {
-    std::array<double, 3> row{};
-    std::istringstream cells(line);
-    std::string cell;
-    for (double& v : row) {
-      std::getline(cells, cell, ',');
-      v = std::stod(cell);
-    }
-    out.push_back(row);
-  }
-  return out;
+  const testing::CsvColumns c = testing::csv_columns(read_text(csv));
+  std::vector<std::array<double, 3>> rows;
+  for (std::size_t i = 0; i < c.at("t").size(); ++i) rows.push_back({c.at("t")[i], c.at("x")[i], c.at("y")[i]});
+  return rows;
 }
 
 // A robot whose root frame is not on the axle (here 0.06 m behind it, as with a root at the
@@ -261,16 +249,12 @@ TEST(UrdfDetect, ASwivelCasterIsFoundByItsJointsAndSwivels) {
     EXPECT_EQ(r.exit_code, 0) << r.output;
     Spin s;
     for (const auto& [t, x, y] : read_txy(dir / name / "trajectory.csv")) s.max_drift_m = std::max(s.max_drift_m, std::hypot(x, y));
-    // The wheel torques (the last two columns) over the last 2 s, at speed.
-    std::istringstream in(read_text(dir / name / "trajectory.csv"));
-    std::string line;
-    std::getline(in, line);
+    // The wheel torques over the last 2 s, at speed.
+    const testing::CsvColumns c = testing::csv_columns(read_text(dir / name / "trajectory.csv"));
     int n = 0;
-    while (std::getline(in, line)) {
-      if (std::stod(line.substr(0, line.find(','))) < 4.0) continue;
-      const auto last = line.rfind(','), before = line.rfind(',', last - 1);
-      s.mean_abs_torque_Nm += std::abs(std::stod(line.substr(before + 1, last - before - 1))) +
-                              std::abs(std::stod(line.substr(last + 1)));
+    for (std::size_t i = 0; i < c.at("t").size(); ++i) {
+      if (c.at("t")[i] < 4.0) continue;
+      s.mean_abs_torque_Nm += std::abs(c.at("tau_l")[i]) + std::abs(c.at("tau_r")[i]);
       n += 2;
     }
     s.mean_abs_torque_Nm /= n;

@@ -315,20 +315,9 @@ TEST(MeshRobot, LoadsWithWheelCylindersFittedToTheColladaWheelAndItsColours) {
 
 // The rows of trajectory.csv: t, x, y, theta (the first four columns).
 std::vector<std::array<double, 4>> trajectory(const fs::path& dir) {
-  std::istringstream in(read_text(dir / "trajectory.csv"));
-  std::string line;
-  std::getline(in, line);  // header
+  const testing::CsvColumns c = testing::csv_columns(read_text(dir / "trajectory.csv"));
   std::vector<std::array<double, 4>> rows;
-  while (std::getline(in, line)) {
-    std::array<double, 4> r{};
-    std::istringstream cells(line);
-    std::string cell;
-    for (double& v : r) {
-      std::getline(cells, cell, ',');
-      v = std::stod(cell);
-    }
-    rows.push_back(r);
-  }
+  for (std::size_t i = 0; i < c.at("t").size(); ++i) rows.push_back({c.at("t")[i], c.at("x")[i], c.at("y")[i], c.at("theta")[i]});
   return rows;
 }
 
