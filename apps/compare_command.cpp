@@ -34,6 +34,15 @@ std::string md_number(double v) {
 std::string csv_number(double v) { return std::isnan(v) ? std::string() : number_to_text(v); }
 
 
+// "a, b and 3 more": the first differences of a setup, for one line.
+std::string join_differences(const std::vector<std::string>& keys) {
+  constexpr std::size_t kShown = 6;
+  std::string out;
+  for (std::size_t i = 0; i < keys.size() && i < kShown; ++i) out += (i ? "; " : "") + keys[i];
+  if (keys.size() > kShown) out += "; and " + std::to_string(keys.size() - kShown) + " more";
+  return out;
+}
+
 const double* find_metric(const MetricList& list, const std::string& key) {
   for (const auto& [k, v] : list)
     if (k == key) return &v;
@@ -67,6 +76,7 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   std::vector<std::string> base_names, sweep_values;  // per run, for sweep.csv
   std::vector<bool> in_sweep;                          // per run: the swept value reached it
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper;
+  std::map<std::string, std::vector<std::string>> paper_left_out;  // run -> the keys not the paper's
   std::string title_name, title_description;  // of the first file: comparison.json, plot titles
   const std::vector<std::string> sweep_list = sweep.key.empty() ? std::vector<std::string>{""} : sweep.values;
   for (const auto& path : scenario_paths) {
@@ -94,13 +104,22 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
             throw ConfigError(path + ": run name '" + r.name + "' is used by another run of this comparison");
         runs.push_back(std::move(r));
       }
-      // The paper's figures belong to the paper's setup, not to every value of a sweep.
+      // The paper's figures belong to the paper's setup, not to every value of a sweep, nor to a
+      // run whose setup an override changed (that run is compared without them, and it is said).
       if (sweep.key.empty())
-        for (auto& [k, val] : plan.paper_reference) paper[k] = val;
+        for (auto& [k, val] : plan.paper_reference) {
+          if (const auto d = plan.paper_setup_differences.find(k); d != plan.paper_setup_differences.end())
+            paper_left_out[k] = d->second;
+          else
+            paper[k] = val;
+        }
     }
   }
   if (!sweep.key.empty() && std::find(in_sweep.begin(), in_sweep.end(), true) == in_sweep.end())
     throw ConfigError("--sweep " + sweep.key + ": reaches no run");
+  for (const auto& [run, keys] : paper_left_out)
+    std::cerr << "trackbench compare: run '" << run << "': the paper's figures are left out, its setup is not the "
+              << "paper's: " << join_differences(keys) << "\n";
   {
     // A warning is said once, however many runs (a sweep) it applies to.
     std::set<std::string> said;
@@ -197,6 +216,17 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     }
     json += "}";
   }
+  if (!paper_left_out.empty()) {
+    json += ",\n  \"paper_reference_left_out\": {";
+    bool first_run = true;
+    for (const auto& [name, keys] : paper_left_out) {
+      json += std::string(first_run ? "" : ", ") + json_string(name) + ": [";
+      for (std::size_t k = 0; k < keys.size(); ++k) json += (k ? ", " : "") + json_string(keys[k]);
+      json += "]";
+      first_run = false;
+    }
+    json += "}";
+  }
   json += "\n}\n";
   write_file_atomically(out_dir, "comparison.json", json);
 
@@ -229,8 +259,15 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
   md += "\nRuns (controller / inner loop): ";
   for (std::size_t i = 0; i < runs.size(); ++i)
     md += (i ? ", " : "") + runs[i].name + " = " + runs[i].controller.choice + " / " + runs[i].inner_loop.choice;
-  md += ".\n\naxis_max_norm_m is hypot(max_abs_ex_m, max_abs_ey_m), the reading of the paper's Table I "
-        "\"max norm of error vector\"; max_error_norm_m is the true maximum over time of the error norm.\n";
+  md += ".\n";
+  for (const auto& [run, keys] : paper_left_out)
+    md += "\nThe paper's figures for " + run + " are left out: its setup is not the paper's (" +
+          join_differences(keys) + ").\n";
+  md += "\nThe tracking figures (max_error_norm_m, ...) are over the tracking window, t from window_start_s "
+        "to window_end_s (the approach from the start pose left out); their run_* twins over the whole run. "
+        "axis_max_norm_m is hypot(max_abs_ex_m, max_abs_ey_m), the reading of the paper's Table I \"max norm of "
+        "error vector\"; max_error_norm_m is the true maximum over time of the error norm. Every metric: "
+        "docs/outputs.md.\n";
   write_file_atomically(out_dir, "comparison.md", md);
   if (!quiet) std::printf("%s\nresults in %s\n", md.c_str(), out_dir.c_str());
   return any_stopped ? 4 : any_fault ? 3 : 0;

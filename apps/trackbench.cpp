@@ -32,6 +32,7 @@
 #include "controllers/lqr_report.h"
 #include "core/error.h"
 #include "plugins/loader.h"
+#include "sim/metrics.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 #ifdef TRACKBENCH_WITH_PYTHON
@@ -104,13 +105,17 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
     return 4;
   }
   if (!quiet) {
-    double max_err = 0, rtf = 0;
+    double max_err = 0, run_max_err = 0, window_start = 0, rtf = 0;
     for (const auto& [k, v] : result.metrics) {
       if (k == "max_error_norm_m") max_err = v;
+      if (k == "run_max_error_norm_m") run_max_err = v;
+      if (k == "window_start_s") window_start = v;
       if (k == "real_time_factor") rtf = v;
     }
-    std::printf("%s: %lld ticks, max error %.4f m, %.0fx real time\nresults in %s\n", scenario.name.c_str(),
-                static_cast<long long>(result.ticks), max_err, rtf, out_dir.c_str());
+    std::printf("%s: %lld ticks, max error %.4f m from t = %g s on (%.4f m over the whole run), %.0fx real time\n"
+                "results in %s\n",
+                scenario.name.c_str(), static_cast<long long>(result.ticks), max_err, window_start, run_max_err, rtf,
+                out_dir.c_str());
   }
   return 0;
 }
@@ -255,6 +260,10 @@ int main(int argc, char** argv) {
   keys->add_option("--plugin", key_plugins, "also document the controllers and inner loops of a plugin file "
                                             "(.so or .py; repeatable)");
 
+  CLI::App* metrics_cmd = app.add_subcommand(
+      "metrics", "print the table of every metric a run writes: unit, window, how it is compared, its smallest "
+                 "difference that matters and its definition (Markdown, as in docs/outputs.md)");
+
   std::string bench_scenario = "scenarios/default.yaml";
   int repeats = 3;
   CLI::App* bench = app.add_subcommand("bench", "measure steps/s and real-time factor of the testbed against a "
@@ -307,6 +316,10 @@ int main(int argc, char** argv) {
       return run_identify(identify_request);
     }
     if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
+    if (*metrics_cmd) {
+      std::cout << metric_table_markdown();
+      return 0;
+    }
     if (*keys) {
       for (const auto& file : key_plugins) {
         std::error_code ec;

@@ -280,8 +280,8 @@ ExperimentSpec load_experiment(const std::string& path, const std::vector<Overri
     if (o.path == "experiment") throw ConfigError("--set experiment=...: experiment: set its keys one by one (--set experiment.trials=20)");
   if (!block.IsDefined())
     throw ConfigError(path + ": experiment: this file has no experiment: block (see docs/experiments.md)");
-  if (!block.IsMap()) r.fail(block, "experiment", "expected a mapping (trials, seed, grid, draws, keep_logs)");
-  only_keys(r, block, "experiment.", {"trials", "seed", "grid", "draws", "keep_logs"});
+  if (!block.IsMap()) r.fail(block, "experiment", "expected a mapping (trials, seed, grid, draws, keep_logs, min_effect)");
+  only_keys(r, block, "experiment.", {"trials", "seed", "grid", "draws", "keep_logs", "min_effect"});
   if (child(block, "trials").IsDefined()) spec.trials = r.integer(child(block, "trials"), "experiment.trials", 1, 10000000);
   if (child(block, "seed").IsDefined())
     spec.seed = static_cast<std::uint64_t>(
@@ -313,6 +313,22 @@ ExperimentSpec load_experiment(const std::string& path, const std::vector<Overri
     else if (k == "failed") spec.keep_logs = KeepLogs::kFailed;
     else if (k == "all") spec.keep_logs = KeepLogs::kAll;
     else r.fail(keep, "experiment.keep_logs", "expected none, failed or all, got '" + k + "'");
+  }
+  // The smallest difference that matters, per compared metric (its default: metric_table()).
+  const YAML::Node min_effect = child(block, "min_effect");
+  if (min_effect.IsDefined()) {
+    if (!min_effect.IsMap()) r.fail(min_effect, "experiment.min_effect", "expected {metric: smallest difference}");
+    for (const auto& kv : min_effect) {
+      const std::string key = "experiment.min_effect." + kv.first.Scalar();
+      const MetricInfo* info = find_metric_info(kv.first.Scalar());
+      if (!info || info->name.back() == '*')
+        r.fail(kv.first, key, "no such metric (docs/outputs.md lists them)");
+      if (info->kind != MetricInfo::Kind::kLowerBetter && info->kind != MetricInfo::Kind::kCensored)
+        r.fail(kv.first, key, "is not compared by its size (" + to_string(info->kind) + ")");
+      const double v = r.number(kv.second, key);
+      if (!(v > 0.0)) r.fail(kv.second, key, "expected a number > 0 (in " + (info->unit.empty() ? std::string("the metric's unit") : info->unit) + ")");
+      spec.min_effect[info->name] = v;
+    }
   }
   if (spec.cells() > 100000000) r.fail(block, "experiment", "more than 1e8 cells (grid points x trials)");
   return spec;

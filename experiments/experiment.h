@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,9 @@ struct ExperimentSpec {
   std::vector<GridAxis> grid;
   std::vector<Draw> draws;
   KeepLogs keep_logs = KeepLogs::kNone;
+  // `min_effect:`: the smallest difference that matters, per metric, where it is not the metric
+  // table's default (sim/metrics.h); the verdicts of the statistics read it from experiment.json.
+  std::map<std::string, double> min_effect;
 
   std::int64_t grid_points() const;  // the product of the grid's sizes (1 without a grid)
   std::int64_t cells() const { return grid_points() * trials; }

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -85,6 +86,22 @@ Layout make_layout(const ExperimentSpec& spec, const RunnerOptions& options, con
   for (const auto& d : spec.draws) j << (n++ ? ", " : "") << json_string(d.key);
   j << "],\n  \"columns\": [";
   for (std::size_t i = 0; i < l.columns.size(); ++i) j << (i ? ", " : "") << json_string(l.columns[i]);
+  // How each metric column is compared (docs/outputs.md): the statistics take it from here.
+  j << "],\n  \"metrics\": [";
+  std::size_t written = 0;
+  for (const auto& m : experiment_metric_names()) {
+    const MetricInfo* info = find_metric_info(m);
+    const auto kind = info ? info->kind : MetricInfo::Kind::kDescribed;
+    const auto given = spec.min_effect.find(m);
+    const double effect = given != spec.min_effect.end() ? given->second : info ? info->min_effect : std::numeric_limits<double>::quiet_NaN();
+    j << (written++ ? ",\n    " : "\n    ") << "{\"name\": " << json_string(m) << ", \"unit\": "
+      << json_string(info ? info->unit : "") << ", \"kind\": \""
+      << (kind == MetricInfo::Kind::kLowerBetter    ? "lower"
+          : kind == MetricInfo::Kind::kCensored     ? "censored"
+          : kind == MetricInfo::Kind::kHigherBetter ? "higher"
+                                                    : "described")
+      << "\", \"min_effect\": " << number_to_text(effect) << "}";
+  }
   j << "]\n}\n";
   l.json = j.str();
   return l;

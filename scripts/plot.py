@@ -36,15 +36,17 @@ FORMATS = ("png", "svg")
 # Table I of the paper: the metrics with the paper's values, in the order of its columns.
 TABLE1 = [
     # Table I's "max norm of error vector" reads as hypot(max |e_x|, max |e_y|) (docs/outputs.md).
-    ("axis_max_norm_m", "norm of axis maxima (Table I)", "m"),
-    ("max_abs_ex_pct", "max |e_x|", "%"),
-    ("max_abs_ey_pct", "max |e_y|", "%"),
+    # Its figures cover the whole run: the run_* metrics.
+    ("run_axis_max_norm_m", "norm of axis maxima, whole run (Table I)", "m"),
+    ("run_max_abs_ex_pct", "max |e_x|, whole run", "%"),
+    ("run_max_abs_ey_pct", "max |e_y|, whole run", "%"),
 ]
 # Shown as well when present (no paper value).
 EXTRA_METRICS = [
-    ("max_error_norm_m", "max over time of |e|", "m"),
-    ("rms_error_m", "RMS position error", "m"),
-    ("max_heading_error_rad", "max heading error", "rad"),
+    # Over the tracking window (docs/outputs.md): the approach from the start pose left out.
+    ("max_error_norm_m", "max of |e|, tracking window", "m"),
+    ("rms_error_m", "RMS position error, tracking window", "m"),
+    ("max_heading_error_rad", "max heading error, tracking window", "rad"),
 ]
 REQUIRED_COLUMNS = ["t", "x", "y", "x_ref", "y_ref"]
 
@@ -329,8 +331,8 @@ def metrics_figure(runs, paper=None, title=None):
 
 
 SWEEP_METRICS = [
-    ("axis_max_norm_m", "norm of axis maxima", "m"),
-    ("max_error_norm_m", "max over time of |e|", "m"),
+    ("axis_max_norm_m", "norm of axis maxima, tracking window", "m"),
+    ("max_error_norm_m", "max of |e|, tracking window", "m"),
     ("rms_error_m", "RMS position error", "m"),
 ]
 

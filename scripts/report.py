@@ -29,8 +29,8 @@ import zlib
 HERE = os.path.dirname(os.path.abspath(__file__))
 INSTALL_HINT = "apt-get install python3-jinja2"
 # Metrics shown first in the tables, when present: Table I's, then the error summaries.
-FIRST = ["axis_max_norm_m", "max_abs_ex_pct", "max_abs_ey_pct", "max_error_norm_m", "rms_error_m",
-         "max_heading_error_rad", "cross_track_max_m", "control_effort"]
+FIRST = ["run_axis_max_norm_m", "run_max_abs_ex_pct", "run_max_abs_ey_pct", "max_error_norm_m", "rms_error_m",
+         "max_heading_error_rad", "max_cross_track_m", "control_effort", "window_start_s"]
 HEADLINE = ["max_error_norm_m", "rms_error_m", "axis_max_norm_m", "max_heading_error_rad", "control_effort"]
 MAX_ANIMATION_FRAMES = 120   # frames of the animated PNG: every k-th frame beyond that
 MAX_VIDEO_BYTES = 40 << 20   # a larger run.mp4 is linked, not embedded
@@ -281,8 +281,8 @@ def experiment_context(folder):
         num = lambda k: fmt(float(p[k])) if p[k] != "" else "n/a"  # noqa: E731
         paired_rows.append({"point": point(p), "a": p["a"], "b": p["b"], "metric": p["metric"], "n": p["n"],
                             "mean_diff": num("mean_diff"), "ci": f"[{num('ci95_low')}, {num('ci95_high')}]",
-                            "p": num("wilcoxon_p"), "verdict": p["verdict"],
-                            "decided": p["verdict"] != "no significant difference"})
+                            "p": num("wilcoxon_p"), "verdict": p.get("words") or p["verdict"],
+                            "decided": p["verdict"].endswith(" better") or p["verdict"] == "equivalent"})
     sens_rows = [{"entry": s["entry"], "key": s["key"], "metric": s["metric"], "n": s["n"],
                   "rho": fmt(float(s["spearman_rho"])) if s["spearman_rho"] else "n/a",
                   "p": fmt(float(s["p"])) if s["p"] else "n/a"}

@@ -10,6 +10,9 @@ trackbench_library(trackbench_sim sim
   run.cpp
   run_render.cpp
   scenario.cpp
+  scenario_source.cpp
+  metrics_section.cpp
+  paper_reference.cpp
   scenario_schema.cpp
   waypoint_file.cpp
   simulation.cpp

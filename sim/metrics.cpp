@@ -27,6 +27,43 @@ MetricOptions metric_options(const Scenario& scenario) {
   return o;
 }
 
+void MetricsAccumulator::ErrorStats::add(const TrackingError& e, bool on_path, double cross, double along) {
+  ++n;
+  max_norm = std::max(max_norm, e.norm);
+  sum_sq_norm += e.norm * e.norm;
+  max_ex = std::max(max_ex, std::abs(e.ex));
+  max_ey = std::max(max_ey, std::abs(e.ey));
+  max_heading = std::max(max_heading, std::abs(e.heading));
+  sum_sq_heading += e.heading * e.heading;
+  if (!on_path) return;
+  ++n_path;
+  max_cross = std::max(max_cross, cross);
+  sum_sq_cross += cross * cross;
+  max_along = std::max(max_along, std::abs(along));
+  sum_sq_along += along * along;
+}
+
+void MetricsAccumulator::ErrorStats::append(MetricList& out, const std::string& prefix, double size_m,
+                                            bool has_path) const {
+  const double max_ex_m = max_or_nan(max_ex, n), max_ey_m = max_or_nan(max_ey, n);
+  const std::int64_t np = has_path ? n_path : 0;
+  out.insert(out.end(), {
+                            {prefix + "max_error_norm_m", max_or_nan(max_norm, n)},
+                            {prefix + "rms_error_m", rms(sum_sq_norm, n)},
+                            {prefix + "max_abs_ex_m", max_ex_m},
+                            {prefix + "max_abs_ey_m", max_ey_m},
+                            {prefix + "max_abs_ex_pct", 100.0 * max_ex_m / size_m},
+                            {prefix + "max_abs_ey_pct", 100.0 * max_ey_m / size_m},
+                            {prefix + "axis_max_norm_m", std::hypot(max_ex_m, max_ey_m)},
+                            {prefix + "max_heading_error_rad", max_or_nan(max_heading, n)},
+                            {prefix + "rms_heading_error_rad", rms(sum_sq_heading, n)},
+                            {prefix + "max_cross_track_m", max_or_nan(max_cross, np)},
+                            {prefix + "rms_cross_track_m", rms(sum_sq_cross, np)},
+                            {prefix + "max_abs_along_track_m", max_or_nan(max_along, np)},
+                            {prefix + "rms_along_track_m", rms(sum_sq_along, np)},
+                        });
+}
+
 void MetricsAccumulator::add(const TickRecord& r) {
   if (r.has_pose) {
     // Cross- and along-track: the closest point of the path, searched near the last tick's (the
@@ -36,24 +73,10 @@ void MetricsAccumulator::add(const TickRecord& r) {
       const ReferenceSample c = path_->sample(tau_);
       cross_ = std::hypot(r.pose.x - c.pose.x, r.pose.y - c.pose.y);
       along_ = path_->arc_length(tau_, r.t);  // > 0: the reference is ahead, the robot lags
-      ++n_path_;
-      max_cross_ = std::max(max_cross_, cross_);
-      sum_sq_cross_ += cross_ * cross_;
-      max_along_ = std::max(max_along_, std::abs(along_));
-      sum_sq_along_ += along_ * along_;
     }
-    if (r.t >= options_.window_start_s - kTimeTolerance_s && r.t <= options_.window_end_s + kTimeTolerance_s) {
-      ++n_window_;
-      w_max_norm_ = std::max(w_max_norm_, r.error.norm);
-      w_sum_sq_norm_ += r.error.norm * r.error.norm;
-      if (path_) {
-        ++n_window_path_;
-        w_max_cross_ = std::max(w_max_cross_, cross_);
-        w_sum_sq_cross_ += cross_ * cross_;
-        w_max_along_ = std::max(w_max_along_, std::abs(along_));
-        w_sum_sq_along_ += along_ * along_;
-      }
-    }
+    run_.add(r.error, path_ != nullptr, cross_, along_);
+    if (r.t >= options_.window_start_s - kTimeTolerance_s && r.t <= options_.window_end_s + kTimeTolerance_s)
+      window_.add(r.error, path_ != nullptr, cross_, along_);
     const bool in_band = r.error.norm <= options_.settle_threshold_m;
     if (!in_band) {
       in_band_since_ = nan();
@@ -80,23 +103,15 @@ void MetricsAccumulator::add(const TickRecord& r) {
     if (!std::isnan(last_x_)) last_speed_ = std::hypot(r.pose.x - last_x_, r.pose.y - last_y_) / period_s_;
     last_x_ = r.pose.x;
     last_y_ = r.pose.y;
-    last_t_ = r.t;
   }
-
   ++n_;
-  max_norm_ = std::max(max_norm_, r.error.norm);
-  sum_sq_norm_ += r.error.norm * r.error.norm;
-  max_ex_ = std::max(max_ex_, std::abs(r.error.ex));
-  max_ey_ = std::max(max_ey_, std::abs(r.error.ey));
-  max_heading_ = std::max(max_heading_, std::abs(r.error.heading));
-  sum_sq_heading_ += r.error.heading * r.error.heading;
+  last_t_ = r.t;
   effort_ += (r.u.left * r.u.left + r.u.right * r.u.right) * period_s_;
   if (r.speed_limited) speed_limited_s_ += period_s_;
   if (r.torque_limited) torque_limited_s_ += period_s_;
 }
 
 MetricList MetricsAccumulator::tracking() const {
-  const double n = n_ > 0 ? static_cast<double>(n_) : 1.0;
   // A stretch in the band counts when it lasts to the end of the run (the last tick's end) and
   // for at least the hold; else the run has not settled (NaN).
   const double run_end = last_t_ + period_s_;
@@ -112,39 +127,162 @@ MetricList MetricsAccumulator::tracking() const {
   // over the last tick). NaN for the paths that have no end.
   const double route_end = path_ && std::isfinite(path_->end_time_s()) ? path_->end_time_s() : nan();
   double route_complete = nan();
-  if (!std::isnan(route_end))
+  if (!std::isnan(route_end) && n_ > 0)
     route_complete = run_end >= route_end - kTimeTolerance_s && !std::isnan(at_goal_since_) && last_speed_ < 0.01 ? 1.0 : 0.0;
-  return {
-      {"max_error_norm_m", max_norm_},
-      {"rms_error_m", std::sqrt(sum_sq_norm_ / n)},
-      {"max_abs_ex_m", max_ex_},
-      {"max_abs_ey_m", max_ey_},
-      {"max_abs_ex_pct", 100.0 * max_ex_ / size_m_},
-      {"max_abs_ey_pct", 100.0 * max_ey_ / size_m_},
-      // The norm of the two per-axis maxima: how the paper's Table I first column reads.
-      {"axis_max_norm_m", std::hypot(max_ex_, max_ey_)},
-      {"max_heading_error_rad", max_heading_},
-      {"rms_heading_error_rad", std::sqrt(sum_sq_heading_ / n)},
-      {"control_effort", effort_},
-      {"time_at_speed_limit_s", speed_limited_s_},
-      {"time_at_torque_limit_s", torque_limited_s_},
-      {"max_cross_track_m", path_ ? max_or_nan(max_cross_, n_path_) : nan()},
-      {"rms_cross_track_m", path_ ? rms(sum_sq_cross_, n_path_) : nan()},
-      {"max_abs_along_track_m", path_ ? max_or_nan(max_along_, n_path_) : nan()},
-      {"rms_along_track_m", path_ ? rms(sum_sq_along_, n_path_) : nan()},
-      {"window_max_error_norm_m", max_or_nan(w_max_norm_, n_window_)},
-      {"window_rms_error_m", rms(w_sum_sq_norm_, n_window_)},
-      {"window_max_cross_track_m", max_or_nan(w_max_cross_, n_window_path_)},
-      {"window_rms_cross_track_m", rms(w_sum_sq_cross_, n_window_path_)},
-      {"window_max_abs_along_track_m", max_or_nan(w_max_along_, n_window_path_)},
-      {"window_rms_along_track_m", rms(w_sum_sq_along_, n_window_path_)},
-      {"settling_time_s", settled_since(in_band_since_)},
-      {"recovery_time_s", recovery},
-      {"route_end_s", route_end},
-      {"goal_distance_m", goal_distance_},
-      {"goal_reached_s", at_goal_since_},
-      {"route_complete", route_complete},
+  const auto over_ticks = [&](double v) { return n_ > 0 ? v : nan(); };  // a run with no tick has no effort
+  MetricList out;
+  window_.append(out, "", size_m_, path_ != nullptr);
+  out.insert(out.end(), {
+                            {"control_effort", over_ticks(effort_)},
+                            {"time_at_speed_limit_s", over_ticks(speed_limited_s_)},
+                            {"time_at_torque_limit_s", over_ticks(torque_limited_s_)},
+                        });
+  run_.append(out, "run_", size_m_, path_ != nullptr);
+  out.insert(out.end(), {
+                            {"window_start_s", options_.window_start_s},
+                            {"window_end_s", std::isfinite(options_.window_end_s) ? options_.window_end_s
+                                                                                  : (n_ > 0 ? run_end : nan())},
+                            {"settling_time_s", settled_since(in_band_since_)},
+                            {"recovery_time_s", recovery},
+                            {"route_end_s", route_end},
+                            {"goal_distance_m", goal_distance_},
+                            {"goal_reached_s", at_goal_since_},
+                            {"route_complete", route_complete},
+                        });
+  return out;
+}
+
+namespace {
+
+// The tracking figures, over the window (prefix "") or the whole run (prefix "run_").
+void add_error_rows(std::vector<MetricInfo>& t, const std::string& prefix) {
+  using K = MetricInfo::Kind;
+  const bool run = !prefix.empty();
+  const std::string window = run ? "run" : "tracking";
+  const std::string over = run ? " over every tick of the run (the approach from the start pose included)"
+                               : " over the tracking window";
+  const auto row = [&](const std::string& name, const std::string& unit, double min_effect, const std::string& what) {
+    t.push_back({prefix + name, unit, window, K::kLowerBetter, min_effect, what + over});
   };
+  row("max_error_norm_m", "m", 1e-3, "maximum of e_norm (the position error's length)");
+  row("rms_error_m", "m", 1e-3, "root mean square of e_norm");
+  row("max_abs_ex_m", "m", 1e-3, "maximum of abs(ex) (world x)");
+  row("max_abs_ey_m", "m", 1e-3, "maximum of abs(ey) (world y)");
+  row("max_abs_ex_pct", "%", 0.1, "max_abs_ex_m relative to the trajectory's size (a circle's radius),");
+  row("max_abs_ey_pct", "%", 0.1, "max_abs_ey_m relative to the trajectory's size,");
+  row("axis_max_norm_m", "m", 1e-3,
+      "hypot(max_abs_ex_m, max_abs_ey_m), how the paper's Table I \"max norm of error vector\" reads "
+      "(>= max_error_norm_m),");
+  row("max_heading_error_rad", "rad", 0.01, "maximum of abs(e_heading)");
+  row("rms_heading_error_rad", "rad", 0.01, "root mean square of e_heading");
+  row("max_cross_track_m", "m", 1e-3,
+      "maximum of the cross-track error (the distance to the closest point of the reference's path, "
+      "whatever the time; null without a path)");
+  row("rms_cross_track_m", "m", 1e-3, "root mean square of the cross-track error");
+  row("max_abs_along_track_m", "m", 1e-3,
+      "maximum of abs(along-track error) (the arc length from that closest point to the reference point, "
+      "> 0 when the robot lags)");
+  row("rms_along_track_m", "m", 1e-3, "root mean square of the along-track error");
+}
+
+std::vector<MetricInfo> build_metric_table() {
+  using K = MetricInfo::Kind;
+  std::vector<MetricInfo> t;
+  add_error_rows(t, "");
+  t.push_back({"control_effort", "(rad/s)^2 s", "run", K::kLowerBetter, 1.0,
+               "sum over ticks of (ul^2 + ur^2) * period: the motor inputs' energy"});
+  t.push_back({"time_at_speed_limit_s", "s", "run", K::kLowerBetter, 0.1,
+               "time with a desired wheel speed clamped to control.max_wheel_speed_radps"});
+  t.push_back({"time_at_torque_limit_s", "s", "run", K::kLowerBetter, 0.1,
+               "time with a wheel motor at its torque limit in some physics substep"});
+  add_error_rows(t, "run_");
+  t.push_back({"window_start_s", "s", "", K::kDescribed, nan(),
+               "where the tracking window starts: metrics.window_start_s, by default a quarter of duration_s"});
+  t.push_back({"window_end_s", "s", "", K::kDescribed, nan(),
+               "where it ends: metrics.window_end_s, by default the end of the run"});
+  t.push_back({"settling_time_s", "s", "run", K::kCensored, 1.0,
+               "the time of the first tick after which e_norm stays <= metrics.settle_threshold_m to the end of the "
+               "run, for at least metrics.settle_hold_s; 0 if it never left the band; null if it never settled"});
+  t.push_back({"recovery_time_s", "s", "run", K::kCensored, 1.0,
+               "the same counted from the end of the disturbance push, over the ticks from then on: 0 if e_norm is "
+               "in the band from the first tick after the push; null without a push or when the run never got back "
+               "in the band for the hold"});
+  t.push_back({"route_end_s", "s", "", K::kDescribed, nan(),
+               "when a route's reference arrives at its end and stops; null for the paths that have no end"});
+  t.push_back({"goal_distance_m", "m", "end", K::kLowerBetter, 1e-3,
+               "distance from the robot to the route's end point at the last tick; null without a route"});
+  t.push_back({"goal_reached_s", "s", "run", K::kCensored, 1.0,
+               "the time of the first tick from which the robot stays within metrics.goal_tolerance_m of the "
+               "route's end to the end of the run; null if it is not there at the end"});
+  t.push_back({"route_complete", "", "end", K::kHigherBetter, nan(),
+               "1 when the route is done (the run lasted past route_end_s, goal_reached_s is not null and the robot "
+               "moved less than 1 cm/s over the last tick), 0 when not; null without a route"});
+  t.push_back({"final_x_m", "m", "end", K::kDescribed, nan(), "x of the pose after the last tick"});
+  t.push_back({"final_y_m", "m", "end", K::kDescribed, nan(), "y of the pose after the last tick"});
+  t.push_back({"final_theta_rad", "rad", "end", K::kDescribed, nan(), "heading after the last tick, in (-pi, pi]"});
+  t.push_back({"sim_time_s", "s", "", K::kDescribed, nan(), "simulated time"});
+  t.push_back({"wall_time_s", "s", "", K::kDescribed, nan(),
+               "wall-clock time of the loop: not deterministic (left out of trials.csv)"});
+  t.push_back({"real_time_factor", "", "", K::kDescribed, nan(),
+               "sim_time_s / wall_time_s: not deterministic (left out of trials.csv)"});
+  t.push_back({"control_ticks", "", "", K::kDescribed, nan(), "control ticks run"});
+  t.push_back({"physics_steps", "", "", K::kDescribed, nan(), "Bullet steps run (0 on the kinematic plant)"});
+  t.push_back({"chassis_rise_max_m", "m", "run", K::kDescribed, nan(),
+               "only when ground: has a slope or boxes (Bullet plant): the most the axle midpoint's frame rose above "
+               "its height over the ground's plane at t = 0, along the plane's normal, sampled after every tick"});
+  t.push_back({"chassis_rise_min_m", "m", "run", K::kDescribed, nan(),
+               "the same runs: the most it fell below that height (a negative number)"});
+  t.push_back({"chassis_pitch_max_rad", "rad", "run", K::kDescribed, nan(),
+               "the same runs: the largest tilt of the base frame's x (nose) axis out of the ground's plane"});
+  t.push_back({"chassis_roll_max_rad", "rad", "run", K::kDescribed, nan(),
+               "the same runs: the largest tilt of the base frame's y (left side) axis out of the ground's plane"});
+  t.push_back({"frames_written", "", "", K::kDescribed, nan(), "PNG frames written (runs with render.enabled)"});
+  t.push_back({"hil_*", "", "run", K::kDescribed, nan(),
+               "link statistics of a hardware-in-the-loop run: packets, loss, malformed datagrams, sequence "
+               "anomalies, RTT and jitter, deadline misses, faults, time to safe stop (docs/hil-protocol.md)"});
+  return t;
+}
+
+}  // namespace
+
+const std::vector<MetricInfo>& metric_table() {
+  static const std::vector<MetricInfo> table = build_metric_table();
+  return table;
+}
+
+const MetricInfo* find_metric_info(const std::string& name) {
+  for (const auto& m : metric_table()) {
+    if (m.name == name) return &m;
+    if (!m.name.empty() && m.name.back() == '*' && name.compare(0, m.name.size() - 1, m.name, 0, m.name.size() - 1) == 0)
+      return &m;
+  }
+  return nullptr;
+}
+
+std::string to_string(MetricInfo::Kind kind) {
+  switch (kind) {
+    case MetricInfo::Kind::kLowerBetter: return "lower is better";
+    case MetricInfo::Kind::kCensored: return "lower is better, censored";
+    case MetricInfo::Kind::kHigherBetter: return "1 is better";
+    case MetricInfo::Kind::kDescribed: return "described";
+  }
+  return "";
+}
+
+std::string metric_table_markdown() {
+  std::string md =
+      "| metric | unit | over | compared | smallest difference that matters | definition |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const auto& m : metric_table()) {
+    const std::string over = m.window == "tracking" ? "tracking window"
+                             : m.window == "run"    ? "whole run"
+                             : m.window == "end"    ? "last tick"
+                                                    : "";
+    const std::string effect = std::isnan(m.min_effect) ? "" : number_to_text(m.min_effect) + (m.unit.empty() ? "" : " " + m.unit);
+    md += "| " + m.name + " | " + m.unit + " | " + over + " | " + to_string(m.kind) + " | " + effect + " | " +
+          m.definition + " |\n";
+  }
+  return md;
 }
 
 std::string number_to_text(double v) {

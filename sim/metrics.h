@@ -1,5 +1,6 @@
 // Tracking metrics, accumulated tick by tick from TickRecords (never from the log file, so they
-// are the same whether or not trajectory.csv is written). Names and meanings in docs/metrics.md.
+// are the same whether or not trajectory.csv is written). Names and meanings: metric_table() below,
+// docs/outputs.md.
 #pragma once
 
 #include <limits>
@@ -14,9 +15,11 @@ namespace trackbench {
 // Ordered (name, value) pairs: metrics.json and comparison.csv keep this order.
 using MetricList = std::vector<std::pair<std::string, double>>;
 
-// What the window_*, settling and recovery metrics measure (the scenario's `metrics:` section).
+// Where the tracking figures are measured (the scenario's `metrics:` section, docs/outputs.md).
 struct MetricOptions {
-  double window_start_s = 0.0;  // the window holds the ticks with start <= t <= end
+  // The tracking window holds the ticks with start <= t <= end: the headline tracking figures
+  // (max_error_norm_m, max_heading_error_rad, ...) are over it, their run_* twins over every tick.
+  double window_start_s = 0.0;
   double window_end_s = std::numeric_limits<double>::infinity();
   double settle_threshold_m = 0.05;  // the band: error norm <= threshold
   double settle_hold_s = 1.0;        // the least time in the band, to the end of the run, that counts
@@ -26,6 +29,33 @@ struct MetricOptions {
 // The options of a loaded scenario: its metrics: section and the end of its disturbance push.
 MetricOptions metric_options(const Scenario& scenario);
 
+// What a metric is, for the reader (docs/outputs.md is generated from this table: `trackbench
+// metrics`) and for the experiment statistics (experiment.json carries it to
+// scripts/experiment_stats.py): one declaration per metric, in metrics.json's order.
+struct MetricInfo {
+  enum class Kind {
+    kLowerBetter,   // a score: errors, effort, time at a limit
+    kCensored,      // the time until an event, lower is better; null = it had not happened by the end
+    kHigherBetter,  // a yes (1) or no (0) outcome: route_complete
+    kDescribed,     // describes a run (its final pose, its counts): summarised, never compared
+  };
+  std::string name;
+  std::string unit;
+  std::string window;  // "tracking" (the window), "run" (every tick), "end" (the last tick), "" (not over ticks)
+  Kind kind = Kind::kDescribed;
+  // The smallest difference that matters, in the metric's unit (NaN: not compared); an
+  // experiment's `experiment.min_effect` overrides it per metric.
+  double min_effect = std::numeric_limits<double>::quiet_NaN();
+  std::string definition;
+};
+// Every metric a run can write, in order; the families (`hil_*`) as one row ending in '*'.
+const std::vector<MetricInfo>& metric_table();
+// The row of a metric name (a family's row for its members), or nullptr.
+const MetricInfo* find_metric_info(const std::string& name);
+std::string to_string(MetricInfo::Kind kind);
+// The table as Markdown, as docs/outputs.md holds it.
+std::string metric_table_markdown();
+
 class MetricsAccumulator {
  public:
   // size_m: the base of the *_pct metrics (the circle's radius); period_s: the tick length;
@@ -34,7 +64,7 @@ class MetricsAccumulator {
   MetricsAccumulator(double size_m, double period_s, const Trajectory* path = nullptr, MetricOptions options = {})
       : size_m_(size_m), period_s_(period_s), path_(path), options_(options) {}
   void add(const TickRecord& r);
-  // The tracking metrics over every tick added so far.
+  // The tracking metrics over the ticks added so far (null, never 0, where no tick counted).
   MetricList tracking() const;
 
   // The last tick's distance to the path [m] and lag along it [m] (NaN before a tick with a pose).
@@ -42,24 +72,26 @@ class MetricsAccumulator {
   double along_track_m() const { return along_; }
 
  private:
+  // Maxima and sums of squares of the errors over a set of ticks (the window, or all of them).
+  struct ErrorStats {
+    std::int64_t n = 0, n_path = 0;
+    double max_norm = 0, sum_sq_norm = 0, max_ex = 0, max_ey = 0, max_heading = 0, sum_sq_heading = 0;
+    double max_cross = 0, sum_sq_cross = 0, max_along = 0, sum_sq_along = 0;
+    void add(const TrackingError& e, bool on_path, double cross, double along);
+    // `prefix` + the figures, in metric_table()'s order.
+    void append(MetricList& out, const std::string& prefix, double size_m, bool has_path) const;
+  };
   double size_m_, period_s_;
   const Trajectory* path_;
   MetricOptions options_;
   std::int64_t n_ = 0;
-  double max_norm_ = 0, sum_sq_norm_ = 0, max_ex_ = 0, max_ey_ = 0;
-  double max_heading_ = 0, sum_sq_heading_ = 0;
+  ErrorStats run_, window_;
   double effort_ = 0, speed_limited_s_ = 0, torque_limited_s_ = 0;
 
   // Along the path: tau is the time the reference passes the robot's closest point (the next
   // tick's search starts there).
   double tau_ = std::numeric_limits<double>::quiet_NaN();
   double cross_ = std::numeric_limits<double>::quiet_NaN(), along_ = std::numeric_limits<double>::quiet_NaN();
-  std::int64_t n_path_ = 0;
-  double max_cross_ = 0, sum_sq_cross_ = 0, max_along_ = 0, sum_sq_along_ = 0;
-  // In the window.
-  std::int64_t n_window_ = 0, n_window_path_ = 0;
-  double w_max_norm_ = 0, w_sum_sq_norm_ = 0, w_max_cross_ = 0, w_sum_sq_cross_ = 0, w_max_along_ = 0,
-         w_sum_sq_along_ = 0;
   // Settling: the start of the current stretch in the band (NaN while out of it), over the whole
   // run and over the ticks from the push's end on.
   double last_t_ = std::numeric_limits<double>::quiet_NaN();

@@ -18,6 +18,8 @@
 #include "core/error.h"
 #include "core/input_file.h"
 #include "plugins/loader.h"
+#include "sim/scenario_sections.h"
+#include "sim/scenario_source.h"
 #include "sim/waypoint_file.h"
 
 namespace fs = std::filesystem;
@@ -25,45 +27,6 @@ namespace fs = std::filesystem;
 namespace trackbench {
 
 namespace {
-
-// Where a value came from, so every message can name the file and line (or the --set).
-struct Source {
-  std::string file;
-  std::map<std::string, std::string> overrides;  // key path -> "--set path=value"
-
-  std::string where(const YAML::Node& node, const std::string& key_path) const {
-    for (const auto& [path, text] : overrides) {
-      if (key_path == path || key_path.rfind(path + ".", 0) == 0 || key_path.rfind(path + "[", 0) == 0 ||
-          path.rfind(key_path + ".", 0) == 0)
-        return text;
-    }
-    if (node.IsDefined() && !node.Mark().is_null()) return file + ":" + std::to_string(node.Mark().line + 1);
-    return file;
-  }
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key_path, const std::string& what) const {
-    throw ConfigError(where(node, key_path) + ": " + key_path + ": " + what);
-  }
-};
-
-// n[key] without yaml-cpp's traps: const lookups of a missing key give an invalid node whose
-// type queries throw. Returns an undefined node when n is not a mapping or has no such key.
-YAML::Node child_of(const YAML::Node& n, const std::string& key) {
-  if (n.IsDefined() && n.IsMap())
-    for (const auto& kv : n)
-      if (kv.first.Scalar() == key) return kv.second;
-  return YAML::Node(YAML::NodeType::Undefined);
-}
-
-std::string describe(const YAML::Node& n) {
-  if (n.IsNull()) return "nothing (null)";
-  if (n.IsSequence()) return "a list";
-  if (n.IsMap()) return "a mapping";
-  if (n.Tag() == "!") return "'" + n.Scalar() + "' (quoted: a string)";
-  return "'" + n.Scalar() + "'";
-}
-
-// A quoted scalar ('0.01') is a string in YAML: never read as a number or a bool.
-bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str"; }
 
 // A run's name is its output folder: letters, digits, '_', '-' and '.' only, and not "." or "..".
 bool folder_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'; }
@@ -74,11 +37,6 @@ std::string folder_name_problem(const std::string& name, const std::string& why 
     if (!folder_name_char(c)) return "'" + ConfigError::one_line(name) + "': use letters, digits, '_', '-' and '.' only" + why;
   if (name.empty() || name == "." || name == "..") return "'" + name + "' is not a folder name";
   return "";
-}
-
-bool scalar_number(const YAML::Node& n, double& out) {
-  if (!n.IsScalar() || quoted(n)) return false;
-  return YAML::convert<double>::decode(n, out);
 }
 
 // Converts a YAML node to the spec's type, or returns an error text.
@@ -767,22 +725,18 @@ ComparePlan load_compare(const std::string& path, const std::vector<Override>& o
     plan.applied_overrides.emplace_back();
     plan.runs.push_back(load_run(f, i, overrides, &plan.applied_overrides.back()));
   }
-  const YAML::Node ref = child_of(f.root, "paper_reference");
-  if (ref.IsDefined()) {
-    if (!ref.IsMap()) src.fail(ref, "paper_reference", "expected {run name: {metric: value}}, got " + describe(ref));
-    for (const auto& run : ref) {
-      const std::string run_name = run.first.Scalar();
-      bool found = false;
-      for (const auto& r : plan.runs) found = found || r.name == run_name;
-      if (!found) src.fail(run.first, "paper_reference." + run_name, "no run of this name in compare");
-      if (!run.second.IsMap()) src.fail(run.second, "paper_reference." + run_name, "expected {metric: value}");
-      for (const auto& m : run.second) {
-        double v;
-        const std::string key = "paper_reference." + run_name + "." + m.first.Scalar();
-        if (!scalar_number(m.second, v) || !std::isfinite(v)) src.fail(m.second, key, "expected a number, got " + describe(m.second));
-        plan.paper_reference[run_name].emplace_back(m.first.Scalar(), v);
-      }
-    }
+  std::vector<std::string> run_names;
+  for (const auto& r : plan.runs) run_names.push_back(r.name);
+  plan.paper_reference = load_paper_reference(child_of(f.root, "paper_reference"), run_names, src);
+  // The paper's figures belong to the paper's setup: a run that an override changed is compared
+  // with the same run loaded as the file has it.
+  if (!plan.paper_reference.empty() && !overrides.empty()) {
+    const ScenarioFile as_written = read_scenario_file(path, {});
+    for (std::size_t i = 0; i < n_runs; ++i)
+      if (plan.paper_reference.count(plan.runs[i].name))
+        if (auto d = setup_differences(plan.runs[i].resolved_yaml, load_run(as_written, i, {}, nullptr).resolved_yaml);
+            !d.empty())
+          plan.paper_setup_differences[plan.runs[i].name] = std::move(d);
   }
   return plan;
 }
@@ -1306,17 +1260,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];
-  const ParamSet& metrics = fixed["metrics"];
-  sc.metrics.window_start_s = metrics.number("window_start_s");
-  sc.metrics.window_end_s = metrics.number("window_end_s");
-  sc.metrics.settle_threshold_m = metrics.number("settle_threshold_m");
-  sc.metrics.settle_hold_s = metrics.number("settle_hold_s");
-  sc.metrics.goal_tolerance_m = metrics.number("goal_tolerance_m");
-  if (sc.metrics.window_start_s >= sc.duration_s) {
-    const YAML::Node at = child_of(child_of(root, "metrics"), "window_start_s");
-    src.fail(at.IsDefined() ? at : root, "metrics.window_start_s",
-             "must be less than duration_s (" + format_value(sc.duration_s) + " s): the window would hold no tick");
-  }
+  sc.metrics = load_metrics_section(fixed["metrics"], sc.duration_s, child_of(root, "metrics"), src);
 
   // scenario.resolved.yaml: every key, defaults filled in, file paths absolute and the motor
   // model written out in full, so the run repeats exactly even if a model file changes.

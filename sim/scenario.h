@@ -114,9 +114,10 @@ struct Scenario {
     double start_s = 0.0, duration_s = 0.0;
     double fx_N = 0.0, fy_N = 0.0;
   } push;
-  // What the window_*, settling and recovery metrics measure (`metrics:`, docs/outputs.md).
+  // Where the tracking figures are measured, and the settling and goal bands (`metrics:`,
+  // docs/outputs.md).
   struct MetricSettings {
-    double window_start_s = 0.0;
+    double window_start_s = 0.0;  // a loaded scenario's is never left to a default: see metrics_section.cpp
     double window_end_s = 0.0;  // 0 or less: the end of the run
     double settle_threshold_m = 0.05;
     double settle_hold_s = 1.0;
@@ -159,6 +160,10 @@ Override parse_override(const std::string& text);
 inline constexpr std::uintmax_t kMaxYamlFileBytes = 1024 * 1024;
 inline constexpr std::size_t kMaxYamlNodes = 10000;
 
+// The share of a run that the tracking window leaves out when `metrics.window_start_s` is not
+// given: the approach from the start pose (sim/metrics_section.cpp says why a quarter).
+inline constexpr double kDefaultApproachFraction = 0.25;
+
 // The text of a scenario or motor model file, within both limits: throws ConfigError "FILE: ..."
 // for a missing, unreadable or too large file, "FILE:LINE: more than ... YAML nodes" for too many
 // nodes (counted before any node is built) or "FILE:LINE: malformed YAML: ...".
@@ -184,6 +189,9 @@ struct ComparePlan {
   // Per run, the indices (into the overrides given) of the overrides that reached it.
   std::vector<std::vector<std::size_t>> applied_overrides;
   std::map<std::string, std::vector<std::pair<std::string, double>>> paper_reference;
+  // Per run with paper figures whose setup the overrides changed: the keys that differ from the
+  // file's own ("duration_s 20 (the paper's 200)"). Its paper figures are not to be shown.
+  std::map<std::string, std::vector<std::string>> paper_setup_differences;
 };
 ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});
 

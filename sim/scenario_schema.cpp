@@ -348,15 +348,19 @@ std::vector<SectionSpec> build_schema() {
 
   SectionSpec metrics_section{
       "metrics",
-      "What the window_*, settling_time_s and recovery_time_s metrics measure (docs/outputs.md); the other "
-      "metrics always cover the whole run.",
+      "Where the tracking figures are measured, and what settling_time_s, recovery_time_s and route_complete "
+      "wait for (docs/outputs.md). The headline tracking metrics (max_error_norm_m, rms_error_m, "
+      "max_heading_error_rad, max_cross_track_m, ...) are over the tracking window, which leaves out the "
+      "approach from the start pose; their run_* twins are over the whole run.",
       {
-          ParamSpec::number("window_start_s", 0.0, "s",
-                            "the window_* metrics count the ticks at t >= this, e.g. after the start transient; "
-                            "must be less than duration_s")
-              .at_least(0),
+          ParamSpec::number("window_start_s", std::nullopt, "s",
+                            "the tracking window holds the ticks at t >= this; when not given, a quarter of "
+                            "duration_s (the approach left out); 0: the whole run. Must be less than duration_s")
+              .at_least(0)
+              .optional_key(),
           ParamSpec::number("window_end_s", 0.0, "s",
-                            "the window_* metrics count the ticks at t <= this; 0 or less: to the end of the run"),
+                            "the tracking window holds the ticks at t <= this; 0 or less: to the end of the run; "
+                            "else greater than window_start_s"),
           ParamSpec::number("settle_threshold_m", 0.05, "m",
                             "the band of the error norm (e_norm <= this) that settling_time_s and "
                             "recovery_time_s wait for")
@@ -372,13 +376,6 @@ std::vector<SectionSpec> build_schema() {
               .greater_than(0),
       },
       "", "", {}, {}, {}, {}};
-  metrics_section.check = [](const ParamSet& p) -> std::string {
-    const double end = p.number("window_end_s");
-    if (end > 0.0 && end <= p.number("window_start_s"))
-      return "window_end_s: must be greater than window_start_s (" + format_value(p.number("window_start_s")) +
-             " s), or 0 for the end of the run";
-    return "";
-  };
   s.push_back(metrics_section);
 
   s.push_back({"output", "What a run writes.",

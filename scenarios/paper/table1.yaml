@@ -22,7 +22,9 @@ compare:
   - name: lqr
     controller: {name: lqr_tracking, q: [0.98, 0.98, 0.98], r: [30.2, 30.2]}
 # Table I: "max norm of error vector" reads as hypot(max |ex|, max |ey|) (axis_max_norm_m), and
-# the percentages as relative to the 1 m radius.
+# the percentages as relative to the 1 m radius; the paper's runs start on the circle and its
+# figures cover the whole run, start included: the run_* metrics. `compare` shows them only
+# beside a run of this setup (an override that changes it drops them, and says which key).
 paper_reference:
-  polar: {axis_max_norm_m: 0.198, max_abs_ex_pct: 15.08, max_abs_ey_pct: 12.76}
-  lqr: {axis_max_norm_m: 0.144, max_abs_ex_pct: 7.56, max_abs_ey_pct: 12.24}
+  polar: {run_axis_max_norm_m: 0.198, run_max_abs_ex_pct: 15.08, run_max_abs_ey_pct: 12.76}
+  lqr: {run_axis_max_norm_m: 0.144, run_max_abs_ex_pct: 7.56, run_max_abs_ey_pct: 12.24}

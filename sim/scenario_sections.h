@@ -1,0 +1,32 @@
+// The scenario sections that load themselves (docs: ../shared design note "scenario sections"):
+// each takes its validated keys and what it needs of the others, passed in, and fills its part of
+// the Scenario. Private to sim/; errors are ConfigErrors naming the file, line and key.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/params.h"
+#include "sim/scenario.h"
+#include "sim/scenario_source.h"
+
+namespace trackbench {
+
+// `metrics:`. A window_start_s not given is the rule's (a quarter of duration_s), written into
+// `keys` so that scenario.resolved.yaml holds the number the run used. `node` is the section's
+// node (undefined when the file has none), for the line of a message.
+Scenario::MetricSettings load_metrics_section(ParamSet& keys, double duration_s, const YAML::Node& node,
+                                              const Source& src);
+
+// `paper_reference: {RUN: {METRIC: value}}` of a compare file: each RUN a compare entry's name.
+std::map<std::string, std::vector<std::pair<std::string, double>>> load_paper_reference(
+    const YAML::Node& node, const std::vector<std::string>& run_names, const Source& src);
+
+// The keys in which one run's scenario.resolved.yaml differs from the paper's setup (the same run
+// of the same file, loaded without overrides), as "key VALUE (the paper's VALUE)"; keys that
+// change no result (name, description, output.*, render.*) are left out.
+std::vector<std::string> setup_differences(const std::string& resolved, const std::string& paper_resolved);
+
+}  // namespace trackbench

@@ -1,0 +1,43 @@
+#include "sim/scenario_source.h"
+
+#include "core/error.h"
+
+namespace trackbench {
+
+std::string Source::where(const YAML::Node& node, const std::string& key_path) const {
+  for (const auto& [path, text] : overrides) {
+    if (key_path == path || key_path.rfind(path + ".", 0) == 0 || key_path.rfind(path + "[", 0) == 0 ||
+        path.rfind(key_path + ".", 0) == 0)
+      return text;
+  }
+  if (node.IsDefined() && !node.Mark().is_null()) return file + ":" + std::to_string(node.Mark().line + 1);
+  return file;
+}
+
+void Source::fail(const YAML::Node& node, const std::string& key_path, const std::string& what) const {
+  throw ConfigError(where(node, key_path) + ": " + key_path + ": " + what);
+}
+
+YAML::Node child_of(const YAML::Node& n, const std::string& key) {
+  if (n.IsDefined() && n.IsMap())
+    for (const auto& kv : n)
+      if (kv.first.Scalar() == key) return kv.second;
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+std::string describe(const YAML::Node& n) {
+  if (n.IsNull()) return "nothing (null)";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  if (n.Tag() == "!") return "'" + n.Scalar() + "' (quoted: a string)";
+  return "'" + n.Scalar() + "'";
+}
+
+bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str"; }
+
+bool scalar_number(const YAML::Node& n, double& out) {
+  if (!n.IsScalar() || quoted(n)) return false;
+  return YAML::convert<double>::decode(n, out);
+}
+
+}  // namespace trackbench
