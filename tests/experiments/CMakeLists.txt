@@ -9,3 +9,8 @@ set_tests_properties(experiments.stats_script PROPERTIES ENVIRONMENT "TRACKBENCH
 # A real single-node Slurm (as root; scripts/setup installs slurm-wlm and munge).
 add_test(NAME experiments.slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:trackbench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(experiments.slurm PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS slurm)
+# The verdicts through the command line (docs/experiments.md, "Verdicts").
+trackbench_add_test(verdict_tests SOURCES verdict_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(verdict_tests trackbench)
+target_include_directories(verdict_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(verdict_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")

@@ -13,9 +13,18 @@ using testing::run_cli;
 
 const std::string kTable1 = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/table1.yaml";
 
+// Table I's file with a shorter run written into it: a file of its own whose paper_reference
+// vouches for its own setup (a --set that changes it drops the paper's figures: see below).
+std::string short_table1(const std::filesystem::path& dir, const std::string& duration) {
+  std::string text = read_text(kTable1);
+  const std::string from = "duration_s: 200\n";
+  text.replace(text.find(from), from.size(), "duration_s: " + duration + "\n");
+  return testing::write_text(dir / "table1_short.yaml", text);
+}
+
 TEST(Compare, WritesEachRunAndTheComparisonFilesWithThePaperBesideOurs) {
   const auto dir = fresh_dir("compare_files");
-  const auto r = run_cli("compare " + kTable1 + " --out " + dir.string() + " --quiet --set duration_s=5");
+  const auto r = run_cli("compare " + short_table1(dir, "5") + " --out " + dir.string() + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* run : {"polar", "lqr"})
     for (const char* f : {"trajectory.csv", "metrics.json", "scenario.resolved.yaml"})
@@ -28,7 +37,47 @@ TEST(Compare, WritesEachRunAndTheComparisonFilesWithThePaperBesideOurs) {
   EXPECT_NE(md.find("| metric | polar | polar (paper) | lqr | lqr (paper) |"), std::string::npos) << md;
   EXPECT_NE(md.find("| axis_max_norm_m |"), std::string::npos);
   EXPECT_NE(md.find("| 0.198 |"), std::string::npos);
-  EXPECT_NE(read_text(dir / "comparison.json").find("\"paper_reference\": {\"lqr\": {\"axis_max_norm_m\": 0.144"), std::string::npos);
+  EXPECT_NE(read_text(dir / "comparison.json").find("\"paper_reference\": {\"lqr\": {\"run_axis_max_norm_m\": 0.144"), std::string::npos);
+}
+
+TEST(Compare, ThePapersFiguresAreLeftOutBesideARunWhoseSetupAnOverrideChangedAndTheKeysAreNamed) {
+  // Issue 18: `--set duration_s=20` printed polar's 8.2 % beside the paper's 15.08 % of a 200 s run.
+  const auto dir = fresh_dir("compare_not_the_paper");
+  const auto r = run_cli("compare " + kTable1 + " --out " + dir.string() +
+                         " --quiet --set duration_s=20 --set plant.model=kinematic --set output.trajectory=false");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = read_text(dir / "comparison.md");
+  EXPECT_EQ(md.find("(paper)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("15.08"), std::string::npos) << md;
+  EXPECT_NE(md.find("The paper's figures for polar are left out: its setup is not the paper's (duration_s 20 (the "
+                    "paper's 200)"),
+            std::string::npos)
+      << md;
+  // One line per run on stderr, naming each key that differs (output.* changes no result: not named).
+  for (const char* run : {"polar", "lqr"}) {
+    const std::string line = "trackbench compare: run '" + std::string(run) +
+                             "': the paper's figures are left out, its setup is not the paper's: ";
+    const auto at = r.output.find(line);
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const std::string rest = r.output.substr(at, r.output.find('\n', at) - at);
+    EXPECT_NE(rest.find("duration_s 20 (the paper's 200)"), std::string::npos) << rest;
+    EXPECT_NE(rest.find("plant.model \"kinematic\" (the paper's \"bullet\")"), std::string::npos) << rest;
+    EXPECT_EQ(rest.find("output."), std::string::npos) << rest;
+  }
+  const std::string json = read_text(dir / "comparison.json");
+  EXPECT_EQ(json.find("\"paper_reference\": {"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"paper_reference_left_out\": {\"lqr\": [\"duration_s 20 (the paper's 200)\""), std::string::npos)
+      << json;
+}
+
+TEST(Compare, AnOverrideThatChangesNoResultKeepsThePapersFigures) {
+  const auto dir = fresh_dir("compare_paper_kept");
+  const auto r = run_cli("compare " + short_table1(dir, "2") + " --out " + dir.string() +
+                         " --quiet --set output.trajectory=false --set description=again");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "comparison.md").find("| metric | polar | polar (paper) | lqr | lqr (paper) |"),
+            std::string::npos);
+  EXPECT_EQ(r.output.find("left out"), std::string::npos) << r.output;
 }
 
 TEST(Compare, ParallelRunsGiveTheSameLogsAsOneAtATime) {

@@ -224,9 +224,9 @@ TEST(GroundBoxes, APlankOnThePathLiftsTheChassisByItsHeightAndDisturbsTheTrackin
   EXPECT_TRUE(std::isnan(json_number(level.metrics, "chassis_rise_max_m")));
   // Crossing (3.5-8 s): level, Kanayama stays within 0.6 mm; the jolts of the plank's edges
   // push it out by millimetres (measured 4.3 mm), so more than 3x the level's is the plank.
-  const double level_error = json_number(level.metrics, "window_max_error_norm_m");
+  const double level_error = json_number(level.metrics, "max_error_norm_m");
   EXPECT_LT(level_error, 1e-3);
-  EXPECT_GT(json_number(plank.metrics, "window_max_error_norm_m"), 3.0 * level_error);
+  EXPECT_GT(json_number(plank.metrics, "max_error_norm_m"), 3.0 * level_error);
   // And it gets over: it ends at the line's end (2 m) like the level run, within 1 mm.
   EXPECT_NEAR(json_number(plank.metrics, "final_x_m"), 2.0, 1e-3);
 }

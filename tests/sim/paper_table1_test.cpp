@@ -38,13 +38,13 @@ std::vector<std::string> polar_band_violations(const std::map<std::string, doubl
   std::vector<std::string> bad;
   if (std::abs(m.at("max_error_norm_m") - lag) > 0.05 * lag) bad.push_back("max_error_norm_m " + std::to_string(m.at("max_error_norm_m")));
   const double axis = std::sqrt(2.0) * lag;
-  if (std::abs(m.at("axis_max_norm_m") - axis) > 0.05 * axis) bad.push_back("axis_max_norm_m " + std::to_string(m.at("axis_max_norm_m")));
+  if (std::abs(m.at("run_axis_max_norm_m") - axis) > 0.05 * axis) bad.push_back("run_axis_max_norm_m " + std::to_string(m.at("run_axis_max_norm_m")));
   return bad;
 }
 
 std::vector<std::string> lqr_band_violations(const std::map<std::string, double>& m) {
   std::vector<std::string> bad;
-  if (std::abs(m.at("max_error_norm_m") - 0.1235) > 0.1 * 0.1235) bad.push_back("max_error_norm_m " + std::to_string(m.at("max_error_norm_m")));
+  if (std::abs(m.at("run_max_error_norm_m") - 0.1235) > 0.1 * 0.1235) bad.push_back("run_max_error_norm_m " + std::to_string(m.at("run_max_error_norm_m")));
   return bad;
 }
 
@@ -61,15 +61,22 @@ TEST(PaperTable1, ReproducesTableOneInPhysics) {
   EXPECT_TRUE(lqr_bad.empty()) << "lqr outside its band: " << lqr_bad.front();
 
   // LQR tracks better than polar, as in the paper.
-  EXPECT_LT(lqr.at("axis_max_norm_m"), polar.at("axis_max_norm_m"));
+  EXPECT_LT(lqr.at("run_axis_max_norm_m"), polar.at("run_axis_max_norm_m"));
   EXPECT_LT(lqr.at("max_error_norm_m"), polar.at("max_error_norm_m"));
   EXPECT_LT(lqr.at("rms_error_m"), 0.5 * polar.at("rms_error_m"));
 
   // The paper's 0.198 m (polar) and 0.144 m (LQR), read as the norm of the per-axis maxima. The
   // paper gives no speed or start pose, so 15 % is what the choice in circle_polar.yaml can
   // promise; docs/paper-reproduction.md shows the figures side by side.
-  EXPECT_NEAR(polar.at("axis_max_norm_m"), 0.198, 0.15 * 0.198);
-  EXPECT_NEAR(lqr.at("axis_max_norm_m"), 0.144, 0.15 * 0.144);
+  EXPECT_NEAR(polar.at("run_axis_max_norm_m"), 0.198, 0.15 * 0.198);
+  EXPECT_NEAR(lqr.at("run_axis_max_norm_m"), 0.144, 0.15 * 0.144);
+
+  // Both start on the circle facing +x while the reference heads +y: over the whole run the
+  // heading error's maximum is that start, pi/2, for both laws; it says nothing of tracking.
+  // Over the tracking window (from 50 s, a quarter of the run) it is what each law holds: HEADING_BANDS
+  EXPECT_NEAR(polar.at("run_max_heading_error_rad"), M_PI / 2, 2e-3);
+  EXPECT_NEAR(lqr.at("run_max_heading_error_rad"), M_PI / 2, 2e-3);
+  EXPECT_EQ(lqr.at("window_start_s"), 50.0);
 
   // The comparison is of the control laws, not of saturation.
   for (const auto* m : {&polar, &lqr}) {

@@ -119,24 +119,51 @@ TEST(PathMetrics, RecoveryIsZeroWhenThePushNeverLeftTheBand) {
   EXPECT_EQ(metric(m.tracking(), "settling_time_s"), 0.0);
 }
 
-TEST(PathMetrics, TheWindowMetricsCountOnlyTheTicksInTheWindow) {
+TEST(PathMetrics, TheTrackingFiguresCountOnlyTheTicksInTheWindowAndTheirRunTwinsEveryTick) {
   // The decay over 10 s; window [5, 8] s: max at 5 s = 0.3 e^-2.5 = 0.024625, and the whole
-  // run's max is 0.3 at t = 0; the existing metrics keep the whole run.
+  // run's max is 0.3 at t = 0.
   MetricOptions o;
   o.window_start_s = 5.0;
   o.window_end_s = 8.0;
   MetricsAccumulator m(1.0, kPeriod, nullptr, o);
   add_decay(m, 1000);
   const MetricList out = m.tracking();
-  EXPECT_NEAR(metric(out, "window_max_error_norm_m"), 0.3 * std::exp(-2.5), 1e-15);
-  EXPECT_NEAR(metric(out, "max_error_norm_m"), 0.3, 1e-15);
+  EXPECT_NEAR(metric(out, "max_error_norm_m"), 0.3 * std::exp(-2.5), 1e-15);
+  EXPECT_NEAR(metric(out, "run_max_error_norm_m"), 0.3, 1e-15);
   // rms over ticks 500..800 of 0.3 e^{-t/2}: the mean of 0.09 e^{-t} over 301 ticks.
   double sum = 0.0;
   for (int k = 500; k <= 800; ++k) sum += 0.09 * std::exp(-k * kPeriod);
-  EXPECT_NEAR(metric(out, "window_rms_error_m"), std::sqrt(sum / 301.0), 1e-15);
+  EXPECT_NEAR(metric(out, "rms_error_m"), std::sqrt(sum / 301.0), 1e-15);
+  EXPECT_EQ(metric(out, "window_start_s"), 5.0);
+  EXPECT_EQ(metric(out, "window_end_s"), 8.0);
   // Without a path the cross- and along-track metrics are NaN (null in metrics.json).
   EXPECT_TRUE(std::isnan(metric(out, "max_cross_track_m")));
-  EXPECT_TRUE(std::isnan(metric(out, "window_rms_cross_track_m")));
+  EXPECT_TRUE(std::isnan(metric(out, "run_rms_cross_track_m")));
+}
+
+TEST(PathMetrics, TheHeadingMaximumOverTheWindowIsNotTheStartPosesError) {
+  // Issue 18: a start pose pi/2 off the reference's heading, the heading error then decaying as
+  // (pi/2) e^{-t/2} over 40 s; a window from 10 s: max (pi/2) e^-5 = 0.010584, the run's pi/2.
+  MetricOptions o;
+  o.window_start_s = 10.0;
+  MetricsAccumulator m(1.0, kPeriod, nullptr, o);
+  for (std::int64_t k = 0; k < 4000; ++k) {
+    TickRecord r = tick_at(k, 0, 0, 0.0);
+    r.error.heading = M_PI / 2 * std::exp(-r.t / 2);
+    m.add(r);
+  }
+  const MetricList out = m.tracking();
+  EXPECT_NEAR(metric(out, "max_heading_error_rad"), M_PI / 2 * std::exp(-5.0), 1e-12);
+  EXPECT_NEAR(metric(out, "run_max_heading_error_rad"), M_PI / 2, 1e-15);
+  // The window ends with the run: the last tick's end, 40 s.
+  EXPECT_NEAR(metric(out, "window_end_s"), 40.0, 1e-12);
+}
+
+TEST(PathMetrics, ARunWithNoTickHasNullFiguresNeverZeros) {
+  const auto circle = make_circle(CircleParams{});
+  MetricsAccumulator m(1.0, kPeriod, circle.get());
+  for (const auto& [k, v] : m.tracking())
+    if (k != "window_start_s" && k != "route_end_s") EXPECT_TRUE(std::isnan(v)) << k << " = " << v;
 }
 
 TEST(PathMetrics, TheMetricNamesDoNotDependOnTheOptions) {
@@ -202,9 +229,9 @@ TEST(PathMetrics, PurePursuitWithoutItsSpeedLawKeepsToTheLineButFallsBehindOnIt)
   EXPECT_NEAR(r.cross.front(), 0.2, 1e-6);
   // After the transient (t >= 10 s): within 5 mm of the line, but 7.7 cm behind (measured
   // 0.0031 m and 0.0772 m), so the time-indexed error is nearly all lag.
-  EXPECT_LT(metric(r.metrics, "window_max_cross_track_m"), 0.005);
-  EXPECT_GT(metric(r.metrics, "window_rms_along_track_m"), 0.05);
-  EXPECT_NEAR(metric(r.metrics, "window_rms_error_m"), metric(r.metrics, "window_rms_along_track_m"), 0.001);
+  EXPECT_LT(metric(r.metrics, "max_cross_track_m"), 0.005);
+  EXPECT_GT(metric(r.metrics, "rms_along_track_m"), 0.05);
+  EXPECT_NEAR(metric(r.metrics, "rms_error_m"), metric(r.metrics, "rms_along_track_m"), 0.001);
   // Never back within 5 cm of the timed reference: not settled.
   EXPECT_TRUE(std::isnan(metric(r.metrics, "settling_time_s")));
 }
@@ -214,12 +241,12 @@ TEST(PathMetrics, AWindowAfterTheTransientHasASmallerMaxErrorThanTheWholeRun) {
   // from t = 10 s the robot is on the reference to micrometres (measured 3.2e-6 m).
   const Scenario sc = load_scenario(kScenarios + "line.yaml", {{"metrics.window_start_s", "10"}}, "kanayama");
   const RunLog r = run(sc);
-  EXPECT_NEAR(metric(r.metrics, "max_error_norm_m"), 0.2, 0.005);
-  EXPECT_LT(metric(r.metrics, "window_max_error_norm_m"), 1e-4);
+  EXPECT_NEAR(metric(r.metrics, "run_max_error_norm_m"), 0.2, 0.005);
+  EXPECT_LT(metric(r.metrics, "max_error_norm_m"), 1e-4);
   double worst = 0.0;
   for (const auto& t : r.ticks)
     if (t.t >= 10.0 - 1e-9) worst = std::max(worst, t.error.norm);
-  EXPECT_EQ(metric(r.metrics, "window_max_error_norm_m"), worst);
+  EXPECT_EQ(metric(r.metrics, "max_error_norm_m"), worst);
 }
 
 TEST(PathMetrics, SettlingTimeOfARunStartingThirtyCentimetresOffIsWhenItEntersTheBandForGood) {
@@ -268,8 +295,8 @@ TEST(PathMetricsCli, MetricsJsonHasTheNewMetricsWithNullForNoPushAndTheCsvAnEmpt
   const std::string json = read_text(dir / "pure_pursuit" / "metrics.json");
   for (const char* key :
        {"max_cross_track_m", "rms_cross_track_m", "max_abs_along_track_m", "rms_along_track_m",
-        "window_max_error_norm_m", "window_rms_error_m", "window_max_cross_track_m", "window_rms_cross_track_m",
-        "window_max_abs_along_track_m", "window_rms_along_track_m", "settling_time_s"})
+        "run_max_error_norm_m", "run_rms_error_m", "run_max_cross_track_m", "run_rms_cross_track_m",
+        "run_max_abs_along_track_m", "run_rms_along_track_m", "window_start_s", "window_end_s", "settling_time_s"})
     EXPECT_NE(json.find(std::string("\"") + key + "\": "), std::string::npos) << key;
   EXPECT_NE(json.find("\"recovery_time_s\": null"), std::string::npos);
   // comparison.csv: the header names every metric; a run without a push has an empty

@@ -84,8 +84,8 @@ TEST(UrdfDetect, ASmallRobotOfOtherNamesTracksTheFigureEightWithNoKeyDescribingI
   // After the 0.1 m start offset is taken up (10 s), Kanayama holds the 2 m by 1 m figure eight
   // within 1 cm with this robot's r = 0.033 m and b = 0.08 m, read from its URDF (measured 2.4 mm).
   const std::string metrics = read_text(dir / "out" / "metrics.json");
-  EXPECT_LT(json_number(metrics, "window_max_cross_track_m"), 0.01) << metrics;
-  EXPECT_LT(json_number(metrics, "window_max_error_norm_m"), 0.02) << metrics;
+  EXPECT_LT(json_number(metrics, "max_cross_track_m"), 0.01) << metrics;
+  EXPECT_LT(json_number(metrics, "max_error_norm_m"), 0.02) << metrics;
 }
 
 TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrThreeCastersAreOneLineErrorsThatSayWhatToSet) {
