@@ -48,7 +48,9 @@ def write_run(path, offset, gain, radius=1.0):
             f.write(",".join(f"{v:.9g}" for v in row) + "\n")
     metrics = {"max_error_norm_m": emax, "rms_error_m": math.sqrt(sq / len(rows)), "max_abs_ex_m": ex_max,
                "max_abs_ey_m": ey_max, "max_abs_ex_pct": 100 * ex_max, "max_abs_ey_pct": 100 * ey_max,
-               "axis_max_norm_m": emax, "max_heading_error_rad": 0.2, "control_effort": 12.5}
+               "axis_max_norm_m": emax, "max_heading_error_rad": 0.2, "control_effort": 12.5,
+               # The whole run's twins (the paper's Table I reads these).
+               "run_axis_max_norm_m": emax, "run_max_abs_ex_pct": 100 * ex_max, "run_max_abs_ey_pct": 100 * ey_max}
     with open(os.path.join(path, "metrics.json"), "w") as f:
         json.dump(metrics, f)
     return metrics
@@ -184,8 +186,8 @@ def main():
         f.write("name," + ",".join(keys) + "\n")
         for r in runs:
             f.write(r["name"] + "," + ",".join(f"{r['metrics'][k]:.6g}" for k in keys) + "\n")
-    paper = {"polar": {"axis_max_norm_m": 0.198, "max_abs_ex_pct": 15.08, "max_abs_ey_pct": 12.76},
-             "lqr": {"axis_max_norm_m": 0.144, "max_abs_ex_pct": 7.56, "max_abs_ey_pct": 12.24}}
+    paper = {"polar": {"run_axis_max_norm_m": 0.198, "run_max_abs_ex_pct": 15.08, "run_max_abs_ey_pct": 12.76},
+             "lqr": {"run_axis_max_norm_m": 0.144, "run_max_abs_ex_pct": 7.56, "run_max_abs_ey_pct": 12.24}}
     with open(os.path.join(comp, "comparison.json"), "w") as f:
         json.dump({"runs": runs, "paper_reference": paper}, f)
     out = os.path.join(WORK, "comparison_plots")

@@ -25,3 +25,8 @@ trackbench_add_test(sim_tests
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
 add_dependencies(sim_tests trackbench)
 target_compile_definitions(sim_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+# Every JSON file written on every shipped scenario parses with a strict parser (no NaN/Infinity).
+add_test(NAME sim.strict_json
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/strict_json_test.py $<TARGET_FILE:trackbench>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/strict_json)
+set_tests_properties(sim.strict_json PROPERTIES TIMEOUT 600)
