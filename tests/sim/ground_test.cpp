@@ -238,7 +238,7 @@ TEST(GroundBoxes, ABoxTallerThanTheChassisClearanceIsAWall) {
   const CliRun wall = run("wall", kLine, "--set 'ground.boxes=[{size_m: [0.3, 1.2, 0.08], position_m: [1.0, 0.0]}]'");
   ASSERT_EQ(wall.cli.exit_code, 0) << wall.cli.output;
   EXPECT_NEAR(json_number(wall.metrics, "final_x_m"), 0.85 - 0.10, 2e-3);
-  EXPECT_GT(json_number(wall.metrics, "max_error_norm_m"), 1.2);
+  EXPECT_GT(json_number(wall.metrics, "run_max_error_norm_m"), 1.2);  // the reference at 2 m, the robot at 0.75 m
   EXPECT_LT(json_number(wall.metrics, "chassis_rise_max_m"), 1e-3);  // pushed against, not climbed
 }
 

@@ -162,8 +162,10 @@ TEST(PathMetrics, TheHeadingMaximumOverTheWindowIsNotTheStartPosesError) {
 TEST(PathMetrics, ARunWithNoTickHasNullFiguresNeverZeros) {
   const auto circle = make_circle(CircleParams{});
   MetricsAccumulator m(1.0, kPeriod, circle.get());
-  for (const auto& [k, v] : m.tracking())
-    if (k != "window_start_s" && k != "route_end_s") EXPECT_TRUE(std::isnan(v)) << k << " = " << v;
+  for (const auto& [k, v] : m.tracking()) {
+    if (k == "window_start_s" || k == "route_end_s") continue;  // the options' and the path's, not the ticks'
+    EXPECT_TRUE(std::isnan(v)) << k << " = " << v;
+  }
 }
 
 TEST(PathMetrics, TheMetricNamesDoNotDependOnTheOptions) {
