@@ -73,10 +73,19 @@ TEST(PaperTable1, ReproducesTableOneInPhysics) {
 
   // Both start on the circle facing +x while the reference heads +y: over the whole run the
   // heading error's maximum is that start, pi/2, for both laws; it says nothing of tracking.
-  // Over the tracking window (from 50 s, a quarter of the run) it is what each law holds: HEADING_BANDS
+  // (A little more, as the reference turns at 0.0314 rad/s before the robot's turn catches up.)
   EXPECT_NEAR(polar.at("run_max_heading_error_rad"), M_PI / 2, 2e-3);
   EXPECT_NEAR(lqr.at("run_max_heading_error_rad"), M_PI / 2, 2e-3);
+  // Over the tracking window (from 50 s, a quarter of the run) it is what each law holds. Polar
+  // trails the target by the arc rho* at its steady lag, so its heading is behind the reference's
+  // by the angle of that arc, rho* / R = 0.1571 rad (+-5 %, as the lag). LQR has feedforward: its
+  // steady error is ~0, and what is left at 50 s of the start transient is small (measured
+  // 0.0133 m and 0.0076 rad; bounded at 0.02 m and 0.02 rad, a sixth of its whole-run maximum).
   EXPECT_EQ(lqr.at("window_start_s"), 50.0);
+  const double lag = (2.0 * M_PI / 200.0) / 0.2;
+  EXPECT_NEAR(polar.at("max_heading_error_rad"), lag / 1.0, 0.05 * lag);
+  EXPECT_LT(lqr.at("max_heading_error_rad"), 0.02);
+  EXPECT_LT(lqr.at("max_error_norm_m"), 0.02);
 
   // The comparison is of the control laws, not of saturation.
   for (const auto* m : {&polar, &lqr}) {
