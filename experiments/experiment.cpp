@@ -206,6 +206,7 @@ std::vector<std::string> block_path(const std::string& path) {
   const std::string rest = path.substr(std::string("experiment.").size());
   const auto dot = rest.find('.');
   const std::string section = rest.substr(0, dot);
+  if (dot != std::string::npos && section == "min_effect") return {section, rest.substr(dot + 1)};
   if (dot == std::string::npos || (section != "grid" && section != "draws")) return {rest};
   std::string key = rest.substr(dot + 1);
   static const std::set<std::string> sub = {"from", "to", "steps", "scale", "dist", "low", "high", "mean", "std", "values"};

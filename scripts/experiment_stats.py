@@ -219,7 +219,8 @@ def compare_censored(name_a, name_b, xa, xb, delta, unit, seed, event="settled")
             better, counts, out["mcnemar_p"], event, p)
     else:
         out["verdict"] = "inconclusive"
-        out["words"] = "%s (McNemar p = %.3g, Wilcoxon p = %.3g with never %s last)" % (counts, out["mcnemar_p"], event, p)
+        out["words"] = "%s (McNemar p = %.3g, Wilcoxon p = %.3g with never %s last)" % (counts, out["mcnemar_p"], p,
+                                                                                       event)
     return out
 
 

@@ -14,10 +14,10 @@
 
 namespace trackbench {
 
-// `metrics:`. A window_start_s not given is the rule's (a quarter of duration_s), written into
-// `keys` so that scenario.resolved.yaml holds the number the run used. `node` is the section's
-// node (undefined when the file has none), for the line of a message.
-Scenario::MetricSettings load_metrics_section(ParamSet& keys, double duration_s, const YAML::Node& node,
+// `metrics:`. A window_start_s not given is the rule's (a quarter of duration_s; metrics.json
+// says which it was). `node` is the section's node (undefined when the file has none), for the
+// line of a message.
+Scenario::MetricSettings load_metrics_section(const ParamSet& keys, double duration_s, const YAML::Node& node,
                                               const Source& src);
 
 // `paper_reference: {RUN: {METRIC: value}}` of a compare file: each RUN a compare entry's name.

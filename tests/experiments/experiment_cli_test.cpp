@@ -272,7 +272,7 @@ TEST(Experiment, BadBlocksAreOneLineErrorsNamingFileLineAndKeyWithNothingWritten
       {"  grid:\n    initial_pose.x: {from: 0, to: 1}\n", ":4: experiment.grid.initial_pose.x.steps: required key is missing"},
       {"  draws:\n    initial_pose.x: {dist: truncated_normal, mean: 0, std: 1, low: 5, high: 6}\n",
        ":4: experiment.draws.initial_pose.x: [low, high] holds less than 0.1 % of the normal's mass (2.856649842231107e-07)"},
-      {"  tirals: 3\n", ":3: experiment.tirals: unknown key (known: draws, grid, keep_logs, seed, trials)"},
+      {"  tirals: 3\n", ":3: experiment.tirals: unknown key (known: draws, grid, keep_logs, min_effect, seed, trials)"},
   };
   for (const auto& c : cases) {
     const std::string path = write_text(dir / "bad.yaml", "duration_s: 1\nexperiment:\n" + c.block);
@@ -305,14 +305,23 @@ TEST(Experiment, ThePairedVerdictNamesTheBetterControllerOnlyWhereTheIntervalExc
   const auto r = run_cli("experiment " + path + " --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // Kanayama (feedforward of the reference twist) lags far less than the polar law on this circle.
-  EXPECT_NE(r.output.find("polar vs kanayama at reference.period_s=50, max_error_norm_m: mean difference "), std::string::npos)
+  EXPECT_NE(r.output.find("polar vs kanayama at reference.period_s=50, max_error_norm_m over 6 paired trials: kanayama "
+                          "better by more than 0.001 m: mean polar - kanayama = "),
+            std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("over 6 paired trials: kanayama better\n"), std::string::npos) << r.output;
   const std::string paired = read_text(dir / "out" / "paired.csv");
-  EXPECT_EQ(paired.rfind("grid_point,reference.period_s,a,b,metric,n,mean_diff,ci95_low,ci95_high,wilcoxon_p,verdict\n", 0), 0u);
-  // The exact Wilcoxon p-value of 6 differences all of one sign: 2 / 2^6.
-  EXPECT_NE(paired.find("\n0,50,polar,kanayama,max_error_norm_m,6,"), std::string::npos);
-  EXPECT_NE(paired.find(",0.03125,kanayama better\n"), std::string::npos) << paired;
+  EXPECT_EQ(paired.rfind("grid_point,reference.period_s,a,b,metric,kind,n,mean_diff,ci95_low,ci95_high,wilcoxon_p,tost_p,"
+                         "mcnemar_p,effect_size,ratio_of_means,min_effect,trials_to_resolve,verdict,words\n",
+                         0),
+            0u)
+      << paired;
+  // The exact Wilcoxon p-value of 6 differences all of one sign: 2 / 2^6, the least p six trials
+  // can give, and below 0.05: the test agrees with the interval.
+  const auto row = paired.find("\n0,50,polar,kanayama,max_error_norm_m,lower,6,");
+  ASSERT_NE(row, std::string::npos) << paired;
+  const std::string line = paired.substr(row + 1, paired.find('\n', row + 1) - row - 1);
+  EXPECT_NE(line.find(",0.03125,"), std::string::npos) << line;
+  EXPECT_NE(line.find(",kanayama better,"), std::string::npos) << line;
   for (const char* plot : {"box_max_error_norm_m.png", "box_max_error_norm_m.svg", "ecdf_max_error_norm_m.png",
                            "vs_initial_pose.y.png"})
     EXPECT_TRUE(fs::exists(dir / "out" / "plots" / plot)) << plot;

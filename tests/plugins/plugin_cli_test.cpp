@@ -136,8 +136,12 @@ TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBef
   EXPECT_NE(metrics.find("\"control_ticks\": 100"), std::string::npos) << metrics;
   // The metrics of the ticks run are numbers (only a metric that does not apply, such as a
   // recovery time without a push, may be null).
-  for (const char* key : {"max_error_norm_m", "rms_error_m", "final_x_m", "final_theta_rad"})
+  for (const char* key : {"run_max_error_norm_m", "run_rms_error_m", "final_x_m", "final_theta_rad"})
     EXPECT_EQ(metrics.find("\"" + std::string(key) + "\": null"), std::string::npos) << key << "\n" << metrics;
+  // The tracking window starts at a quarter of the 5 s asked for, 1.25 s: no tick run reached it,
+  // so its figures are null, not zeros.
+  for (const char* key : {"max_error_norm_m", "rms_error_m", "max_heading_error_rad"})
+    EXPECT_NE(metrics.find("\"" + std::string(key) + "\": null"), std::string::npos) << key << "\n" << metrics;
 }
 
 TEST(Plugin, KeysDocumentsAPluginsControllersAndInnerLoopsLikeBuiltIns) {

@@ -49,8 +49,15 @@ TEST(MetricTableCli, TheHeadingMaximumIsOverTheTrackingWindowAndTheStartPoseIsTh
   // The line on stdout says over which ticks its max error is.
   EXPECT_NE(r.output.find(" m from t = 15 s on ("), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(" m over the whole run)"), std::string::npos) << r.output;
-  // The resolved scenario holds the window the rule chose, so the run repeats exactly.
-  EXPECT_NE(read_text(dir / "scenario.resolved.yaml").find("window_start_s: 15"), std::string::npos);
+  // The resolved scenario leaves the rule to the rule (a --set duration_s on it moves the window
+  // along), and repeats the run exactly.
+  const std::string resolved = read_text(dir / "scenario.resolved.yaml");
+  EXPECT_EQ(resolved.find("window_start_s:"), std::string::npos) << resolved;
+  const auto again = fresh_dir("metric_table_heading_again");
+  ASSERT_EQ(run_cli("run " + (dir / "scenario.resolved.yaml").string() + " --quiet --out " + again.string()).exit_code, 0);
+  EXPECT_EQ(read_text(again / "trajectory.csv"), read_text(dir / "trajectory.csv"));
+  EXPECT_EQ(json_number(read_text(again / "metrics.json"), "max_heading_error_rad"),
+            json_number(json, "max_heading_error_rad"));
 }
 
 TEST(MetricTableCli, DocsOutputsMdHoldsTheCurrentMetricTable) {

@@ -4,7 +4,7 @@ scenario, run for 2 s as it ships: metrics.json, comparison.json, experiment.jso
 summary.json, identification.json.
 
 Usage: strict_json_test.py TRACKBENCH SOURCE_DIR WORK_DIR
-The hardware-in-the-loop scenarios (scenarios/hil/) need a board and are left out here; their
+The hardware-in-the-loop scenarios (scenarios/hil/, *_on_board.yaml) need a board and are left out here; their
 metrics.json is written by the same writer (tests/hil run them against the emulator)."""
 import glob
 import json
@@ -30,8 +30,8 @@ def main():
     failures, checked = [], 0
     for scenario in sorted(glob.glob(os.path.join(SOURCE, "scenarios", "**", "*.yaml"), recursive=True)):
         rel = os.path.relpath(scenario, SOURCE)
-        if rel.startswith("scenarios/hil/") or "/routes/" in rel:
-            continue
+        if rel.startswith("scenarios/hil/") or "on_board" in rel or "/routes/" in rel:
+            continue  # a board's scenario (hil.mode), or a route's data file
         out = os.path.join(WORK, rel.replace("/", "_")[:-5])
         with open(scenario) as f:
             text = f.read()
@@ -46,7 +46,7 @@ def main():
         if p.returncode != 0:
             failures.append("%s: exit %d: %s" % (rel, p.returncode, p.stderr.strip()))
             continue
-        if rel.startswith("scenarios/identification/") and "on_board" not in rel:
+        if rel.startswith("scenarios/identification/"):
             q = subprocess.run([EXE, "identify", os.path.join(out, "trajectory.csv"), "--no-plot", "-q", "--out",
                                 os.path.join(out, "identification")], capture_output=True, text=True)
             if q.returncode != 0:
