@@ -1,5 +1,6 @@
 trackbench_library(trackbench_sim sim
   bullet_plant.cpp
+  control_period.cpp
   kinematic_plant.cpp
   mesh_file.cpp
   package_path.cpp

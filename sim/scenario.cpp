@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/input_file.h"
 #include "plugins/loader.h"
+#include "sim/control_period.h"
 #include "sim/waypoint_file.h"
 
 namespace fs = std::filesystem;
@@ -937,12 +938,10 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
   sc.duration_s = top.number("duration_s");
 
-  const ParamSet& control = fixed["control"];
-  sc.period_s = control.number("period_s");
-  const double ticks = sc.duration_s / sc.period_s;
-  if (std::abs(ticks - std::round(ticks)) > 1e-9 * std::max(1.0, ticks) || std::round(ticks) < 1)
-    src.fail(child_of(root, "duration_s"), "duration_s", "must be a whole number (>= 1) of control.period_s (" +
-                                                   format_value(sc.period_s) + " s)");
+  sc.period_s = fixed["control"].number("period_s");
+  if (const auto bad = check_control_period(sc.duration_s, sc.period_s))
+    src.fail(bad->key == "duration_s" ? child_of(root, "duration_s") : child_of(child_of(root, "control"), "period_s"),
+             bad->key, bad->what);
 
   // scenario.resolved.yaml's notes after keys whose value came from elsewhere (the URDF).
   std::map<std::string, std::string> resolved_notes;

@@ -295,7 +295,10 @@ std::vector<SectionSpec> build_schema() {
 
   s.push_back({"control", "The lockstep loop.",
                {
-                   ParamSpec::number("period_s", 0.01, "s", "control period (the paper's myRIO runs at 10 ms)")
+                   ParamSpec::number("period_s", 0.01, "s",
+                                     "control period (the paper's myRIO runs at 10 ms); a run takes duration_s / "
+                                     "period_s ticks, at least 1 and at most 1e9 (kMaxControlTicks, "
+                                     "sim/control_period.h: days of CPU, hundreds of GB of log)")
                        .greater_than(0)
                        .at_most(1),
                    ParamSpec::number("max_wheel_speed_radps", std::nullopt, "rad/s",
