@@ -98,13 +98,43 @@ void only_keys(const Reader& r, const YAML::Node& map, const std::string& prefix
   }
 }
 
-// A value as the YAML text an override takes: scalars as written, lists in flow style.
+// Writes n so that parsing the text gives n back: a quoted scalar stays quoted (the strings
+// "null", "~", "a: b", "x #comment" stay those strings), a plain one plain, a null null.
+void emit_exact(YAML::Emitter& out, const YAML::Node& n) {
+  if (n.IsSequence()) {
+    out << YAML::BeginSeq;
+    for (const auto& e : n) emit_exact(out, e);
+    out << YAML::EndSeq;
+  } else if (n.IsMap()) {
+    out << YAML::BeginMap;
+    for (const auto& kv : n) {
+      out << YAML::Key;
+      emit_exact(out, kv.first);
+      out << YAML::Value;
+      emit_exact(out, kv.second);
+    }
+    out << YAML::EndMap;
+  } else if (n.IsScalar()) {
+    // yaml-cpp tags a quoted scalar "!" (a plain one "?"): only a plain scalar may be read as
+    // null, a bool or a number.
+    if (!n.Tag().empty() && n.Tag() != "?") out << YAML::DoubleQuoted;
+    out << n.Scalar();
+  } else {
+    out << YAML::Null;
+  }
+}
+
+// A value as the YAML text an override takes, parsed by the run exactly as the block's node.
 std::string yaml_text(const YAML::Node& n) {
-  if (n.IsScalar()) return n.Scalar();
   YAML::Emitter out;
-  out << YAML::Flow << n;
+  out << YAML::Flow;
+  emit_exact(out, n);
   return out.c_str();
 }
+
+// A value as trials.csv records it: a scalar's text as written (without its quotes), a list or
+// mapping in flow style.
+std::string recorded_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : yaml_text(n); }
 
 // Keys an experiment may not vary: they are the experiment's own.
 void check_varied_key(const Reader& r, const YAML::Node& at, const std::string& prefix, const std::string& key) {
@@ -122,7 +152,10 @@ GridAxis read_axis(const Reader& r, const YAML::Node& key_node, const YAML::Node
   const std::string path = "experiment.grid." + axis.key;
   if (v.IsSequence()) {
     if (v.size() == 0) r.fail(v, path, "expected at least one value");
-    for (const auto& e : v) axis.values.push_back(yaml_text(e));
+    for (const auto& e : v) {
+      axis.values.push_back(recorded_text(e));
+      axis.yaml.push_back(yaml_text(e));
+    }
   } else if (v.IsMap()) {
     only_keys(r, v, path + ".", {"from", "to", "steps", "scale"});
     const double from = r.number(child(v, "from"), path + ".from");
@@ -138,6 +171,7 @@ GridAxis read_axis(const Reader& r, const YAML::Node& key_node, const YAML::Node
       const double x = s == "log" ? std::exp(std::log(from) + f * (std::log(to) - std::log(from))) : from + f * (to - from);
       // The ends exactly as written, whatever the rounding of the formula.
       axis.values.push_back(number_to_text(i == 0 ? from : i == steps - 1 ? to : x));
+      axis.yaml.push_back(axis.values.back());
     }
   } else {
     r.fail(v, path, "expected a list of values or {from, to, steps[, scale]}");
@@ -167,6 +201,7 @@ Draw read_draw(const Reader& r, const YAML::Node& key_node, const YAML::Node& v)
         r.fail(v, path, "uniform_int needs whole low and high at most 1e6 apart");
       d.dist = Draw::Dist::kChoice;
       for (double x = d.low; x <= d.high; x += 1.0) d.choices.push_back(number_to_text(x));
+      d.choice_yaml = d.choices;
     }
   } else if (name == "normal" || name == "truncated_normal") {
     const bool truncated = name == "truncated_normal";
@@ -191,7 +226,10 @@ Draw read_draw(const Reader& r, const YAML::Node& key_node, const YAML::Node& v)
     d.dist = Draw::Dist::kChoice;
     const YAML::Node values = child(v, "values");
     if (!values.IsSequence() || values.size() == 0) r.fail(values.IsDefined() ? values : v, path + ".values", "expected a list of values");
-    for (const auto& e : values) d.choices.push_back(yaml_text(e));
+    for (const auto& e : values) {
+      d.choices.push_back(recorded_text(e));
+      d.choice_yaml.push_back(yaml_text(e));
+    }
   } else {
     r.fail(dist, path + ".dist", "unknown distribution '" + name +
                                      "' (known: uniform, uniform_int, normal, truncated_normal, log_uniform, choice)");
@@ -361,17 +399,19 @@ Cell make_cell(const ExperimentSpec& spec, std::int64_t index) {
   }
   for (std::size_t i = 0; i < spec.grid.size(); ++i) {
     const GridAxis& axis = spec.grid[i];
-    const std::string& value = axis.values[at[i]];
-    c.values.emplace_back(axis.key, value);
-    c.overrides.push_back({axis.key, value, axis.where + ": experiment.grid." + axis.key + " = " + value});
+    const std::string& yaml = axis.yaml[at[i]];
+    c.values.emplace_back(axis.key, axis.values[at[i]]);
+    c.overrides.push_back({axis.key, yaml, axis.where + ": experiment.grid." + axis.key + " = " + yaml});
   }
   for (const auto& d : spec.draws) {
     const double x = draw_number(d, spec.seed, c.trial);
-    const std::string value =
-        d.dist == Draw::Dist::kChoice ? d.choices[static_cast<std::size_t>(x)] : number_to_text(x);
+    const bool choice = d.dist == Draw::Dist::kChoice;
+    const auto k = static_cast<std::size_t>(x);
+    const std::string value = choice ? d.choices[k] : number_to_text(x);
+    const std::string yaml = choice ? d.choice_yaml[k] : value;
     c.values.emplace_back(d.key, value);
-    c.overrides.push_back({d.key, value,
-                           d.where + ": experiment.draws." + d.key + " = " + value + " (trial " + std::to_string(c.trial) + ")"});
+    c.overrides.push_back({d.key, yaml,
+                           d.where + ": experiment.draws." + d.key + " = " + yaml + " (trial " + std::to_string(c.trial) + ")"});
   }
   return c;
 }

@@ -25,10 +25,13 @@
 
 namespace trackbench::experiments {
 
-// One key of the grid and its values, each as YAML text ("0.1", "[0, 40]").
+// One key of the grid and its values, each as trials.csv records it ("0.1", "[0, 40]", a string
+// as written) and as the YAML text handed to the runs, emitted from the parsed node so that it
+// parses back to that node (the string "null" is "\"null\"" there, a plain null "~").
 struct GridAxis {
   std::string key;
   std::vector<std::string> values;
+  std::vector<std::string> yaml;
   std::string where;  // "FILE:LINE" of the key, for messages
 };
 
@@ -39,7 +42,8 @@ struct Draw {
   Dist dist = Dist::kUniform;
   double low = 0.0, high = 0.0;  // uniform, log-uniform, truncated normal bounds
   double mean = 0.0, std = 0.0;  // normal, truncated normal
-  std::vector<std::string> choices;  // choice: the values, as YAML text
+  std::vector<std::string> choices;      // choice: the values, as recorded (as GridAxis::values)
+  std::vector<std::string> choice_yaml;  // and as the runs parse them (as GridAxis::yaml)
   std::string where;
 };
 

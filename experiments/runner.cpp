@@ -59,7 +59,7 @@ Layout make_layout(const ExperimentSpec& spec, const RunnerOptions& options, con
     << ",\n  \"cells\": " << spec.cells() << ",\n  \"keep_logs\": \"" << to_string(spec.keep_logs) << "\",\n  \"grid\": {";
   for (std::size_t i = 0; i < spec.grid.size(); ++i) {
     j << (i ? ", " : "") << json_string(spec.grid[i].key) << ": [";
-    for (std::size_t k = 0; k < spec.grid[i].values.size(); ++k) j << (k ? ", " : "") << json_string(spec.grid[i].values[k]);
+    for (std::size_t k = 0; k < spec.grid[i].yaml.size(); ++k) j << (k ? ", " : "") << json_string(spec.grid[i].yaml[k]);
     j << "]";
   }
   j << "},\n  \"draws\": {";
@@ -68,7 +68,7 @@ Layout make_layout(const ExperimentSpec& spec, const RunnerOptions& options, con
     j << (i ? ", " : "") << json_string(d.key) << ": {\"dist\": \"" << to_string(d.dist) << "\"";
     if (d.dist == Draw::Dist::kChoice) {
       j << ", \"values\": [";
-      for (std::size_t k = 0; k < d.choices.size(); ++k) j << (k ? ", " : "") << json_string(d.choices[k]);
+      for (std::size_t k = 0; k < d.choice_yaml.size(); ++k) j << (k ? ", " : "") << json_string(d.choice_yaml[k]);
       j << "]";
     } else if (d.dist == Draw::Dist::kNormal || d.dist == Draw::Dist::kTruncatedNormal) {
       j << ", \"mean\": " << number_to_text(d.mean) << ", \"std\": " << number_to_text(d.std);
