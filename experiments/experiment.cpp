@@ -24,18 +24,11 @@ std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-// FNV-1a: a stable hash of the key's text (std::hash may differ between library versions).
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
-  return h;
-}
-
 class Stream {
  public:
   Stream(std::uint64_t seed, std::int64_t trial, const std::string& key)
       : state_(splitmix64(splitmix64(seed) ^ splitmix64(static_cast<std::uint64_t>(trial) + 0x632be59bd9b4e019ULL)) ^
-               fnv1a(key)) {}
+               fnv1a64(key)) {}
   // Uniform on [0, 1) with 53 random bits.
   double uniform() {
     state_ += 0x9e3779b97f4a7c15ULL;
@@ -262,6 +255,13 @@ YAML::Node set_at(const YAML::Node& node, const std::vector<std::string>& parts,
 }
 
 }  // namespace
+
+// FNV-1a 64 (Fowler, Noll, Vo): stable where std::hash may differ between library versions.
+std::uint64_t fnv1a64(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
 
 const char* to_string(Draw::Dist dist) {
   switch (dist) {

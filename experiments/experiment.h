@@ -80,6 +80,9 @@ struct Cell {
 };
 Cell make_cell(const ExperimentSpec& spec, std::int64_t index);
 
+// A stable hash of text (FNV-1a 64): of a key's name in the draws, of experiment.json for a cell.
+std::uint64_t fnv1a64(const std::string& s);
+
 // The seed of trial t, and the draw of one key in it: functions of their arguments only.
 std::uint64_t trial_seed(std::uint64_t experiment_seed, std::int64_t trial);
 double draw_number(const Draw& draw, std::uint64_t experiment_seed, std::int64_t trial);

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "experiments/cell_file.h"
 #include "sim/run.h"
 
 namespace fs = std::filesystem;
@@ -39,6 +40,20 @@ struct Layout {
   std::vector<std::string> entries;  // the runs of each cell (compare entries)
   std::vector<std::string> columns;
   std::string json;
+  std::uint64_t id = 0;  // experiment_id(json): what every cell file names as its experiment
+  std::int64_t trials = 1;
+  std::uint64_t seed = 1;
+
+  // What the file of cell `index` must hold: this experiment's id, its index, one row per entry
+  // beginning with the cell's own coordinates, every row as wide as trials.csv.
+  CellExpectation expect(std::int64_t index) const {
+    CellExpectation e{id, index, columns.size(), {}};
+    const std::int64_t trial = index % trials;
+    for (const auto& entry : entries)
+      e.row_keys.push_back({std::to_string(index), std::to_string(index / trials), std::to_string(trial),
+                            std::to_string(trial_seed(seed, trial)), entry});
+    return e;
+  }
 };
 
 Layout make_layout(const ExperimentSpec& spec, const RunnerOptions& options, const ComparePlan& first) {
@@ -87,6 +102,9 @@ Layout make_layout(const ExperimentSpec& spec, const RunnerOptions& options, con
   for (std::size_t i = 0; i < l.columns.size(); ++i) j << (i ? ", " : "") << json_string(l.columns[i]);
   j << "]\n}\n";
   l.json = j.str();
+  l.id = experiment_id(l.json);
+  l.trials = spec.trials;
+  l.seed = spec.seed;
   return l;
 }
 
@@ -118,16 +136,21 @@ std::string cell_rows(const Cell& cell, const std::vector<std::string>& entries,
   return out;
 }
 
-// trials.csv from the cells in the folder, once all are there. Streams: memory stays flat.
-bool assemble_trials(const fs::path& dir, std::int64_t cells, const std::vector<std::string>& columns) {
+fs::path cell_path(const fs::path& dir, std::int64_t index) { return dir / "cells" / (cell_name(index) + ".csv"); }
+
+// trials.csv from the cells in the folder, once all are there and each is the cell it claims to
+// be, whole (the rows alone: the trailers stay in the cell files). One cell in memory at a time.
+// Returns false when a cell is missing; throws ConfigError naming a cell that fails its check.
+bool assemble_trials(const fs::path& dir, std::int64_t cells, const Layout& layout) {
   std::error_code ec;
   for (std::int64_t i = 0; i < cells; ++i)
-    if (!fs::is_regular_file(dir / "cells" / (cell_name(i) + ".csv"), ec)) return false;
+    if (!fs::is_regular_file(cell_path(dir, i), ec)) return false;
   AtomicFile trials(dir.string(), "trials.csv");
-  trials.stream() << header_line(columns);
+  trials.stream() << header_line(layout.columns);
   for (std::int64_t i = 0; i < cells; ++i) {
-    std::ifstream in(dir / "cells" / (cell_name(i) + ".csv"), std::ios::binary);
-    trials.stream() << in.rdbuf();
+    const CellCheck check = check_cell_file(cell_path(dir, i), layout.expect(i));
+    if (!check.rows) throw ConfigError(cell_path(dir, i).string() + ": " + check.why);
+    trials.stream() << *check.rows;
   }
   trials.commit();
   return true;
@@ -204,8 +227,20 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
   std::error_code ec;
   for (std::int64_t i = options.shard; i < spec.cells(); i += options.shards) {
     ++result.cells_in_shard;
-    if (fs::is_regular_file(dir / "cells" / (cell_name(i) + ".csv"), ec)) ++result.cells_resumed;
-    else todo.push_back(i);
+    if (!fs::is_regular_file(cell_path(dir, i), ec)) {
+      todo.push_back(i);
+      continue;
+    }
+    // A cell is kept only when it proves to be this experiment's, this index's, and whole.
+    const CellCheck check = check_cell_file(cell_path(dir, i), layout.expect(i));
+    if (check.rows) {
+      ++result.cells_resumed;
+      continue;
+    }
+    std::fprintf(stderr, "trackbench experiment: %s: %s; running the cell again\n", cell_path(dir, i).c_str(),
+                 check.why.c_str());
+    ++result.cells_rejected;
+    todo.push_back(i);
   }
 
   std::atomic<std::size_t> next{0};
@@ -248,7 +283,8 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
       metrics[e] = std::move(r.metrics);
     }
     if (plan.runs.empty()) failed += static_cast<std::int64_t>(layout.entries.size());
-    write_file_atomically((dir / "cells").string(), cell_name(index) + ".csv", cell_rows(cell, layout.entries, statuses, metrics));
+    write_file_atomically((dir / "cells").string(), cell_name(index) + ".csv",
+                          cell_file_text(cell_rows(cell, layout.entries, statuses, metrics), layout.id, index));
     return true;
   };
 
@@ -279,7 +315,7 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
   result.cells_run = done.load();
   result.runs_failed = failed.load();
   result.interrupted = stopped() && result.cells_run < static_cast<std::int64_t>(todo.size());
-  if (!result.interrupted) result.complete = assemble_trials(dir, spec.cells(), layout.columns);
+  if (!result.interrupted) result.complete = assemble_trials(dir, spec.cells(), layout);
   return result;
 }
 
@@ -301,9 +337,20 @@ void merge_experiment(const std::vector<std::string>& shard_dirs, const std::str
   } catch (const YAML::Exception& e) {
     throw ConfigError(shard_dirs.front() + "/experiment.json: unreadable: " + e.what());
   }
-  const auto cells = meta["cells"].as<std::int64_t>();
-  std::vector<std::string> columns;
-  for (const auto& c : meta["columns"]) columns.push_back(c.as<std::string>());
+  Layout layout;
+  std::int64_t cells = 0;
+  try {
+    cells = meta["cells"].as<std::int64_t>();
+    layout.trials = meta["trials"].as<std::int64_t>();
+    layout.seed = meta["seed"].as<std::uint64_t>();
+    for (const auto& c : meta["columns"]) layout.columns.push_back(c.as<std::string>());
+    for (const auto& e : meta["entries"]) layout.entries.push_back(e.as<std::string>());
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(shard_dirs.front() + "/experiment.json: unreadable: " + e.what());
+  }
+  if (layout.trials < 1) throw ConfigError(shard_dirs.front() + "/experiment.json: unreadable: trials < 1");
+  layout.json = json;
+  layout.id = experiment_id(json);
 
   const fs::path out(out_dir);
   claim_folder(out, json);
@@ -317,6 +364,9 @@ void merge_experiment(const std::vector<std::string>& shard_dirs, const std::str
       std::error_code ec;
       const fs::path p = fs::path(d) / "cells" / name;
       if (!fs::is_regular_file(p, ec)) continue;
+      // Only a cell that proves to be this experiment's, this index's, and whole is merged.
+      if (const CellCheck check = check_cell_file(p, layout.expect(i)); !check.rows)
+        throw ConfigError("merge: " + p.string() + ": " + check.why + "; rerun its shard (a rerun runs it again)");
       const std::string text = read_file(p);
       if (have && text != found) throw ConfigError(p.string() + ": differs from the same cell in another shard");
       found = text;
@@ -334,7 +384,7 @@ void merge_experiment(const std::vector<std::string>& shard_dirs, const std::str
   if (missing > 0)
     throw ConfigError("merge: " + std::to_string(missing) + " of " + std::to_string(cells) + " cells are in none of the folders (first: " +
                       first_missing + "); rerun the shards that hold them (a rerun resumes)");
-  assemble_trials(out, cells, columns);
+  assemble_trials(out, cells, layout);
   // The kept run folders, if any.
   for (const auto& d : shard_dirs) {
     std::error_code ec;

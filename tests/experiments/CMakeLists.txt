@@ -1,4 +1,4 @@
-trackbench_add_test(experiment_tests SOURCES experiment_cli_test.cpp grid_strings_test.cpp control_period_test.cpp LIBS trackbench_sim)
+trackbench_add_test(experiment_tests SOURCES experiment_cli_test.cpp cell_check_test.cpp grid_strings_test.cpp control_period_test.cpp LIBS trackbench_sim)
 add_dependencies(experiment_tests trackbench)
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(experiment_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
