@@ -39,9 +39,12 @@ std::vector<std::vector<std::string>> csv_records(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') fields.back() += text[++i];
-      else if (c == '"') quoted = false;
-      else fields.back() += c;
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+        fields.back() += text[++i];
+      else if (c == '"')
+        quoted = false;
+      else
+        fields.back() += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -117,8 +120,8 @@ CellCheck check_cell_file(const std::filesystem::path& file, const CellExpectati
   }
   const auto records = csv_records(body);
   if (records.size() != rows || rows != expected.row_keys.size()) {
-    out.why = std::to_string(records.size()) + " rows (the trailer says " + std::to_string(rows) + "), the experiment has " +
-              std::to_string(expected.row_keys.size()) + " entries";
+    out.why = std::to_string(records.size()) + " rows (the trailer says " + std::to_string(rows) +
+              "), the experiment has " + std::to_string(expected.row_keys.size()) + " entries";
     return out;
   }
   for (std::size_t r = 0; r < records.size(); ++r) {

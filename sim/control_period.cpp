@@ -11,8 +11,9 @@ std::optional<PeriodProblem> check_control_period(double duration_s, double peri
   const double ticks = duration_s / period_s;
   if (!std::isfinite(ticks) || ticks > kMaxControlTicks)
     return PeriodProblem{"control.period_s",
-                         "duration_s / control.period_s = " + format_value(duration_s) + " s / " + format_value(period_s) +
-                             " s is " + (std::isfinite(ticks) ? format_value(ticks) : std::string("beyond any number of")) +
+                         "duration_s / control.period_s = " + format_value(duration_s) + " s / " +
+                             format_value(period_s) + " s is " +
+                             (std::isfinite(ticks) ? format_value(ticks) : std::string("beyond any number of")) +
                              " control ticks, more than the " + format_value(kMaxControlTicks) +
                              " a run may take (docs/scenario-keys.md)"};
   if (ticks < 1.0 - 1e-9)

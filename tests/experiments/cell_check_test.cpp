@@ -37,13 +37,15 @@ struct Damage {
   std::string (*make)(const std::string& cell, const std::string& foreign, const std::string& neighbour);
 };
 const std::vector<Damage> kDamages = {
-    {"truncated", "no trailer line", [](const std::string& c, const std::string&, const std::string&) { return c.substr(0, 100); }},
+    {"truncated", "no trailer line",
+     [](const std::string& c, const std::string&, const std::string&) { return c.substr(0, 100); }},
     {"garbage", "no trailer line",
      [](const std::string&, const std::string&, const std::string&) {
        static const char bytes[] = "\x89PNG\r\n\x1a\n,,\"unterminated\n\0\xff 1,2,3\n";  // a NUL, a lone quote
        return std::string(bytes, sizeof bytes - 1) + std::string(40, 'x');
      }},
-    {"foreign", "written by another experiment", [](const std::string&, const std::string& f, const std::string&) { return f; }},
+    {"foreign", "written by another experiment",
+     [](const std::string&, const std::string& f, const std::string&) { return f; }},
     {"widened", "its rows were changed",
      [](const std::string& c, const std::string&, const std::string&) {
        // Two more fields on every row, the trailer left as it was.
@@ -52,7 +54,8 @@ const std::vector<Damage> kDamages = {
        while (std::getline(in, line)) out += line + (line.rfind("# ", 0) == 0 ? "" : ",9,9") + "\n";
        return out;
      }},
-    {"moved", "holds cell 4, not cell 5", [](const std::string&, const std::string&, const std::string& n) { return n; }},
+    {"moved", "holds cell 4, not cell 5",
+     [](const std::string&, const std::string&, const std::string& n) { return n; }},
 };
 
 TEST(ExperimentResume, ACellThatFailsItsCheckIsRunAgainAndTrialsCsvEqualsTheUninterruptedRun) {
@@ -105,7 +108,8 @@ TEST(ExperimentResume, MergeRefusesACellThatFailsItsCheckWithOneLineNamingTheFil
   const std::string other = write_text(dir / "other.yaml", std::string(kSmall).replace(12, 3, "0.3"));
   ASSERT_EQ(run_cli("experiment " + other + " -q --no-stats --out " + (dir / "other").string()).exit_code, 0);
   for (const char* s : {"0", "1"})
-    ASSERT_EQ(run_cli("experiment " + path + " -q --no-stats --shard " + s + "/2 --out " + (dir / ("s" + std::string(s))).string())
+    ASSERT_EQ(run_cli("experiment " + path + " -q --no-stats --shard " + s + "/2 --out " +
+                      (dir / ("s" + std::string(s))).string())
                   .exit_code,
               0);
   const std::string cell5 = read_text(dir / "s1" / "cells" / "c00000005.csv");
@@ -116,7 +120,8 @@ TEST(ExperimentResume, MergeRefusesACellThatFailsItsCheckWithOneLineNamingTheFil
     // The other cell's case: cell 3 (the same shard's) under cell 5's name.
     write_text(cell, d.make(cell5, foreign, cell3));
     const fs::path out = dir / ("merged_" + d.name);
-    const auto r = run_cli("merge " + (dir / "s0").string() + " " + (dir / "s1").string() + " --no-stats --out " + out.string());
+    const auto r =
+        run_cli("merge " + (dir / "s0").string() + " " + (dir / "s1").string() + " --no-stats --out " + out.string());
     EXPECT_EQ(r.exit_code, 2) << d.name << "\n" << r.output;
     const std::string why = d.name == "moved" ? "holds cell 3, not cell 5" : d.why;
     EXPECT_EQ(r.output.rfind("merge: " + cell.string() + ": ", 0), 0u) << r.output;

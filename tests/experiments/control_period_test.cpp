@@ -34,13 +34,15 @@ TEST(ControlPeriod, APeriodThatGivesAbsurdlyManyTicksIsRefusedAtLoadWithOneLine)
     EXPECT_FALSE(fs::exists(dir / "run" / "metrics.json"));
   }
   // The same in a file, and through an experiment (nothing written).
-  const std::string path = write_text(dir / "e.yaml", "duration_s: 1\ncontrol: {period_s: 1e-19}\nexperiment: {trials: 2}\n");
+  const std::string path =
+      write_text(dir / "e.yaml", "duration_s: 1\ncontrol: {period_s: 1e-19}\nexperiment: {trials: 2}\n");
   const auto r = run_cli("experiment " + path + " -q --no-stats --out " + (dir / "exp").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output.rfind(path + ":2: control.period_s: duration_s / control.period_s = 1 s / 1e-19 s is 1e+19 control "
-                                  "ticks, more than the 1e+09 a run may take",
-                           0),
-            0u)
+  EXPECT_EQ(
+      r.output.rfind(path + ":2: control.period_s: duration_s / control.period_s = 1 s / 1e-19 s is 1e+19 control "
+                            "ticks, more than the 1e+09 a run may take",
+                     0),
+      0u)
       << r.output;
   EXPECT_EQ(lines(r.output), 1u) << r.output;
   EXPECT_FALSE(fs::exists(dir / "exp"));
@@ -51,7 +53,8 @@ TEST(ControlPeriod, ADurationShorterThanOnePeriodIsRefusedAsAPeriodThatGivesNoTi
   const std::string path = write_text(dir / "short.yaml", "duration_s: 0.005\n");
   const auto r = run_cli("run " + path + " -q --out " + (dir / "run").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, path + ": control.period_s: longer than duration_s (0.005 s): the run would take no control tick\n");
+  EXPECT_EQ(r.output,
+            path + ": control.period_s: longer than duration_s (0.005 s): the run would take no control tick\n");
   EXPECT_FALSE(fs::exists(dir / "run" / "metrics.json"));
 }
 

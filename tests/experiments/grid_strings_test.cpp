@@ -23,17 +23,17 @@ TEST(ExperimentStrings, EveryStringOfAGridReachesItsRunAsWrittenAndTrialsCsvReco
   // mapping, a broken list, a broken quote, a null (twice), a broken mapping, a comment, quotes.
   const std::vector<std::string> written = {"a: b", "[1", "'q", "null", "~", "{a", "x #comment", "\"quoted\""};
   const auto dir = fresh_dir("experiment_string_grid");
-  const std::string path =
-      write_text(dir / "s.yaml",
-                 "duration_s: 0.05\nexperiment:\n  keep_logs: all\n"
-                 "  grid: {description: [\"a: b\", \"[1\", \"'q\", \"null\", \"~\", \"{a\", \"x #comment\", \"\\\"quoted\\\"\"]}\n");
+  const std::string path = write_text(dir / "s.yaml",
+                                      "duration_s: 0.05\nexperiment:\n  keep_logs: all\n"
+                                      "  grid: {description: [\"a: b\", \"[1\", \"'q\", \"null\", \"~\", \"{a\", \"x "
+                                      "#comment\", \"\\\"quoted\\\"\"]}\n");
   const auto r = run_cli("experiment " + path + " -q --no-stats --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string trials = read_text(dir / "out" / "trials.csv");
   ASSERT_EQ(lines(trials), 1u + written.size()) << trials;
   // The resolved scenario writes a string double-quoted, '"' escaped.
-  const std::vector<std::string> resolved = {"\"a: b\"", "\"[1\"", "\"'q\"", "\"null\"", "\"~\"", "\"{a\"", "\"x #comment\"",
-                                             "\"\\\"quoted\\\"\""};
+  const std::vector<std::string> resolved = {"\"a: b\"", "\"[1\"", "\"'q\"",         "\"null\"",
+                                             "\"~\"",    "\"{a\"", "\"x #comment\"", "\"\\\"quoted\\\"\""};
   const std::vector<std::string> recorded = {"a: b", "[1", "'q", "null", "~", "{a", "x #comment", "\"\"\"quoted\"\"\""};
   for (std::size_t i = 0; i < written.size(); ++i) {
     char cell[32];
