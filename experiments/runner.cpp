@@ -315,7 +315,15 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
   result.cells_run = done.load();
   result.runs_failed = failed.load();
   result.interrupted = stopped() && result.cells_run < static_cast<std::int64_t>(todo.size());
-  if (!result.interrupted) result.complete = assemble_trials(dir, spec.cells(), layout);
+  if (result.interrupted) return result;
+  try {
+    result.complete = assemble_trials(dir, spec.cells(), layout);
+  } catch (const ConfigError& e) {
+    // Only another shard's cell can fail here (this shard's were checked or run above): this
+    // shard is done, the experiment is not whole until that shard runs again.
+    std::fprintf(stderr, "trackbench experiment: %s; another shard's cell: trials.csv is not written until that shard "
+                         "runs again\n", e.what());
+  }
   return result;
 }
 

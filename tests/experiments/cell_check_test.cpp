@@ -102,6 +102,29 @@ TEST(ExperimentResume, ACellThatFailsItsCheckIsRunAgainAndTrialsCsvEqualsTheUnin
   }
 }
 
+TEST(ExperimentResume, AShardSharingAFolderLeavesTrialsCsvUnwrittenWhileAnotherShardsCellFailsItsCheck) {
+  // Both shards into one folder: the last to finish writes trials.csv from every cell there.
+  const auto dir = fresh_dir("experiment_shared_folder");
+  const std::string path = write_text(dir / "e.yaml", kSmall);
+  const std::string out = (dir / "out").string();
+  for (const char* s : {"0", "1"})
+    ASSERT_EQ(run_cli("experiment " + path + " -q --no-stats --shard " + s + "/2 --out " + out).exit_code, 0);
+  const std::string trials = read_text(dir / "out" / "trials.csv");
+  ASSERT_EQ(lines(trials), 1u + 24u);
+  fs::remove(dir / "out" / "trials.csv");
+  const fs::path cell = dir / "out" / "cells" / "c00000005.csv";  // shard 1's
+  write_text(cell, read_text(cell).substr(0, 100));
+  auto r = run_cli("experiment " + path + " -q --no-stats --shard 0/2 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "trackbench experiment: " + cell.string() +
+                          ": no trailer line (cut short, or not written as a cell of this version); another shard's "
+                          "cell: trials.csv is not written until that shard runs again\n");
+  EXPECT_FALSE(fs::exists(dir / "out" / "trials.csv"));
+  r = run_cli("experiment " + path + " -q --no-stats --shard 1/2 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_text(dir / "out" / "trials.csv"), trials);
+}
+
 TEST(ExperimentResume, MergeRefusesACellThatFailsItsCheckWithOneLineNamingTheFile) {
   const auto dir = fresh_dir("experiment_merge_damaged");
   const std::string path = write_text(dir / "e.yaml", kSmall);
