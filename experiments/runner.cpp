@@ -377,8 +377,9 @@ void merge_experiment(const std::vector<std::string>& shard_dirs, const std::str
   layout.json = json;
   layout.id = experiment_id(json);
 
-  const fs::path out(out_dir);
-  claim_folder(out, json);
+  // Every cell is checked before anything is written: a refused merge leaves no folder behind
+  // (or, merging into an existing one, changes nothing in it).
+  std::vector<fs::path> source(static_cast<std::size_t>(cells));
   std::int64_t missing = 0;
   std::string first_missing;
   for (std::int64_t i = 0; i < cells; ++i) {
@@ -396,19 +397,23 @@ void merge_experiment(const std::vector<std::string>& shard_dirs, const std::str
       if (have && text != found) throw ConfigError(p.string() + ": differs from the same cell in another shard");
       found = text;
       have = true;
+      source[static_cast<std::size_t>(i)] = p;
     }
-    if (!have) {
-      if (missing++ == 0) first_missing = cell_name(i);
-      continue;
-    }
+    if (!have && missing++ == 0) first_missing = cell_name(i);
+  }
+  if (missing > 0)
+    throw ConfigError("merge: " + std::to_string(missing) + " of " + std::to_string(cells) + " cells are in none of the folders (first: " +
+                      first_missing + "); rerun the shards that hold them (a rerun resumes)");
+  const fs::path out(out_dir);
+  claim_folder(out, json);
+  for (std::int64_t i = 0; i < cells; ++i) {
+    const std::string name = cell_name(i) + ".csv";
+    const std::string found = read_file(source[static_cast<std::size_t>(i)]);
     const fs::path target = out / "cells" / name;
     std::error_code ec;
     if (!fs::is_regular_file(target, ec) || read_file(target) != found)
       write_file_atomically((out / "cells").string(), name, found);
   }
-  if (missing > 0)
-    throw ConfigError("merge: " + std::to_string(missing) + " of " + std::to_string(cells) + " cells are in none of the folders (first: " +
-                      first_missing + "); rerun the shards that hold them (a rerun resumes)");
   assemble_trials(out, cells, layout);
   // The kept run folders, if any.
   for (const auto& d : shard_dirs) {

@@ -150,7 +150,7 @@ TEST(ExperimentResume, MergeRefusesACellThatFailsItsCheckWithOneLineNamingTheFil
     EXPECT_EQ(r.output.rfind("merge: " + cell.string() + ": ", 0), 0u) << r.output;
     EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
     EXPECT_EQ(lines(r.output), 1u) << r.output;
-    EXPECT_FALSE(fs::exists(out / "trials.csv")) << d.name;
+    EXPECT_FALSE(fs::exists(out)) << d.name << ": a refused merge leaves no folder behind";
   }
   // Put back, the shards merge into the one-machine result.
   write_text(dir / "s1" / "cells" / "c00000005.csv", cell5);
