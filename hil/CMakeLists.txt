@@ -1,9 +1,12 @@
 # hil: the UDP bridge to the board (protocol, socket, link supervision, pacing, faults) and the
 # board emulator. Only this folder includes socket headers.
 find_package(ZLIB REQUIRED)
+# libcrypto for HMAC-SHA256 and the nonces (Debian: libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(Threads REQUIRED)
 
 trackbench_library(trackbench_hil hil
+  auth.cpp
   bridge.cpp
   faults.cpp
   link.cpp
@@ -14,7 +17,7 @@ trackbench_library(trackbench_hil hil
   udp_socket.cpp
 )
 # The controllers' interface: RemoteController is a trackbench::Controller (the loop's side).
-target_link_libraries(trackbench_hil PUBLIC trackbench_core trackbench_controllers PRIVATE ZLIB::ZLIB)
+target_link_libraries(trackbench_hil PUBLIC trackbench_core trackbench_controllers PRIVATE ZLIB::ZLIB OpenSSL::Crypto)
 
 # The emulator runs the controllers and the motor model as the board would: the testbed (sim)
 # never needs it, so it is a library of its own.
