@@ -84,6 +84,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-odometry", no_odometry, "plant_on_board: send NaN ('none') as odometry pose");
   app.add_option("--counts-per-rev", counts_per_rev, "plant_on_board: encoder resolution")
       ->capture_default_str();
+  std::string key_file;
+  app.add_option("--key-file", key_file,
+                 "file holding the session key shared with the testbed (hil.key_file): one line of "
+                 "32-128 hex digits, chmod 600. Without it sessions are unauthenticated");
+  double drop_commands_pct = 0;
+  app.add_option("--drop-commands", drop_commands_pct,
+                 "fault: the session's commands (or states) dropped on arrival [%]")
+      ->check(finite_in(0.0, 100.0));
   bool lockstep = false;
   app.add_flag("--lockstep", lockstep,
                "plant_on_board: step the motors once per command received, not on the board's clock "
@@ -121,11 +129,22 @@ int main(int argc, char** argv) {
   c.odometry = !no_odometry;
   c.counts_per_rev = counts_per_rev;
   c.lockstep = lockstep;
+  c.drop_commands_fraction = drop_commands_pct / 100.0;
+  if (!key_file.empty()) {
+    try {
+      c.key = load_key_file(key_file);
+    } catch (const std::exception& e) {
+      std::cerr << "trackbench-board-emu: --key-file: " << e.what() << '\n';
+      return 2;
+    }
+  }
 
   try {
     BoardEmulator board(c);
     if (is_any_address(c.bind))
       std::cerr << "board-emu: warning: listening on every interface (0.0.0.0)\n";
+    if (!c.key)
+      std::cerr << "board-emu: warning: no --key-file: any local process can arm this board\n";
     std::cerr << "board-emu: " << mode << " listening on " << to_string(board.local_endpoint())
               << "\n";
     std::signal(SIGINT, on_signal);

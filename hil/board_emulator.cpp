@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -36,7 +37,10 @@ std::string BoardSummary::line(BoardMode mode) const {
     << "), states " << states << ", commands in/out " << commands_received << "/" << commands_sent
     << ", encoders " << encoders_sent << ", heartbeats " << heartbeats_sent << ", arms " << arms
     << ", disarms " << disarms << ", sessions " << sessions << ", arms refused (busy) "
-    << arms_refused_busy << ", sequence anomalies " << link.seq_anomalies
+    << arms_refused_busy << ", hellos " << hellos << ", busy answers " << busy_answers
+    << ", arms refused (not authenticated) " << arms_refused_unauthenticated << ", unauthenticated "
+    << link.unauthenticated << ", commands dropped on receipt " << commands_dropped
+    << ", sequence anomalies " << link.seq_anomalies
     << ", watchdog trips " << link.faults << (link.fault_latched ? " (latched)" : "")
     << "; injected: dropped " << injected.dropped << ", duplicated " << injected.duplicated
     << ", reordered " << injected.reordered << ", corrupted " << injected.corrupted
@@ -97,7 +101,7 @@ struct BoardEmulator::Impl {
   void send(const Payload& p) {
     ++sequence;
     const double t = now_s();
-    const Datagram d = encode(sequence, t, p);
+    const Datagram d = encode(sequence, t, p, session_key ? &*session_key : nullptr);
     supervisor.on_sent(sequence, t);
     if (injector) {
       injector->submit(d, t);
@@ -118,6 +122,50 @@ struct BoardEmulator::Impl {
 
   bool learned_peer() const { return supervisor.config().peer.port != 0; }
 
+  // An answer to someone who is not (yet) the session's peer: CHALLENGE, BUSY, a refusal.
+  // Untagged, past the fault injector. To a stranger while a session is live it is numbered on
+  // a counter of its own, so the session's testbed sees no gap in the board's numbering.
+  void send_direct(const Endpoint& to, const Payload& p) {
+    const std::uint32_t seq = session_live && to != supervisor.config().peer ? ++outside_sequence : ++sequence;
+    const Datagram d = encode(seq, now_s(), p);
+    socket.send_to(to, d.data(), d.size);
+  }
+
+  void answer_busy(const Endpoint& from, std::uint32_t token, const char* what) {
+    const Endpoint peer = supervisor.config().peer;
+    ++summary.busy_answers;
+    send_direct(from, BusyMessage{token, peer.address, peer.port});
+    if (summary.busy_answers <= 10)
+      log(std::string("board-emu: ") + what + " from " + to_string(from) + " ignored (answered BUSY): the session with " +
+          to_string(peer) + " is live");
+  }
+
+  // The CHALLENGE this board sent `from` (the newest one), if any; handshakes older than 5 s
+  // are forgotten.
+  struct Challenge {
+    Endpoint from;
+    Nonce testbed{}, board{};
+    double time_s = -1.0;
+  };
+  Challenge* challenge_for(const Endpoint& from, double t) {
+    for (auto& c : challenges)
+      if (c.time_s >= 0.0 && c.from == from && t - c.time_s <= 5.0) return &c;
+    return nullptr;
+  }
+  void remember_challenge(const Challenge& c) {
+    // At most 8 handshakes in flight: a new one replaces the one for the same sender, else the
+    // oldest (a flood of HELLOs can delay a testbed's handshake, never forge one).
+    Challenge* slot = nullptr;
+    for (auto& x : challenges)
+      if (x.from == c.from) slot = &x;
+    if (slot == nullptr) {
+      slot = &challenges[0];
+      for (auto& x : challenges)
+        if (x.time_s < slot->time_s) slot = &x;
+    }
+    *slot = c;
+  }
+
   void log(const std::string& line) const {
     if (config.log) config.log(line);
   }
@@ -127,13 +175,19 @@ struct BoardEmulator::Impl {
     return from.address == config.peer.address && (config.peer.port == 0 || from.port == config.peer.port);
   }
 
-  void start_session(const Endpoint& from, double t) {
+  // A new session, or the live one's testbed re-arming (with a new handshake, so a new key).
+  void start_session(const Endpoint& from, double t, const std::optional<SessionKey>& key) {
+    const bool rearm = session_live && from == supervisor.config().peer;
     session_live = true;
     last_peer_traffic_s = t;
-    ++summary.sessions;
+    session_key = key;
+    received_feed = 0;
     supervisor.set_peer(from);
     supervisor.forget_sequence();  // a new testbed counts from 1
-    log("board-emu: session with " + to_string(from) + " started");
+    if (rearm) return;
+    ++summary.sessions;
+    outside_sequence = 0;
+    log("board-emu: session with " + to_string(from) + " started" + (key ? " (authenticated)" : " (no key)"));
   }
 
   // DISARM, or silence: motors to zero, and the board is free for the next ARM. The peer is
@@ -147,6 +201,7 @@ struct BoardEmulator::Impl {
     watchdog_pending = false;
     command = WheelCommandMessage{};
     supervisor.disarm();
+    session_key.reset();
   }
 
   ArmState arm_state() const {
@@ -157,20 +212,76 @@ struct BoardEmulator::Impl {
   void handle(const UdpSocket::Received& r, const std::uint8_t* bytes) {
     const Decoded d = r.datagram_size > r.size ? oversized(r.datagram_size) : decode(bytes, r.size);
     const double t = now_s();
-    const bool is_arm = d.ok() && d.message.header.type == MessageType::kArm;
-    if (is_arm && !session_live && may_start_session(r.from)) start_session(r.from, t);
-    // An ARM from the session's peer is heard whatever its sequence number: a testbed that
-    // restarted on the same port counts from 1 again, and the ARM starts a new sequence.
-    if (is_arm && session_live && r.from == supervisor.config().peer) supervisor.forget_sequence();
-    if (is_arm && session_live && r.from != supervisor.config().peer) {
-      // Silently: an ACK would tell the intruder nothing it may act on; its own arm times out.
-      if (summary.arms_refused_busy++ < 10)
-        log("board-emu: ARM from " + to_string(r.from) + " ignored: the session with " +
-            to_string(supervisor.config().peer) + " is live");
+    const Endpoint& peer = supervisor.config().peer;
+    const bool from_peer = session_live && r.from == peer;
+    // A testbed of another protocol version gets one answer in this board's version, so it can
+    // say "the peer speaks version 2" in one line instead of timing out.
+    if (d.status == DecodeStatus::kBadVersion && !session_live && may_start_session(r.from)) {
+      if (version_answers++ < 10)
+        log("board-emu: " + to_string(r.from) + " speaks trackbench HIL protocol version " +
+            std::to_string(d.peer_version) + ", this board speaks version " + std::to_string(kProtocolVersion) +
+            ": refused");
+      send_direct(r.from, HeartbeatMessage{ArmState::kDisarmed, 0});
+      return;
     }
-    if (supervisor.on_datagram(r.from, d, t) != LinkSupervisor::Verdict::kAccepted) return;
+    const MessageType type = d.ok() ? d.message.header.type : MessageType::kHeartbeat;
+    if (d.ok() && type == MessageType::kHello) {
+      const auto& h = std::get<HelloMessage>(d.message.payload);
+      if (session_live && !from_peer) return answer_busy(r.from, h.token, "HELLO");
+      if (!may_start_session(r.from)) return;
+      ++summary.hellos;
+      // A resent HELLO (its CHALLENGE was lost or late) gets the same nonce again, so whichever
+      // CHALLENGE the testbed takes, its ARM matches.
+      Challenge* pending = challenge_for(r.from, t);
+      Challenge c = pending != nullptr && pending->testbed == h.nonce ? *pending
+                                                                    : Challenge{r.from, h.nonce, random_nonce(), t};
+      remember_challenge(c);
+      send_direct(r.from, ChallengeMessage{h.token, config.key ? kChallengeKeyRequired : 0u, c.board});
+      return;
+    }
+    if (d.ok() && type == MessageType::kArm) {
+      const auto& a = std::get<ArmMessage>(d.message.payload);
+      if (session_live && !from_peer) {
+        ++summary.arms_refused_busy;
+        return answer_busy(r.from, a.token, "ARM");
+      }
+      if (!may_start_session(r.from)) return;
+      Challenge* c = challenge_for(r.from, t);
+      std::optional<SessionKey> key;
+      if (c != nullptr && config.key) key = derive_session_key(*config.key, c->testbed, c->board);
+      // No CHALLENGE pending but the sender is the live session's testbed: an ARM resent because
+      // the ACK was lost, checked under the session's key below like any of its datagrams.
+      const bool resent = c == nullptr && from_peer;
+      if (!resent && (c == nullptr || (key && !verify_datagram_tag(*key, bytes, r.size)))) {
+        ++summary.arms_refused_unauthenticated;
+        if (summary.arms_refused_unauthenticated <= 10)
+          log("board-emu: ARM from " + to_string(r.from) + " refused: " +
+              (c == nullptr ? "no HELLO before it" : "its tag does not match the session key (wrong or no key)"));
+        send_direct(r.from, AckMessage{MessageType::kArm, d.message.header.sequence, a.token,
+                                       AckResult::kRefusedNotAuthenticated, 0});
+        return;
+      }
+      if (!resent) {
+        c->time_s = -1.0;  // one ARM per CHALLENGE: a replayed ARM finds none
+        start_session(r.from, t, key);
+      }
+    }
+    // The injected receive-side loss: the session's commands (or states) only, never its
+    // handshake, so a run still arms and disarms.
+    if (d.ok() && from_peer && armed && type == supervisor.config().feed && drop_commands &&
+        drop_draw(rng) < config.drop_commands_fraction) {
+      ++summary.commands_dropped;
+      return;
+    }
+    const bool authentic = !session_key || !d.ok() || r.from != peer || !needs_tag(d.message) ||
+                           verify_datagram_tag(*session_key, bytes, r.size);
+    if (!authentic && unauthenticated_logged++ < 10)
+      log("board-emu: a " + std::string(to_string(type)) + " from " + to_string(r.from) +
+          " with a wrong session tag: dropped");
+    if (supervisor.on_datagram(r.from, d, t, authentic) != LinkSupervisor::Verdict::kAccepted) return;
     if (session_live) last_peer_traffic_s = t;
     const Message& m = d.message;
+    if (m.header.type == supervisor.config().feed) ++received_feed;
     // The watchdog starts with the first command (plant_on_board) or state after the ARM, as the
     // testbed's does: until then the motors are at zero anyway.
     if (watchdog_pending && m.header.type == supervisor.config().feed) {
@@ -180,7 +291,7 @@ struct BoardEmulator::Impl {
           " after the ARM");
     }
     if (const auto* a = std::get_if<ArmMessage>(&m.payload)) {
-      AckMessage ack{MessageType::kArm, m.header.sequence, a->token, AckResult::kAccepted};
+      AckMessage ack{MessageType::kArm, m.header.sequence, a->token, AckResult::kAccepted, 0};
       if (!(a->watchdog_timeout_s > 0.0 && a->watchdog_timeout_s <= 10.0)) {
         ack.result = AckResult::kRefusedBadTimeout;
       } else {
@@ -196,7 +307,7 @@ struct BoardEmulator::Impl {
       send(ack);
     } else if (const auto* dis = std::get_if<DisarmMessage>(&m.payload)) {
       ++summary.disarms;
-      send(AckMessage{MessageType::kDisarm, m.header.sequence, dis->token, AckResult::kAccepted});
+      send(AckMessage{MessageType::kDisarm, m.header.sequence, dis->token, AckResult::kAccepted, received_feed});
       end_session("DISARM");
     } else if (const auto* s = std::get_if<StateMessage>(&m.payload)) {
       ++summary.states;
@@ -229,7 +340,7 @@ struct BoardEmulator::Impl {
     const WheelSpeeds w =
         c.kind == Command::Kind::kTwist ? inverse_kinematics(config.geometry, c.twist) : c.wheels;
     ++summary.commands_sent;
-    send(WheelCommandMessage{state_sequence, CommandKind::kWheelSpeeds, w.left, w.right});
+    send(WheelCommandMessage{state_sequence, CommandKind::kWheelSpeeds, w.left, w.right, received_feed});
   }
 
   // One period of the robot: the wheel speeds y(k) = C x(k) drive the kinematics over Ts, then
@@ -249,6 +360,7 @@ struct BoardEmulator::Impl {
     EncoderMessage e;
     e.ack_sequence = applied_sequence;
     e.counts_per_rev = config.counts_per_rev;
+    e.received = received_feed;
     e.left_counts = counts_of(left_angle, config.counts_per_rev);
     e.right_counts = counts_of(right_angle, config.counts_per_rev);
     e.speeds = speeds;
@@ -275,6 +387,14 @@ struct BoardEmulator::Impl {
   bool session_live = false;
   double last_peer_traffic_s = 0.0;
   bool reset_controller = true;
+  std::optional<SessionKey> session_key;  // the live session's, with a key only
+  std::uint32_t outside_sequence = 0;
+  std::uint64_t version_answers = 0, unauthenticated_logged = 0;
+  std::uint32_t received_feed = 0;        // the session's accepted commands (or states)
+  std::array<Challenge, 8> challenges{};
+  bool drop_commands = config.drop_commands_fraction > 0.0;
+  std::mt19937_64 rng{config.seed ^ 0x9E3779B97F4A7C15ull};  // the receive-side drops only
+  std::uniform_real_distribution<double> drop_draw{0.0, 1.0};
   Clock::time_point epoch = Clock::now();
   BoardSummary summary;
 };
@@ -333,6 +453,7 @@ BoardSummary BoardEmulator::run() {
   }
   s.summary.elapsed_s = s.now_s();
   s.summary.link = s.supervisor.stats();
+  s.summary.link.version_mismatch += s.version_answers;
   if (s.injector) s.summary.injected = s.injector->counts();
   return s.summary;
 }

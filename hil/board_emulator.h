@@ -13,6 +13,10 @@
 // second process's ARM (or DISARM, or anything) cannot take the board over. The session ends at
 // the peer's DISARM or after session_timeout_s without a valid datagram from it (a testbed that
 // was killed): the motors go to zero and the next ARM from anyone allowed starts a new session.
+// A session starts with HELLO (answered with CHALLENGE and a fresh nonce) and then an ARM; with
+// a key the ARM must carry the tag of the session key derived from both nonces, and every
+// datagram of the session is tagged and checked. A HELLO or ARM from anyone else while a session
+// is live is answered BUSY, naming the session's testbed.
 #pragma once
 
 #include <atomic>
@@ -25,6 +29,7 @@
 #include "core/motor_model.h"
 #include "core/params.h"
 #include "core/types.h"
+#include "hil/auth.h"
 #include "hil/faults.h"
 #include "hil/link.h"
 #include "hil/udp_socket.h"
@@ -60,6 +65,11 @@ struct BoardEmulatorConfig {
   bool lockstep = false;
   Pose2 start_pose;
   FaultConfig faults;
+  // The key shared with the testbeds allowed to arm the board; empty: unauthenticated sessions.
+  std::optional<SharedKey> key;
+  // Fault on the receive side: this share of the session's commands (plant_on_board) or states
+  // (controller_on_board) is dropped on arrival, as a flooded link or a full queue would.
+  double drop_commands_fraction = 0.0;
   std::uint64_t seed = 1;
   double duration_s = 60.0;                      // run() returns after this long at the latest
   double heartbeat_period_s = 0.1;
@@ -72,7 +82,8 @@ struct BoardEmulatorConfig {
 struct BoardSummary {
   double elapsed_s = 0.0;
   std::uint64_t states = 0, commands_received = 0, commands_sent = 0, encoders_sent = 0,
-                heartbeats_sent = 0, arms = 0, disarms = 0, sessions = 0, arms_refused_busy = 0;
+                heartbeats_sent = 0, arms = 0, disarms = 0, sessions = 0, arms_refused_busy = 0,
+                hellos = 0, busy_answers = 0, arms_refused_unauthenticated = 0, commands_dropped = 0;
   LinkStats link;       // what the board saw of the testbed
   FaultCounts injected; // what the fault injector did to the board's datagrams
   std::string line(BoardMode mode) const;  // the one-line summary printed by the CLI

@@ -82,6 +82,14 @@ std::vector<ParamSpec> hil_param_specs() {
                         "plant_on_board: send the wheel loops' motor inputs u (motor_inputs), or "
                         "the desired wheel speeds for the board's own wheel loops (wheel_speeds).")
           .one_of({"motor_inputs", "wheel_speeds"}),
+      ParamSpec::string("key_file", std::string(""),
+                        "File holding the session key shared with the board: one line of 32 to "
+                        "128 hex digits, readable by its owner only (chmod 600). With it only a "
+                        "board holding the same key is armed, every datagram of the session is "
+                        "authenticated, and another process can neither take the board nor drive "
+                        "the wheels. Empty: an unauthenticated session (a board with a key refuses "
+                        "it; a board without one can be taken by any local process). Relative "
+                        "paths are from the working directory.")
   };
 }
 
@@ -97,6 +105,13 @@ ParamSetCheck hil_param_check() {
       return "reply_timeout_s: must be shorter than timeout_s (" +
              seconds_text(p.number("timeout_s")) + "), got " +
              seconds_text(p.number("reply_timeout_s"));
+    if (!p.string("key_file").empty()) {
+      try {
+        load_key_file(p.string("key_file"));
+      } catch (const std::exception& e) {
+        return std::string("key_file: ") + e.what();
+      }
+    }
     return "";
   };
 }
@@ -115,6 +130,8 @@ BridgeConfig bridge_config(const ParamSet& p, double period_s) {
   c.arm_timeout_s = p.number("arm_timeout_s");
   c.plant_command = p.string("plant_command") == "wheel_speeds" ? CommandKind::kWheelSpeeds
                                                                 : CommandKind::kMotorInputs;
+  c.key_file = p.string("key_file");
+  if (!c.key_file.empty()) c.key = load_key_file(c.key_file);
   return c;
 }
 
@@ -163,12 +180,26 @@ BoardBridge::Clock::time_point BoardBridge::capped(Clock::time_point deadline) c
 void BoardBridge::send(const Payload& payload) {
   ++sequence_;  // starts at 1; wraps to 0 after 2^32 - 1 like any serial number
   const double t = now_s();
-  const Datagram d = encode(sequence_, t, payload);
+  const Datagram d = encode(sequence_, t, payload, session_key_ ? &*session_key_ : nullptr);
   last_sent_sequence_ = sequence_;
-  if (socket_.send_to(config_.board, d.data(), d.size))
+  const bool sent = socket_.send_to(config_.board, d.data(), d.size);
+  if (sent)
     supervisor_.on_sent(sequence_, t);
   else
     supervisor_.on_send_failure();
+  // Only what left this socket can be lost on the way to the board.
+  if (counting_feed_ && sent &&
+      (std::holds_alternative<WheelCommandMessage>(payload) || std::holds_alternative<StateMessage>(payload))) {
+    ++feed_sent_;
+    feed_marks_[sequence_ % feed_marks_.size()] = FeedMark{sequence_, feed_sent_, true};
+  }
+}
+
+void BoardBridge::note_board_received(std::uint32_t ack, std::uint32_t received) {
+  const FeedMark& m = feed_marks_[ack % feed_marks_.size()];
+  if (!m.valid || m.sequence != ack) return;  // older than the last 256 sent, or not a feed datagram
+  board_expected_ = m.total;
+  board_received_ = received;
 }
 
 std::optional<Message> BoardBridge::receive_one(Clock::time_point deadline, bool* timed_out) {
@@ -178,7 +209,14 @@ std::optional<Message> BoardBridge::receive_one(Clock::time_point deadline, bool
   if (r.status != UdpSocket::Status::kDatagram) return std::nullopt;
   const Decoded d = r.datagram_size > buffer.size() ? oversized(r.datagram_size)
                                                     : decode(buffer.data(), r.size);
-  const auto verdict = supervisor_.on_datagram(r.from, d, now_s());
+  // With a session key every datagram of the board but the handshake's first steps must carry
+  // its tag: a forged one (a raw socket can fake the board's address) is counted and dropped.
+  const bool authentic = !session_key_ || !d.ok() || r.from != config_.board || !needs_tag(d.message) ||
+                         verify_datagram_tag(*session_key_, buffer.data(), r.size);
+  const auto verdict = supervisor_.on_datagram(r.from, d, now_s(), authentic);
+  if (verdict == LinkSupervisor::Verdict::kUnauthenticated)
+    last_problem_ = "from " + to_string(r.from) + ": a " + to_string(d.message.header.type) +
+                    " with a wrong session tag: dropped";
   if (verdict == LinkSupervisor::Verdict::kVersionMismatch ||
       verdict == LinkSupervisor::Verdict::kMalformed)
     last_problem_ = "from " + to_string(r.from) + ": " + describe(d);
@@ -187,6 +225,10 @@ std::optional<Message> BoardBridge::receive_one(Clock::time_point deadline, bool
                     std::to_string(d.message.header.sequence) + " jumps more than " +
                     std::to_string(kSequenceJumpLimit) + " from the newest accepted: dropped";
   if (verdict != LinkSupervisor::Verdict::kAccepted) return std::nullopt;
+  if (const auto* c = std::get_if<WheelCommandMessage>(&d.message.payload))
+    note_board_received(c->ack_sequence, c->received);
+  if (const auto* e = std::get_if<EncoderMessage>(&d.message.payload))
+    note_board_received(e->ack_sequence, e->received);
   return d.message;
 }
 
@@ -204,17 +246,26 @@ BoardBridge::Clock::time_point BoardBridge::begin_tick() {
 
 BoardBridge::ArmOutcome BoardBridge::arm() {
   supervisor_.forget_sequence();
+  session_key_.reset();
+  counting_feed_ = false;
   ++arm_token_;
+  const std::string board = "hil: board " + to_string(config_.board);
+  const Nonce nonce = random_nonce();
   const std::uint64_t mismatches_before = supervisor_.version_mismatches();
   const auto start = Clock::now();
   const auto end = start + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(config_.arm_timeout_s));
   const auto resend = std::chrono::milliseconds(100);
+  bool challenged = false;  // HELLO answered: ARM is what is (re)sent now
+  std::optional<Endpoint> busy_with;  // the last BUSY's session, if the board answered one
   // Bounded: at most arm_timeout_s / 100 ms sends, each followed by waits that end by `end`.
   for (auto next_send = start; Clock::now() < end;) {
     if (Clock::now() >= next_send) {
-      send(ArmMessage{arm_token_, config_.timeout_s});
-      next_send += resend;
+      if (challenged)
+        send(ArmMessage{arm_token_, config_.timeout_s});
+      else
+        send(HelloMessage{arm_token_, nonce});
+      next_send = Clock::now() + resend;
     }
     const auto wait_until = next_send < end ? next_send : end;
     for (int i = 0; i < kMaxDatagramsPerTick; ++i) {
@@ -222,22 +273,59 @@ BoardBridge::ArmOutcome BoardBridge::arm() {
       const auto m = receive_one(wait_until, &timed_out);
       if (timed_out) break;
       if (supervisor_.version_mismatches() > mismatches_before)
-        return {false, "hil: board " + to_string(config_.board) + " refused: " + last_problem_};
+        return {false, board + " refused: " + last_problem_};
       if (!m) continue;
+      if (const auto* busy = std::get_if<BusyMessage>(&m->payload); busy && busy->token == arm_token_) {
+        // Asked again until arm_timeout_s: a session whose testbed was killed ends after the
+        // board's session timeout (1 s, as long as arm_timeout_s), and this run then arms.
+        busy_with = Endpoint{busy->session_address, static_cast<std::uint16_t>(busy->session_port)};
+        continue;
+      }
+      if (const auto* c = std::get_if<ChallengeMessage>(&m->payload); c && c->token == arm_token_) {
+        if (challenged) continue;  // the answer to a resent HELLO: the first one counts
+        const bool board_has_key = (c->flags & kChallengeKeyRequired) != 0;
+        if (board_has_key && !config_.key)
+          return {false, board + " accepts only authenticated sessions: set hil.key_file to a file "
+                                 "holding the board's key"};
+        if (!board_has_key && config_.key)
+          return {false, board + " has no session key, but hil.key_file (" + config_.key_file +
+                             ") is set: an unauthenticated session is refused"};
+        if (config_.key) session_key_ = derive_session_key(*config_.key, nonce, c->nonce);
+        challenged = true;
+        // The board's numbering from its ACK on: what it numbered between the CHALLENGE and the
+        // ACK went elsewhere (a heartbeat before the session was ours) and is no loss of this run.
+        supervisor_.forget_sequence();
+        next_send = Clock::now();  // ARM at once
+        break;
+      }
       const auto* ack = std::get_if<AckMessage>(&m->payload);
       if (ack == nullptr || ack->acked_type != MessageType::kArm || ack->token != arm_token_)
         continue;
+      if (ack->result == AckResult::kRefusedNotAuthenticated)
+        return {false, board + " refused the ARM as not authenticated: hil.key_file (" + config_.key_file +
+                           ") does not hold the board's key"};
       if (ack->result != AckResult::kAccepted)
-        return {false, "hil: board " + to_string(config_.board) + " refused ARM (result " +
+        return {false, board + " refused ARM (result " +
                            std::to_string(static_cast<std::uint32_t>(ack->result)) + ")"};
+      // With a key, an accepted ACK got here only with a valid tag: the board holds the key too.
       watchdog_pending_ = true;  // armed: the watchdog starts with the first exchange
       held_command_ = WheelCommandMessage{};
+      counting_feed_ = true;
+      feed_sent_ = 0;
+      feed_marks_ = {};
+      board_expected_ = board_received_ = 0;
       return {true, ""};
     }
   }
-  return {false, "hil: board " + to_string(config_.board) + " did not acknowledge ARM within " +
-                     seconds_text(config_.arm_timeout_s) +
-                     (last_problem_.empty() ? std::string() : " (last problem: " + last_problem_ + ")")};
+  if (busy_with && !challenged)
+    return {false, board + " is busy with another session (from " + to_string(*busy_with) +
+                       "): still busy after " + seconds_text(config_.arm_timeout_s) + "; this run did not arm it"};
+  std::string why = board + " did not acknowledge ARM within " + seconds_text(config_.arm_timeout_s);
+  if (!last_problem_.empty()) why += " (last problem: " + last_problem_ + ")";
+  else if (!challenged)
+    why += " (no answer to its HELLO: is it running, on this port, and speaking protocol version " +
+           std::to_string(kProtocolVersion) + "?)";
+  return {false, why};
 }
 
 void BoardBridge::disarm() {
@@ -251,8 +339,17 @@ void BoardBridge::disarm() {
     if (timed_out) return;
     if (!m) continue;
     const auto* ack = std::get_if<AckMessage>(&m->payload);
-    if (ack != nullptr && ack->acked_type == MessageType::kDisarm) return;
+    if (ack != nullptr && ack->acked_type == MessageType::kDisarm) {
+      // The session's final count: every command or state sent before the DISARM.
+      if (counting_feed_) {
+        board_expected_ = feed_sent_;
+        board_received_ = ack->received;
+      }
+      counting_feed_ = false;
+      return;
+    }
   }
+  counting_feed_ = false;
 }
 
 ControllerTick BoardBridge::exchange(const StateMessage& state) {
@@ -320,6 +417,8 @@ PlantTick BoardBridge::exchange(const WheelCommandMessage& command) {
 LinkStats BoardBridge::stats() const {
   LinkStats s = supervisor_.stats();
   if (pacer_) s.deadline_misses = pacer_->missed_deadlines();
+  s.board_expected = board_expected_;
+  s.board_received = board_received_;
   return s;
 }
 

@@ -11,6 +11,7 @@
 // deadline. Nothing else in the loop should sleep.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "core/params.h"
+#include "hil/auth.h"
 #include "hil/link.h"
 #include "hil/pacer.h"
 #include "hil/protocol.h"
@@ -42,12 +44,17 @@ struct BridgeConfig {
   double arm_timeout_s = 1.0;     // how long arm() waits for the board's ACK
   CommandKind plant_command = CommandKind::kMotorInputs;  // what plant_on_board sends
   bool log_missed_deadlines = true;  // a line on stderr per missed deadline (off: --quiet)
+  // The key shared with the board (hil.key_file); empty: an unauthenticated session, which a
+  // board with a key refuses (docs/hil-protocol.md, "Sessions and keys").
+  std::string key_file;
+  std::optional<SharedKey> key;
 };
 
 // The scenario's `hil:` section. Keys: mode, board_address, board_port, bind_address,
-// bind_port, timeout_s, reply_timeout_s, pacing, arm_timeout_s, plant_command.
+// bind_port, timeout_s, reply_timeout_s, pacing, arm_timeout_s, plant_command, key_file.
 std::vector<ParamSpec> hil_param_specs();
-// Cross-key rules: addresses are IPv4, reply_timeout_s < timeout_s. Returns "key: message" or "".
+// Cross-key rules: addresses are IPv4, reply_timeout_s < timeout_s, key_file (if set) holds a
+// key and is private to its owner. Returns "key: message" or "".
 ParamSetCheck hil_param_check();
 // Validated parameters -> config. Throws std::invalid_argument("hil.board_address: ...") for
 // what hil_param_check() would reject, so a caller that skipped the check still gets context.
@@ -80,8 +87,10 @@ class BoardBridge {
     bool ok = false;
     std::string message;  // why not: "board 127.0.0.1:47810 did not acknowledge ARM within 1 s"
   };
-  // The explicit (re-)arm handshake: ARM until the board's ACK (resent every 100 ms, for at
-  // most arm_timeout_s). Clears a latched fault. A board of another protocol version is refused.
+  // The explicit (re-)arm handshake: HELLO until the board's CHALLENGE (or BUSY), then ARM,
+  // tagged with the session key, until its ACK (each resent every 100 ms, for at most
+  // arm_timeout_s in all). Clears a latched fault. A board of another protocol version, a busy
+  // board, and a board that cannot prove the key (with hil.key_file set) are refused.
   // The watchdog starts with the first exchange() after it, so call it right before the loop.
   ArmOutcome arm();
   // Best effort: DISARM, and up to 0.2 s for its ACK. Commands are zero from here on.
@@ -103,6 +112,8 @@ class BoardBridge {
   void send(const Payload& payload);
   // Receives one datagram until `deadline`; returns the accepted message, if any.
   std::optional<Message> receive_one(Clock::time_point deadline, bool* timed_out);
+  // The board's report of what it received: `ack` is the sequence of ours it answers.
+  void note_board_received(std::uint32_t ack, std::uint32_t received);
   Clock::time_point capped(Clock::time_point deadline) const;
 
   BridgeConfig config_;
@@ -117,6 +128,18 @@ class BoardBridge {
   WheelCommandMessage held_command_;
   std::optional<EncoderMessage> latest_encoder_;
   std::string last_problem_;
+  std::optional<SessionKey> session_key_;  // from the CHALLENGE on, with a key only
+  // What the board's counts are compared with: the feed datagrams (commands or states) sent
+  // since the ARM's ACK, and by sequence the running total at each of the last 256 sent.
+  std::uint64_t feed_sent_ = 0;
+  struct FeedMark {
+    std::uint32_t sequence = 0;
+    std::uint64_t total = 0;
+    bool valid = false;
+  };
+  std::array<FeedMark, 256> feed_marks_{};
+  bool counting_feed_ = false;
+  std::uint64_t board_expected_ = 0, board_received_ = 0;
 };
 
 }  // namespace trackbench::hil

@@ -64,6 +64,15 @@ std::vector<std::pair<std::string, double>> flat_metrics(const LinkStats& s) {
       {"hil_version_mismatch", count(s.version_mismatch)},
       {"hil_packets_wrong_peer", count(s.wrong_peer)},
       {"hil_seq_anomalies", count(s.seq_anomalies)},
+      {"hil_packets_unauthenticated", count(s.unauthenticated)},
+      {"hil_board_received", count(s.board_received)},
+      {"hil_commands_lost_on_board",
+       count(s.board_expected > s.board_received ? s.board_expected - s.board_received : 0)},
+      {"hil_board_loss_pct",
+       s.board_expected > 0
+           ? 100.0 * count(s.board_expected > s.board_received ? s.board_expected - s.board_received : 0) /
+                 count(s.board_expected)
+           : 0.0},
       {"hil_rtt_count", count(s.rtt_s.count)},
       {"hil_rtt_median_ms", ms(s.rtt_s.median)},
       {"hil_rtt_p99_ms", ms(s.rtt_s.p99)},
@@ -106,6 +115,7 @@ const char* to_string(LinkSupervisor::Verdict v) {
     case LinkSupervisor::Verdict::kDuplicate: return "duplicate";
     case LinkSupervisor::Verdict::kReordered: return "reordered";
     case LinkSupervisor::Verdict::kSequenceAnomaly: return "sequence anomaly";
+    case LinkSupervisor::Verdict::kUnauthenticated: return "unauthenticated";
   }
   return "?";
 }
@@ -170,7 +180,7 @@ void LinkSupervisor::match_ack(std::uint32_t ack, double now_s) {
 }
 
 LinkSupervisor::Verdict LinkSupervisor::on_datagram(const Endpoint& from, const Decoded& d,
-                                                    double now_s) {
+                                                    double now_s, bool authentic) {
   ++stats_.packets_received;
   // The sender first: another process's datagram is dropped unread, whatever version or
   // sequence number it claims, so it cannot abort an arm or move the sequence window.
@@ -189,6 +199,12 @@ LinkSupervisor::Verdict LinkSupervisor::on_datagram(const Endpoint& from, const 
       return Verdict::kVersionMismatch;
     }
     return Verdict::kMalformed;
+  }
+  // A forged datagram (a raw socket can fake the peer's address and port) must not move the
+  // sequence window either.
+  if (!authentic) {
+    ++stats_.unauthenticated;
+    return Verdict::kUnauthenticated;
   }
   const Verdict v = classify_sequence(d.message.header.sequence);
   if (v != Verdict::kAccepted) return v;

@@ -48,6 +48,12 @@ struct LinkStats {
   std::uint16_t peer_version = 0;      // last version seen in a mismatching datagram
   std::uint64_t wrong_peer = 0;        // datagrams from another address or port (not decoded)
   std::uint64_t seq_anomalies = 0;     // from the peer, but a sequence jump > kSequenceJumpLimit
+  std::uint64_t unauthenticated = 0;   // from the peer's address and port, but a wrong session tag
+  // The other direction, from the counts the board reports (ENCODER, WHEEL_COMMAND and the
+  // DISARM's ACK carry them): of board_expected datagrams the testbed sent that the report
+  // covers, the board accepted board_received. Filled in by the bridge; 0 on the board.
+  std::uint64_t board_expected = 0;
+  std::uint64_t board_received = 0;
   Distribution rtt_s;                  // send of a request to receipt of the datagram acking it
   Distribution jitter_s;               // |rtt(k) - rtt(k-1)| over consecutive round trips
   std::uint64_t deadline_misses = 0;   // filled in by whoever paces (Pacer::missed_deadlines)
@@ -82,12 +88,15 @@ class LinkSupervisor {
     kDuplicate,
     kReordered,
     kSequenceAnomaly,
+    kUnauthenticated,
   };
 
   explicit LinkSupervisor(const LinkConfig& config);
 
-  // Every datagram that arrived. Only kAccepted may be acted on.
-  Verdict on_datagram(const Endpoint& from, const Decoded& decoded, double now_s);
+  // Every datagram that arrived. Only kAccepted may be acted on. `authentic`: the caller's check
+  // of the session tag (hil/auth.h); false makes a well-formed datagram from the peer
+  // kUnauthenticated, counted and dropped before its sequence number is looked at.
+  Verdict on_datagram(const Endpoint& from, const Decoded& decoded, double now_s, bool authentic = true);
   // A datagram this side sent (for the counters and for the round-trip time of its answer).
   void on_sent(std::uint32_t sequence, double now_s);
   void on_send_failure() { ++stats_.send_failures; }

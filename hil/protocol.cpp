@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -11,13 +12,17 @@ namespace {
 
 // Payload sizes; the offsets of each field are in docs/hil-protocol.md.
 constexpr std::size_t kStatePayload = 11 * 8;  // t, pose 3, reference 3, v_r, omega_r, wheels 2
-constexpr std::size_t kWheelCommandPayload = 4 + 4 + 2 * 8;
-constexpr std::size_t kEncoderPayload = 4 * 4 + 5 * 8;
+constexpr std::size_t kWheelCommandPayload = 3 * 4 + 2 * 8;
+constexpr std::size_t kEncoderPayload = 5 * 4 + 5 * 8;
 constexpr std::size_t kHeartbeatPayload = 4 + 4;
 constexpr std::size_t kArmPayload = 4 + 8;
 constexpr std::size_t kDisarmPayload = 4 + 4;
-constexpr std::size_t kAckPayload = 4 * 4;
-static_assert(kHeaderSize + kStatePayload + kCrcSize == kMaxDatagramSize,
+constexpr std::size_t kAckPayload = 5 * 4;
+constexpr std::size_t kHelloPayload = 4 + kNonceSize;
+constexpr std::size_t kChallengePayload = 4 + 4 + kNonceSize;
+constexpr std::size_t kBusyPayload = 3 * 4;
+static_assert(kTrailerSize == kTagSize + kCrcSize, "the trailer is the tag and the CRC");
+static_assert(kHeaderSize + kStatePayload + kTrailerSize == kMaxDatagramSize,
               "STATE is the largest message; kMaxDatagramSize must follow it");
 
 // Big-endian writer into a fixed buffer. Sizes are compile-time facts of each message, so a
@@ -33,6 +38,10 @@ class Writer {
     for (int shift = 24; shift >= 0; shift -= 8) put(static_cast<std::uint8_t>(v >> shift));
   }
   void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
+  template <std::size_t N>
+  void bytes(const std::array<std::uint8_t, N>& b) {
+    for (auto x : b) put(x);
+  }
   // IEEE 754 binary64, most significant byte first: LabVIEW's DBL flattened big-endian.
   void f64(double v) {
     std::uint64_t bits = 0;
@@ -65,6 +74,12 @@ class Reader {
     return v;
   }
   std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
+  template <std::size_t N>
+  std::array<std::uint8_t, N> bytes() {
+    std::array<std::uint8_t, N> b{};
+    for (auto& x : b) x = get();
+    return b;
+  }
   double f64() {
     std::uint64_t bits = 0;
     for (int i = 0; i < 8; ++i) bits = (bits << 8) | get();
@@ -108,12 +123,14 @@ struct PayloadWriter {
   void operator()(const WheelCommandMessage& m) const {
     w.u32(m.ack_sequence);
     w.u32(static_cast<std::uint32_t>(m.kind));
+    w.u32(m.received);
     w.f64(m.left);
     w.f64(m.right);
   }
   void operator()(const EncoderMessage& m) const {
     w.u32(m.ack_sequence);
     w.u32(m.counts_per_rev);
+    w.u32(m.received);
     w.i32(m.left_counts);
     w.i32(m.right_counts);
     w.f64(m.speeds.left);
@@ -137,6 +154,21 @@ struct PayloadWriter {
     w.u32(m.acked_sequence);
     w.u32(m.token);
     w.u32(static_cast<std::uint32_t>(m.result));
+    w.u32(m.received);
+  }
+  void operator()(const HelloMessage& m) const {
+    w.u32(m.token);
+    w.bytes(m.nonce);
+  }
+  void operator()(const ChallengeMessage& m) const {
+    w.u32(m.token);
+    w.u32(m.flags);
+    w.bytes(m.nonce);
+  }
+  void operator()(const BusyMessage& m) const {
+    w.u32(m.token);
+    w.u32(m.session_address);
+    w.u32(m.session_port);
   }
 };
 
@@ -145,7 +177,7 @@ bool finite_pose(const Pose2& p) { return finite(p.x) && finite(p.y) && finite(p
 // Odometry may be "none" (NaN) but never infinite.
 bool nan_or_finite(double v) { return std::isnan(v) || std::isfinite(v); }
 
-bool known_type(std::uint16_t raw) { return raw >= 1 && raw <= 7; }
+bool known_type(std::uint16_t raw) { return raw >= 1 && raw <= kMaxMessageType; }
 
 Decoded fail(Decoded d, DecodeStatus s) {
   d.status = s;
@@ -163,6 +195,9 @@ const char* to_string(MessageType type) {
     case MessageType::kArm: return "ARM";
     case MessageType::kDisarm: return "DISARM";
     case MessageType::kAck: return "ACK";
+    case MessageType::kHello: return "HELLO";
+    case MessageType::kChallenge: return "CHALLENGE";
+    case MessageType::kBusy: return "BUSY";
   }
   return "UNKNOWN";
 }
@@ -177,9 +212,12 @@ std::size_t datagram_size(MessageType type) {
     case MessageType::kArm: payload = kArmPayload; break;
     case MessageType::kDisarm: payload = kDisarmPayload; break;
     case MessageType::kAck: payload = kAckPayload; break;
+    case MessageType::kHello: payload = kHelloPayload; break;
+    case MessageType::kChallenge: payload = kChallengePayload; break;
+    case MessageType::kBusy: payload = kBusyPayload; break;
     default: return 0;
   }
-  return kHeaderSize + payload + kCrcSize;
+  return kHeaderSize + payload + kTrailerSize;
 }
 
 const char* to_string(DecodeStatus status) {
@@ -215,7 +253,20 @@ std::uint32_t crc32_of(const std::uint8_t* data, std::size_t size) noexcept {
   return static_cast<std::uint32_t>(crc);
 }
 
-Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload) {
+bool needs_tag(const Message& m) {
+  switch (m.header.type) {
+    case MessageType::kHello:
+    case MessageType::kChallenge:
+    case MessageType::kBusy: return false;
+    case MessageType::kAck: return std::get<AckMessage>(m.payload).result == AckResult::kAccepted;
+    default: return true;
+  }
+}
+
+namespace {
+// The header and payload; the tag is what `tag_of` makes of those bytes; then the CRC.
+template <typename TagOf>
+Datagram encode_with(std::uint32_t sequence, double sender_time_s, const Payload& payload, TagOf tag_of) {
   Datagram d;
   Writer w(d);
   const MessageType type = type_of(payload);
@@ -225,11 +276,24 @@ Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& pay
   w.u32(sequence);
   w.f64(sender_time_s);
   std::visit(PayloadWriter{w}, payload);
-  const std::uint32_t crc = crc32_of(d.bytes.data(), d.size);
+  w.bytes(d.size <= d.bytes.size() ? tag_of(d) : Tag{});
+  const std::uint32_t crc = crc32_of(d.bytes.data(), std::min(d.size, d.bytes.size()));
   w.u32(crc);
   // Every message has a fixed size known at compile time; this holds by construction.
   if (d.size != datagram_size(type)) d.size = 0;
   return d;
+}
+}  // namespace
+
+Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload,
+                const SessionKey* key) {
+  return encode_with(sequence, sender_time_s, payload, [key](const Datagram& d) {
+    return key != nullptr ? compute_tag(*key, d.bytes.data(), d.size) : Tag{};
+  });
+}
+
+Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload, const Tag& tag) {
+  return encode_with(sequence, sender_time_s, payload, [&tag](const Datagram&) { return tag; });
 }
 
 Decoded oversized(std::size_t size) noexcept {
@@ -242,7 +306,7 @@ Decoded oversized(std::size_t size) noexcept {
 Decoded decode(const std::uint8_t* data, std::size_t size) noexcept {
   Decoded d;
   d.size = size;
-  if (data == nullptr || size < kHeaderSize + kCrcSize || size > kMaxDatagramSize)
+  if (data == nullptr || size < kHeaderSize + kTrailerSize || size > kMaxDatagramSize)
     return fail(d, DecodeStatus::kBadSize);
 
   Reader r(data, size, 0);
@@ -267,6 +331,7 @@ Decoded decode(const std::uint8_t* data, std::size_t size) noexcept {
   h.sequence = r.u32();
   h.sender_time_s = r.f64();
   if (!finite(h.sender_time_s)) return fail(d, DecodeStatus::kBadValue);
+  for (std::size_t i = 0; i < kTagSize; ++i) d.tag[i] = data[size - kTrailerSize + i];
 
   switch (type) {
     case MessageType::kState: {
@@ -289,11 +354,13 @@ Decoded decode(const std::uint8_t* data, std::size_t size) noexcept {
       WheelCommandMessage m;
       m.ack_sequence = r.u32();
       const std::uint32_t kind = r.u32();
+      const std::uint32_t received = r.u32();
       m.left = r.f64();
       m.right = r.f64();
       // A NaN command must never reach a motor.
       if (kind > 1 || !finite(m.left) || !finite(m.right)) return fail(d, DecodeStatus::kBadValue);
       m.kind = static_cast<CommandKind>(kind);
+      m.received = received;
       d.message.payload = m;
       break;
     }
@@ -301,6 +368,7 @@ Decoded decode(const std::uint8_t* data, std::size_t size) noexcept {
       EncoderMessage m;
       m.ack_sequence = r.u32();
       m.counts_per_rev = r.u32();
+      m.received = r.u32();
       m.left_counts = r.i32();
       m.right_counts = r.i32();
       m.speeds.left = r.f64();
@@ -342,10 +410,36 @@ Decoded decode(const std::uint8_t* data, std::size_t size) noexcept {
       m.acked_sequence = r.u32();
       m.token = r.u32();
       const std::uint32_t result = r.u32();
-      if (acked > 0xFFFFu || !known_type(static_cast<std::uint16_t>(acked)) || result > 1)
+      m.received = r.u32();
+      if (acked > 0xFFFFu || !known_type(static_cast<std::uint16_t>(acked)) || result > 2)
         return fail(d, DecodeStatus::kBadValue);
       m.acked_type = static_cast<MessageType>(acked);
       m.result = static_cast<AckResult>(result);
+      d.message.payload = m;
+      break;
+    }
+    case MessageType::kHello: {
+      HelloMessage m;
+      m.token = r.u32();
+      m.nonce = r.bytes<kNonceSize>();
+      d.message.payload = m;
+      break;
+    }
+    case MessageType::kChallenge: {
+      ChallengeMessage m;
+      m.token = r.u32();
+      m.flags = r.u32();
+      m.nonce = r.bytes<kNonceSize>();
+      if (m.flags > kChallengeKeyRequired) return fail(d, DecodeStatus::kBadValue);
+      d.message.payload = m;
+      break;
+    }
+    case MessageType::kBusy: {
+      BusyMessage m;
+      m.token = r.u32();
+      m.session_address = r.u32();
+      m.session_port = r.u32();
+      if (m.session_port > 0xFFFFu) return fail(d, DecodeStatus::kBadValue);
       d.message.payload = m;
       break;
     }
@@ -366,7 +460,7 @@ std::string describe(const Decoded& d) {
                to_string(static_cast<MessageType>(d.raw_type)) + " is " +
                std::to_string(d.expected_size);
       return "bad size: " + n + " bytes, a datagram is " +
-             std::to_string(kHeaderSize + kCrcSize) + " to " + std::to_string(kMaxDatagramSize);
+             std::to_string(kHeaderSize + kTrailerSize) + " to " + std::to_string(kMaxDatagramSize);
     case DecodeStatus::kBadMagic: return "bad magic: " + n + " bytes that are not trackbench HIL";
     case DecodeStatus::kBadVersion:
       return "bad version: the peer speaks trackbench HIL protocol version " +

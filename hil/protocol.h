@@ -1,5 +1,6 @@
 // The trackbench HIL wire protocol: fixed-size UDP datagrams, big-endian (LabVIEW's Flatten To
-// String default), a 20-byte header, a payload of plain numbers and a CRC-32 at the end.
+// String default), a 20-byte header, a payload of plain numbers, a 16-byte HMAC tag (hil/auth.h;
+// zero outside an authenticated session) and a CRC-32 at the end.
 // docs/hil-protocol.md is the reference for the LabVIEW side; the offsets there and here must
 // agree (tests/hil/protocol_test.cpp checks a datagram byte by byte).
 //
@@ -13,17 +14,19 @@
 #include <variant>
 
 #include "core/types.h"
+#include "hil/auth.h"
 
 namespace trackbench::hil {
 
 // "TBHL" in ASCII. Magic and version sit at the same offsets in every version of the protocol,
 // so a peer of another version is recognised and refused instead of being half understood.
 inline constexpr std::uint32_t kMagic = 0x5442484Cu;
-inline constexpr std::uint16_t kProtocolVersion = 1;
+inline constexpr std::uint16_t kProtocolVersion = 2;
 
 inline constexpr std::size_t kHeaderSize = 20;  // magic u32, version u16, type u16, seq u32, time f64
 inline constexpr std::size_t kCrcSize = 4;
-inline constexpr std::size_t kMaxDatagramSize = 112;  // the largest message (STATE)
+inline constexpr std::size_t kTrailerSize = 16 + kCrcSize;  // HMAC tag, then CRC
+inline constexpr std::size_t kMaxDatagramSize = 128;  // the largest message (STATE)
 
 enum class MessageType : std::uint16_t {
   kState = 1,         // testbed -> board (controller_on_board)
@@ -33,7 +36,11 @@ enum class MessageType : std::uint16_t {
   kArm = 5,           // testbed -> board
   kDisarm = 6,        // testbed -> board
   kAck = 7,           // board -> testbed, answers ARM and DISARM
+  kHello = 8,         // testbed -> board: asks for a session (and the board's nonce)
+  kChallenge = 9,     // board -> testbed: the board's nonce for this handshake
+  kBusy = 10,         // board -> testbed: another testbed's session is live
 };
+inline constexpr std::uint16_t kMaxMessageType = 10;
 const char* to_string(MessageType type);
 // Total datagram size of a message type (header + payload + CRC), 0 for an unknown type.
 std::size_t datagram_size(MessageType type);
@@ -50,6 +57,7 @@ enum class ArmState : std::uint32_t { kDisarmed = 0, kArmed = 1, kFaulted = 2 };
 enum class AckResult : std::uint32_t {
   kAccepted = 0,
   kRefusedBadTimeout = 1,  // ARM asked for a watchdog timeout the board cannot honour
+  kRefusedNotAuthenticated = 2,  // ARM without a valid tag (wrong key, no key, or no CHALLENGE)
 };
 
 struct Header {
@@ -73,6 +81,9 @@ struct WheelCommandMessage {
   CommandKind kind = CommandKind::kWheelSpeeds;
   double left = 0.0;   // [rad/s] (see kind)
   double right = 0.0;  // [rad/s] (see kind)
+  // board -> testbed: the STATEs the board accepted this session; testbed -> board: 0. (Last
+  // here; on the wire it follows `kind`, see docs/hil-protocol.md.)
+  std::uint32_t received = 0;
 };
 
 // What the real robot's board reads back: encoder counts, wheel speeds and, if it has one, its
@@ -84,6 +95,8 @@ struct EncoderMessage {
   std::int32_t right_counts = 0;
   WheelSpeeds speeds;  // [rad/s]
   Pose2 odometry;      // [m, m, rad], NaN: none
+  // WHEEL_COMMANDs the board accepted this session (on the wire after counts_per_rev).
+  std::uint32_t received = 0;
   bool has_odometry() const;
 };
 
@@ -107,10 +120,35 @@ struct AckMessage {
   std::uint32_t acked_sequence = 0;
   std::uint32_t token = 0;
   AckResult result = AckResult::kAccepted;
+  // The testbed datagrams (WHEEL_COMMAND or STATE) the board accepted this session, as of this
+  // ACK: the DISARM's ACK gives the session's total.
+  std::uint32_t received = 0;
+};
+
+// Testbed -> board, first of the arm handshake (HELLO, CHALLENGE, ARM, ACK).
+struct HelloMessage {
+  std::uint32_t token = 0;  // echoed in the CHALLENGE or BUSY
+  Nonce nonce{};            // the testbed's, fresh for each handshake
+};
+
+inline constexpr std::uint32_t kChallengeKeyRequired = 1;  // CHALLENGE flags bit 0
+
+struct ChallengeMessage {
+  std::uint32_t token = 0;
+  std::uint32_t flags = 0;  // bit 0: the board has a key and accepts only authenticated ARMs
+  Nonce nonce{};            // the board's, fresh for each HELLO
+};
+
+// The board's answer to a HELLO or ARM while another testbed's session is live.
+struct BusyMessage {
+  std::uint32_t token = 0;
+  std::uint32_t session_address = 0;  // the live session's testbed, IPv4 (host order on the wire: big-endian)
+  std::uint32_t session_port = 0;
 };
 
 using Payload = std::variant<StateMessage, WheelCommandMessage, EncoderMessage, HeartbeatMessage,
-                             ArmMessage, DisarmMessage, AckMessage>;
+                             ArmMessage, DisarmMessage, AckMessage, HelloMessage, ChallengeMessage,
+                             BusyMessage>;
 MessageType type_of(const Payload& payload);
 
 struct Message {
@@ -125,8 +163,16 @@ struct Datagram {
   const std::uint8_t* data() const { return bytes.data(); }
 };
 
-// The header's type and version are filled in from the payload and kProtocolVersion.
-Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload);
+// The header's type and version are filled in from the payload and kProtocolVersion. With a
+// session key the tag is HMAC-SHA256(key, header and payload) truncated; without, 16 zero bytes.
+Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload,
+                const SessionKey* key = nullptr);
+// The same with a given tag written verbatim (a decoded datagram's, to re-encode it exactly).
+Datagram encode(std::uint32_t sequence, double sender_time_s, const Payload& payload, const Tag& tag);
+// Must a datagram of this message carry a valid tag in an authenticated session? All do but the
+// handshake's unauthenticated steps (HELLO, CHALLENGE, BUSY) and a refusing ACK (a board that
+// refuses may not hold the testbed's key).
+bool needs_tag(const Message& message);
 
 enum class DecodeStatus : std::uint8_t {
   kOk,
@@ -146,6 +192,7 @@ struct Decoded {
   std::size_t expected_size = 0;   // for kBadSize when the type was known
   std::uint16_t peer_version = 0;  // the version field, when magic matched
   std::uint16_t raw_type = 0;      // the type field, when the version matched
+  Tag tag{};                       // the tag as received (checked by verify_datagram_tag, not here)
   bool ok() const { return status == DecodeStatus::kOk; }
 };
 

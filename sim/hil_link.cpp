@@ -1,5 +1,6 @@
 #include "sim/hil_link.h"
 
+#include <iostream>
 #include <sstream>
 
 namespace trackbench {
@@ -33,6 +34,9 @@ std::string HilLink::open() {
 
 std::string HilLink::arm() {
   if (!bridge_) return "";
+  if (!quiet_ && !bridge_->config().key)
+    std::cerr << "hil: warning: hil.key_file is not set: the session is not authenticated, and a board "
+                 "without a key can be taken over by any process that reaches its port\n";
   if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
   if (remote_plant_) {
     if (!remote_plant_->wait_first_reading())

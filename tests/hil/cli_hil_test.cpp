@@ -24,12 +24,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <variant>
 #include <vector>
 
+#include "hil/auth.h"
 #include "hil/protocol.h"
 #include "hil/udp_socket.h"
 #include "cli_process.h"
@@ -91,6 +93,12 @@ class Board {
   int port() const { return port_; }
   hil::Endpoint endpoint() const { return {0x7F000001u, static_cast<std::uint16_t>(port_)}; }
   Process& process() { return *process_; }
+  // Stops the emulator as Ctrl-C would and returns everything it printed, the summary last.
+  std::string finish() {
+    process_->signal(SIGTERM);
+    process_->wait(milliseconds(10000));
+    return process_->output();
+  }
 
  private:
   std::unique_ptr<Process> process_;
@@ -152,6 +160,280 @@ class BusyCores {
   std::unique_ptr<Process> hog_;  // SIGKILLed by its destructor
 };
 
+// A private key file for hil.key_file and --key-file (chmod 600, as both sides demand).
+std::string write_key_file(const fs::path& dir, const std::string& hex) {
+  fs::create_directories(dir);
+  const fs::path p = dir / "session.key";
+  std::ofstream(p) << "# trackbench HIL session key (test)\n" << hex << "\n";
+  fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::replace);
+  return p.string();
+}
+const std::string kKeyHex = "4f1c2a9e77d05b3866e1f0c2d9a4b7e35a0c6d1e8f2b4c7a9d0e3f5a6b8c1d2e";
+
+// The number after `label` in the emulator's summary line ("wrong peer 12"); -1 if absent.
+long long summary_number(const std::string& output, const std::string& label) {
+  const std::size_t line = output.rfind("board-emu plant_on_board:") != std::string::npos
+                               ? output.rfind("board-emu plant_on_board:")
+                               : output.rfind("board-emu controller_on_board:");
+  if (line == std::string::npos) return -1;
+  const std::size_t at = output.find(label, line);
+  if (at == std::string::npos) return -1;
+  return std::stoll(output.substr(at + label.size()));
+}
+
+// Another local process that speaks the protocol but holds no key: it can say HELLO, ARM with a
+// guessed tag, and send WHEEL_COMMANDs, and it counts what the board sends back.
+class Intruder {
+ public:
+  Intruder() : socket_(hil::Endpoint{0x7F000001u, 0}) {}
+  int port() const { return socket_.local_endpoint().port; }
+  void send(const hil::Endpoint& to, const hil::Payload& p, const hil::SessionKey* key = nullptr) {
+    const hil::Datagram d = hil::encode(++sequence_, 0.0, p, key);
+    socket_.send_to(to, d.data(), d.size);
+  }
+  // The first datagram of `type` within `timeout`; the others that come are counted.
+  std::optional<hil::Message> receive(hil::MessageType type, milliseconds timeout) {
+    std::array<std::uint8_t, 256> buf{};
+    for (const auto end = std::chrono::steady_clock::now() + timeout;;) {
+      const auto r = socket_.receive_until(buf.data(), buf.size(), end);
+      if (r.status != hil::UdpSocket::Status::kDatagram) return std::nullopt;
+      const hil::Decoded d = hil::decode(buf.data(), r.size);
+      if (!d.ok()) continue;
+      ++received_[static_cast<std::size_t>(d.message.header.type)];
+      if (d.message.header.type == type) return d.message;
+    }
+  }
+  // Counts what arrives for `duration`.
+  void drain(milliseconds duration) { receive(static_cast<hil::MessageType>(0), duration); }
+  std::uint64_t received(hil::MessageType type) const { return received_[static_cast<std::size_t>(type)]; }
+  // HELLO, then an ARM tagged with a key it guessed (with `key`: the real one). The board's
+  // answer to the ARM (ACK or BUSY), or to the HELLO if that was BUSY.
+  std::optional<hil::Message> try_to_arm(const hil::Endpoint& board, const hil::SharedKey* key = nullptr) {
+    hil::HelloMessage hello{0x1DEA, hil::random_nonce()};
+    send(board, hello);
+    std::optional<hil::Message> answer;
+    for (const auto end = std::chrono::steady_clock::now() + milliseconds(1000);
+         !answer && std::chrono::steady_clock::now() < end;) {
+      auto m = receive(hil::MessageType::kChallenge, milliseconds(100));
+      if (!m && received(hil::MessageType::kBusy) > busy_seen_) {
+        busy_seen_ = received(hil::MessageType::kBusy);
+        hil::Message busy;
+        busy.header.type = hil::MessageType::kBusy;
+        busy.payload = hil::BusyMessage{};
+        return busy;
+      }
+      answer = m;
+    }
+    if (!answer) return std::nullopt;
+    hil::SessionKey guess;
+    guess.bytes.fill(0x42);
+    if (key) guess = hil::derive_session_key(*key, hello.nonce, std::get<hil::ChallengeMessage>(answer->payload).nonce);
+    send(board, hil::ArmMessage{0x1DEA, 0.05}, &guess);
+    if (auto ack = receive(hil::MessageType::kAck, milliseconds(500))) return ack;
+    if (received(hil::MessageType::kBusy) > busy_seen_) {
+      busy_seen_ = received(hil::MessageType::kBusy);
+      hil::Message busy;
+      busy.header.type = hil::MessageType::kBusy;
+      return busy;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  hil::UdpSocket socket_;
+  std::uint32_t sequence_ = 0;
+  std::array<std::uint64_t, 16> received_{};
+  std::uint64_t busy_seen_ = 0;
+};
+
+// WHEEL_COMMANDs at `rad_s` on both wheels, one per millisecond: what an intruder drives with.
+void send_commands(Intruder& intruder, const hil::Endpoint& board, int n, double rad_s) {
+  for (int i = 0; i < n; ++i) {
+    intruder.send(board, hil::WheelCommandMessage{0, hil::CommandKind::kWheelSpeeds, rad_s, rad_s});
+    std::this_thread::sleep_for(milliseconds(1));
+  }
+}
+
+// Issue 19, item 1, before a run. A board without a key serves whoever arms it first: another
+// local process that got there first holds the session, and the run says so in one line, naming
+// that process's port (it used to wait 1 s and say "did not acknowledge ARM", nothing else).
+TEST(HilCli, ARunAgainstABoardAnIntruderArmedFirstSaysTheBoardIsBusyAndByWhom) {
+  Board board("plant_on_board", {"--session-timeout", "30"});
+  ASSERT_GT(board.port(), 0);
+  Intruder intruder;
+  // An open board (no --key-file) arms for anyone: the intruder's HELLO and ARM get an ACK.
+  const auto answer = intruder.try_to_arm(board.endpoint());
+  ASSERT_TRUE(answer && answer->header.type == hil::MessageType::kAck) << board.process().output();
+  ASSERT_EQ(std::get<hil::AckMessage>(answer->payload).result, hil::AckResult::kAccepted);
+  const fs::path out = fresh_dir("busy_before");
+  std::string output;
+  const int code = run(kPlantOnBoard, out, board.port(), 0.5, {kTolerant}, &output);
+  EXPECT_EQ(code, 3) << output;
+  EXPECT_NE(output.find("hil: board 127.0.0.1:" + std::to_string(board.port()) +
+                        " is busy with another session (from 127.0.0.1:" + std::to_string(intruder.port()) + ")"),
+            std::string::npos)
+      << output;
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+}
+
+// Issue 19, item 1, before a run. With a key on both sides, an intruder that tries first gets
+// a CHALLENGE, and its ARM (tagged with a guess) is refused as not authenticated; its commands
+// then get no ENCODER, and the run that follows arms and completes.
+TEST(HilCli, WithAKeyAnIntruderCannotArmTheBoardBeforeTheRunWhichThenCompletes) {
+  const fs::path out = fresh_dir("key_before");
+  const std::string key = write_key_file(out.parent_path() / "key_before_key", kKeyHex);
+  Board board("plant_on_board", {"--key-file", key});
+  ASSERT_GT(board.port(), 0) << board.process().output();
+  Intruder intruder;
+  const auto answer = intruder.try_to_arm(board.endpoint());
+  ASSERT_TRUE(answer && answer->header.type == hil::MessageType::kAck) << board.process().output();
+  EXPECT_EQ(std::get<hil::AckMessage>(answer->payload).result, hil::AckResult::kRefusedNotAuthenticated);
+  send_commands(intruder, board.endpoint(), 50, 10.0);
+  intruder.drain(milliseconds(100));
+  EXPECT_EQ(intruder.received(hil::MessageType::kEncoder), 0u);
+  std::string output;
+  const int code = run(kPlantOnBoard, out, board.port(), 0.5, {kTolerant, "hil.key_file=" + key}, &output);
+  ASSERT_EQ(code, 0) << output << board.process().output();
+  const std::string summary = board.finish();
+  EXPECT_EQ(summary_number(summary, "arms refused (not authenticated) "), 1) << summary;
+  EXPECT_EQ(summary_number(summary, "sessions "), 1) << summary;
+  EXPECT_EQ(summary.find("session with 127.0.0.1:" + std::to_string(intruder.port()) + " started"),
+            std::string::npos)
+      << summary;
+}
+
+// Issue 19, item 1, during a run. While an authenticated run is live, an intruder's HELLO is
+// answered BUSY and its 200 WHEEL_COMMANDs at 10 rad/s are dropped unread and counted (wrong
+// peer); it gets no ENCODER, and the run completes with no fault.
+TEST(HilCli, DuringAnAuthenticatedRunAnIntrudersCommandsAreIgnoredAndCounted) {
+  const fs::path out = fresh_dir("key_during");
+  const std::string key = write_key_file(out.parent_path() / "key_during_key", kKeyHex);
+  Board board("plant_on_board", {"--key-file", key});
+  ASSERT_GT(board.port(), 0) << board.process().output();
+  auto p = start_run(kPlantOnBoard, out, board.port(), 1.5, {kTolerant, "hil.key_file=" + key});
+  ASSERT_NE(board.process().wait_for_line("running", milliseconds(10000)), "") << board.process().output();
+  Intruder intruder;
+  const auto answer = intruder.try_to_arm(board.endpoint());
+  ASSERT_TRUE(answer) << board.process().output();
+  EXPECT_EQ(answer->header.type, hil::MessageType::kBusy);
+  send_commands(intruder, board.endpoint(), 200, 10.0);
+  intruder.drain(milliseconds(50));
+  ASSERT_EQ(p->wait(milliseconds(30000)), 0) << p->output();
+  EXPECT_EQ(intruder.received(hil::MessageType::kEncoder), 0u);
+  const std::string summary = board.finish();
+  EXPECT_EQ(summary_number(summary, "wrong peer "), 200) << summary;
+  EXPECT_EQ(summary_number(summary, "busy answers "), 1) << summary;
+  EXPECT_EQ(summary_number(summary, "sessions "), 1) << summary;
+  const std::string json = read_text(out / "metrics.json");
+  EXPECT_EQ(json_number(json, "hil_faults"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_packets_unauthenticated"), 0.0);
+}
+
+// Issue 19, item 1, after a run. Once the run's DISARM has ended its session the board is
+// free, but an intruder without the key still cannot start one: its ARM is refused, and its
+// commands get no ENCODER (the emulator used to log the intruder's session right after DISARM).
+TEST(HilCli, AfterTheRunsDisarmAnIntruderWithoutTheKeyCannotStartASession) {
+  const fs::path out = fresh_dir("key_after");
+  const std::string key = write_key_file(out.parent_path() / "key_after_key", kKeyHex);
+  Board board("plant_on_board", {"--key-file", key});
+  ASSERT_GT(board.port(), 0) << board.process().output();
+  std::string output;
+  ASSERT_EQ(run(kPlantOnBoard, out, board.port(), 0.3, {kTolerant, "hil.key_file=" + key}, &output), 0) << output;
+  ASSERT_NE(board.process().wait_for_line("ended: DISARM", milliseconds(5000)), "") << board.process().output();
+  Intruder intruder;
+  const auto answer = intruder.try_to_arm(board.endpoint());
+  ASSERT_TRUE(answer && answer->header.type == hil::MessageType::kAck) << board.process().output();
+  EXPECT_EQ(std::get<hil::AckMessage>(answer->payload).result, hil::AckResult::kRefusedNotAuthenticated);
+  send_commands(intruder, board.endpoint(), 100, 10.0);
+  intruder.drain(milliseconds(100));
+  EXPECT_EQ(intruder.received(hil::MessageType::kEncoder), 0u);
+  const std::string summary = board.finish();
+  EXPECT_EQ(summary_number(summary, "sessions "), 1) << summary;
+  EXPECT_EQ(summary.find("session with 127.0.0.1:" + std::to_string(intruder.port()) + " started"),
+            std::string::npos)
+      << summary;
+}
+
+// Issue 19, item 1. A testbed whose key file holds another key than the board's is refused at
+// the ARM, in one line naming the key file; one without a key file is told the board wants one.
+TEST(HilCli, ARunWithTheWrongKeyOrNoKeyIsRefusedInOneLineNamingWhy) {
+  const fs::path out = fresh_dir("key_wrong");
+  const std::string key = write_key_file(out.parent_path() / "key_wrong_board", kKeyHex);
+  const fs::path other_dir = out.parent_path() / "key_wrong_testbed";
+  fs::create_directories(other_dir);
+  const std::string other = write_key_file(other_dir, std::string(64, 'e'));
+  Board board("plant_on_board", {"--key-file", key});
+  ASSERT_GT(board.port(), 0) << board.process().output();
+  std::string output;
+  EXPECT_EQ(run(kPlantOnBoard, out, board.port(), 0.3, {kTolerant, "hil.key_file=" + other}, &output), 3);
+  EXPECT_NE(output.find("refused the ARM as not authenticated: hil.key_file (" + other +
+                        ") does not hold the board's key"),
+            std::string::npos)
+      << output;
+  EXPECT_EQ(run(kPlantOnBoard, out, board.port(), 0.3, {kTolerant}, &output), 3);
+  EXPECT_NE(output.find("accepts only authenticated sessions: set hil.key_file"), std::string::npos) << output;
+}
+
+// Issue 19, item 2. A flood made the board lose 12 % of the commands while the testbed's
+// metrics said 0 % (it counted only what it missed). The emulator now drops 12 % of the session's
+// commands on arrival (seeded), and the board's counts in its replies and in the DISARM's ACK
+// give the testbed the exact number: hil_commands_lost_on_board equals what the emulator says it
+// dropped, and the testbed's own loss stays 0.
+TEST(HilCli, CommandsLostOnTheBoardsSideAreCountedExactlyInTheMetrics) {
+  Board board("plant_on_board", {"--drop-commands", "12", "--seed", "4"});
+  ASSERT_GT(board.port(), 0);
+  const fs::path out = fresh_dir("board_loss");
+  std::string output;
+  ASSERT_EQ(run(kPlantOnBoard, out, board.port(), 2.0, {kTolerant}, &output), 0) << output;
+  ASSERT_NE(board.process().wait_for_line("ended: DISARM", milliseconds(5000)), "") << board.process().output();
+  const std::string summary = board.finish();
+  const long long dropped = summary_number(summary, "commands dropped on receipt ");
+  const std::string json = read_text(out / "metrics.json");
+  const double lost = json_number(json, "hil_commands_lost_on_board");
+  const double received = json_number(json, "hil_board_received");
+  // 2 s at 100 Hz: 200 ticks, plus the zero commands before the first reading; 12 % of ~201
+  // is ~24 (sd 4.6), so a seed that drops none is out of the question.
+  EXPECT_GT(dropped, 5) << summary;
+  EXPECT_EQ(lost, static_cast<double>(dropped)) << summary << json;
+  EXPECT_NEAR(json_number(json, "hil_board_loss_pct"), 100.0 * lost / (lost + received), 1e-6);
+  EXPECT_GE(lost + received, 200.0);
+  EXPECT_EQ(json_number(json, "hil_packets_lost"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_loss_pct"), 0.0);
+}
+
+// Issue 19, item 2. Without drops the board received every command: 0 lost on its side.
+TEST(HilCli, WithoutDropsTheBoardReportsEveryCommandReceived) {
+  Board board("plant_on_board");
+  ASSERT_GT(board.port(), 0);
+  const fs::path out = fresh_dir("board_no_loss");
+  std::string output;
+  ASSERT_EQ(run(kPlantOnBoard, out, board.port(), 1.0, {kTolerant}, &output), 0) << output;
+  const std::string json = read_text(out / "metrics.json");
+  EXPECT_EQ(json_number(json, "hil_commands_lost_on_board"), 0.0) << json;
+  EXPECT_EQ(json_number(json, "hil_board_loss_pct"), 0.0);
+  EXPECT_GE(json_number(json, "hil_board_received"), 100.0);
+}
+
+// Version 2 changed every size. A testbed of version 1 that says anything to the emulator gets
+// one answer in version 2, so it can report the mismatch in one line instead of timing out.
+TEST(HilCli, TheEmulatorAnswersAVersionOneTestbedSoItCanSayWhichVersionItMet) {
+  Board board("plant_on_board");
+  ASSERT_GT(board.port(), 0);
+  hil::UdpSocket old(hil::Endpoint{0x7F000001u, 0});
+  hil::Datagram d = hil::encode(1, 0.0, hil::ArmMessage{1, 0.05});
+  d.bytes[5] = 1;  // version 1; the CRC is not checked before the version
+  ASSERT_TRUE(old.send_to(board.endpoint(), d.data(), d.size));
+  std::array<std::uint8_t, 256> buf{};
+  const auto r = old.receive_until(buf.data(), buf.size(), std::chrono::steady_clock::now() + milliseconds(2000));
+  ASSERT_EQ(r.status, hil::UdpSocket::Status::kDatagram);
+  EXPECT_EQ(buf[4], 0);
+  EXPECT_EQ(buf[5], 2);  // the version field, at the same offset in every version
+  EXPECT_NE(board.process().wait_for_line("speaks trackbench HIL protocol version 1, this board speaks version 2",
+                                          milliseconds(2000)),
+            "")
+      << board.process().output();
+}
+
 // Issue 13, item 1. Building the Simulation took ~250 ms on the issue's loaded machine; it used
 // to sit between the board's ACK and the first tick and so ate the 50 ms watchdog (exit 3 at
 // t = 0). The README's two HIL runs, each against a fresh emulator, with every core kept busy:
@@ -179,17 +461,17 @@ TEST(HilCli, TheReadmeHilRunsCompleteWithEveryCoreBusy) {
   }
 }
 
-// A version-2 datagram with a valid CRC: a sender of another protocol version.
+// A version-3 datagram with a valid CRC: a sender of another protocol version.
 hil::Datagram other_version(std::uint32_t sequence) {
   hil::Datagram d = hil::encode(sequence, 0.0, hil::HeartbeatMessage{});
-  d.bytes[5] = 2;
+  d.bytes[5] = 3;
   const std::uint32_t crc = hil::crc32_of(d.data(), d.size - 4);
   for (std::size_t i = 0; i < 4; ++i) d.bytes[d.size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
   return d;
 }
 
 // Issue 13, item 2. Another local process aims at the testbed's port from its own port, from
-// before the run starts to after it ends: datagrams of protocol version 2 (they used to abort
+// before the run starts to after it ends: datagrams of protocol version 3 (they used to abort
 // the arm: the version was checked before the sender), a flood of valid-CRC WHEEL_COMMANDs at
 // 50,000/s (they used to crowd the board's answers out of the queue until the watchdog
 // tripped), and commands numbered 2^31 past the board's. The testbed's socket is connected to
@@ -323,7 +605,7 @@ TEST(HilCli, ASecondRunAgainstTheSameEmulatorArmsAndCompletes) {
 }
 
 // Issue 13, item 3. While a run is live another process sends the emulator a valid ARM from its
-// own port: it gets no ACK and the run goes on to complete.
+// own port: it gets no ACK (since issue 19: a BUSY) and the run goes on to complete.
 TEST(HilCli, AnArmFromAnotherProcessDuringALiveSessionDoesNotTakeTheBoardOver) {
   Board board("controller_on_board");
   ASSERT_GT(board.port(), 0);
@@ -354,9 +636,9 @@ TEST(HilCli, AnArmFromAnotherProcessDuringALiveSessionDoesNotTakeTheBoardOver) {
 TEST(HilCli, ASessionWhoseTestbedFellSilentEndsAndTheNextRunArms) {
   Board board("controller_on_board", {"--session-timeout", "0.3"});
   ASSERT_GT(board.port(), 0);
-  hil::UdpSocket first(hil::Endpoint{0x7F000001u, 0});
-  const hil::Datagram arm = hil::encode(1, 0.0, hil::ArmMessage{5, 0.05});
-  ASSERT_TRUE(first.send_to(board.endpoint(), arm.data(), arm.size));
+  Intruder first;  // a testbed of its own, on an open board: it arms
+  const auto answer = first.try_to_arm(board.endpoint());
+  ASSERT_TRUE(answer && answer->header.type == hil::MessageType::kAck) << board.process().output();
   ASSERT_NE(board.process().wait_for_line("armed", milliseconds(5000)), "");
   // `first` says nothing more. The next run resends its ARM every 100 ms for up to 2 s.
   const fs::path out = fresh_dir("after_silence");

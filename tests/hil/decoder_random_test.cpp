@@ -17,13 +17,13 @@ void check_properties(const std::uint8_t* data, std::size_t size) {
   (void)describe(d);
   if (!d.ok()) return;
   const Datagram again = encode(d.message.header.sequence, d.message.header.sender_time_s,
-                                d.message.payload);
+                                d.message.payload, d.tag);
   ASSERT_EQ(again.size, size);
   ASSERT_TRUE(std::equal(again.data(), again.data() + size, data));
 }
 
 Datagram valid(std::mt19937_64& rng) {
-  const auto pick = rng() % 7;
+  const auto pick = rng() % 10;
   const auto real = [&] { return static_cast<double>(static_cast<std::int64_t>(rng() % 2000001) - 1000000) / 1000.0; };
   const auto seq = static_cast<std::uint32_t>(rng());
   switch (pick) {
@@ -33,7 +33,10 @@ Datagram valid(std::mt19937_64& rng) {
     case 3: return encode(seq, real(), HeartbeatMessage{ArmState::kArmed, 0});
     case 4: return encode(seq, real(), ArmMessage{seq, 0.05});
     case 5: return encode(seq, real(), DisarmMessage{seq, 0});
-    default: return encode(seq, real(), AckMessage{MessageType::kArm, seq, seq, AckResult::kAccepted});
+    case 6: return encode(seq, real(), HelloMessage{seq, {}});
+    case 7: return encode(seq, real(), ChallengeMessage{seq, kChallengeKeyRequired, {}});
+    case 8: return encode(seq, real(), BusyMessage{seq, 0x7F000001u, 47810});
+    default: return encode(seq, real(), AckMessage{MessageType::kArm, seq, seq, AckResult::kAccepted, seq});
   }
 }
 
@@ -52,7 +55,7 @@ TEST(HilDecoderRandom, SurvivesTwoHundredThousandRandomDatagrams) {
     for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
     // Half of them get a valid magic and version, so the deeper checks are exercised too.
     if (n >= 8 && (i & 1)) {
-      const std::uint8_t head[] = {0x54, 0x42, 0x48, 0x4C, 0x00, 0x01};
+      const std::uint8_t head[] = {0x54, 0x42, 0x48, 0x4C, 0x00, 0x02};
       std::copy(std::begin(head), std::end(head), buf.begin());
       if (i & 2) fix_crc(buf);
     }

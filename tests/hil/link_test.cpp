@@ -50,7 +50,7 @@ TEST(HilLink, DropsAndCountsPacketsFromAnotherPeer) {
 TEST(HilLink, AStrangersDatagramOfAnotherVersionIsWrongPeerNotAVersionMismatch) {
   auto link = armed_link();
   Datagram d = encode(1, 0.0, HeartbeatMessage{});
-  d.bytes[5] = 2;  // version 2
+  d.bytes[5] = 3;  // version 3
   const Endpoint stranger{0x7F000001u, 47811};
   EXPECT_EQ(link.on_datagram(stranger, decode(d.data(), d.size), 0.01), V::kWrongPeer);
   EXPECT_EQ(link.stats().version_mismatch, 0u);

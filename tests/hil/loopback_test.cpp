@@ -328,9 +328,10 @@ TEST(HilLoopback, ARefusesABoardOfAnotherProtocolVersion) {
     const auto r = fake.receive_until(buf.data(), buf.size(),
                                       UdpSocket::Clock::now() + std::chrono::seconds(2));
     if (r.status != UdpSocket::Status::kDatagram) return;
-    // A well-formed ACK, except that it speaks version 2.
+    // A well-formed answer, except that it speaks version 1 (a board that predates session keys
+    // answering the HELLO).
     Datagram d = encode(1, 0.0, AckMessage{MessageType::kArm, 1, 1, AckResult::kAccepted});
-    d.bytes[5] = 2;
+    d.bytes[5] = 1;
     const std::uint32_t crc = crc32_of(d.data(), d.size - 4);
     for (std::size_t i = 0; i < 4; ++i) d.bytes[d.size - 4 + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
     fake.send_to(r.from, d.data(), d.size);
@@ -339,7 +340,7 @@ TEST(HilLoopback, ARefusesABoardOfAnotherProtocolVersion) {
   const auto armed = bridge.arm();
   board.join();
   EXPECT_FALSE(armed.ok);
-  EXPECT_NE(armed.message.find("protocol version 2"), std::string::npos) << armed.message;
+  EXPECT_NE(armed.message.find("protocol version 1"), std::string::npos) << armed.message;
   EXPECT_EQ(bridge.stats().version_mismatch, 1u);
   EXPECT_TRUE(bridge.safe_stop());
 }

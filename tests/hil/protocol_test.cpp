@@ -32,19 +32,32 @@ Payload sample(MessageType type) {
       m.right_counts = 2147483647;
       m.speeds = {4.9, 5.1};
       m.odometry = {0.1, 0.2, 0.3};
+      m.received = 4000000000u;
       return m;
     }
     case MessageType::kHeartbeat: return HeartbeatMessage{ArmState::kFaulted, 1};
     case MessageType::kArm: return ArmMessage{77, 0.05};
     case MessageType::kDisarm: return DisarmMessage{78, 1};
-    case MessageType::kAck: return AckMessage{MessageType::kDisarm, 1234, 78, AckResult::kAccepted};
+    case MessageType::kAck: return AckMessage{MessageType::kDisarm, 1234, 78, AckResult::kAccepted, 501};
+    case MessageType::kHello: {
+      HelloMessage m{79, {}};
+      for (std::size_t i = 0; i < m.nonce.size(); ++i) m.nonce[i] = static_cast<std::uint8_t>(0xA0 + i);
+      return m;
+    }
+    case MessageType::kChallenge: {
+      ChallengeMessage m{79, kChallengeKeyRequired, {}};
+      for (std::size_t i = 0; i < m.nonce.size(); ++i) m.nonce[i] = static_cast<std::uint8_t>(0xB0 + i);
+      return m;
+    }
+    case MessageType::kBusy: return BusyMessage{79, 0x7F000001u, 40123};
   }
   return HeartbeatMessage{};
 }
 
 const std::vector<MessageType> kAllTypes = {
     MessageType::kState, MessageType::kWheelCommand, MessageType::kEncoder, MessageType::kHeartbeat,
-    MessageType::kArm,   MessageType::kDisarm,       MessageType::kAck};
+    MessageType::kArm,   MessageType::kDisarm,       MessageType::kAck,     MessageType::kHello,
+    MessageType::kChallenge, MessageType::kBusy};
 
 TEST(HilProtocol, EveryMessageRoundTripsBitExactly) {
   for (const MessageType type : kAllTypes) {
@@ -80,33 +93,85 @@ TEST(HilProtocol, StateFieldsComeBackInTheirPlaces) {
 }
 
 TEST(HilProtocol, SizesMatchTheDocumentedLayouts) {
-  // docs/hil-protocol.md: 20-byte header + payload + 4-byte CRC.
-  EXPECT_EQ(datagram_size(MessageType::kState), 20u + 88u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kWheelCommand), 20u + 24u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kEncoder), 20u + 56u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kHeartbeat), 20u + 8u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kArm), 20u + 12u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kDisarm), 20u + 8u + 4u);
-  EXPECT_EQ(datagram_size(MessageType::kAck), 20u + 16u + 4u);
+  // docs/hil-protocol.md: 20-byte header + payload + 16-byte tag + 4-byte CRC.
+  EXPECT_EQ(datagram_size(MessageType::kState), 20u + 88u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kWheelCommand), 20u + 28u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kEncoder), 20u + 60u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kHeartbeat), 20u + 8u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kArm), 20u + 12u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kDisarm), 20u + 8u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kAck), 20u + 20u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kHello), 20u + 20u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kChallenge), 20u + 24u + 20u);
+  EXPECT_EQ(datagram_size(MessageType::kBusy), 20u + 12u + 20u);
+  EXPECT_EQ(kMaxDatagramSize, datagram_size(MessageType::kState));
+}
+
+// The docs' worked example: shared key 00 01 .. 1F, testbed nonce A0 .. AF, board nonce B0 .. BF.
+SessionKey example_session_key() {
+  SharedKey key;
+  for (int i = 0; i < 32; ++i) key.bytes.push_back(static_cast<std::uint8_t>(i));
+  Nonce testbed{}, board{};
+  for (std::size_t i = 0; i < kNonceSize; ++i) {
+    testbed[i] = static_cast<std::uint8_t>(0xA0 + i);
+    board[i] = static_cast<std::uint8_t>(0xB0 + i);
+  }
+  return derive_session_key(key, testbed, board);
 }
 
 TEST(HilProtocol, WheelCommandBytesAreBigEndianAsWrittenByHand) {
-  const Datagram d = encode(0x01020304u, 0.5, WheelCommandMessage{7, CommandKind::kMotorInputs, 1.0, -2.5});
-  // Written out by hand from IEEE 754 and the layout table; the CRC was computed independently
-  // (Python: zlib.crc32 of bytes 0..43 = 0x25F01698).
+  const SessionKey key = example_session_key();
+  WheelCommandMessage c{7, CommandKind::kMotorInputs, 1.0, -2.5};
+  c.received = 3;
+  const Datagram d = encode(0x01020304u, 0.5, c, &key);
+  // Written out by hand from IEEE 754 and the layout table; the session key, tag and CRC were
+  // computed independently (Python's hmac, hashlib and zlib: session key
+  // HMAC-SHA256(key, b"TBHL session v2" + testbed nonce + board nonce) = c1 77 04 03 ..., tag
+  // the first 16 bytes of HMAC-SHA256(session key, bytes 0..47), CRC zlib.crc32 of bytes 0..63).
   const std::vector<std::uint8_t> expected = {
       0x54, 0x42, 0x48, 0x4C,                          // magic "TBHL"
-      0x00, 0x01,                                      // version 1
+      0x00, 0x02,                                      // version 2
       0x00, 0x02,                                      // type 2 = WHEEL_COMMAND
       0x01, 0x02, 0x03, 0x04,                          // sequence
       0x3F, 0xE0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // sender time 0.5 s
       0x00, 0x00, 0x00, 0x07,                          // ack_sequence 7
       0x00, 0x00, 0x00, 0x01,                          // kind 1 = motor inputs
+      0x00, 0x00, 0x00, 0x03,                          // received 3
       0x3F, 0xF0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // left 1.0
       0xC0, 0x04, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,  // right -2.5
-      0x25, 0xF0, 0x16, 0x98,                          // CRC-32, big-endian
+      0xE2, 0x42, 0x74, 0x38, 0xA9, 0xEF, 0x50, 0xE8,  // tag, HMAC-SHA256 truncated
+      0x9B, 0x24, 0x29, 0xC3, 0xC5, 0x7A, 0x85, 0x78,
+      0x81, 0x37, 0xE1, 0x87,                          // CRC-32, big-endian
   };
   EXPECT_EQ(std::vector<std::uint8_t>(d.data(), d.data() + d.size), expected);
+  EXPECT_TRUE(verify_datagram_tag(key, d.data(), d.size));
+}
+
+TEST(HilProtocol, ADatagramTaggedWithAnotherSessionsKeyFailsVerification) {
+  const SessionKey key = example_session_key();
+  SessionKey other = key;
+  other.bytes[0] ^= 1;
+  const Datagram d = encode(9, 0.0, sample(MessageType::kDisarm), &key);
+  EXPECT_TRUE(decode(d.data(), d.size).ok());  // well formed: the CRC does not know the key
+  EXPECT_FALSE(verify_datagram_tag(other, d.data(), d.size));
+  const Datagram untagged = encode(9, 0.0, sample(MessageType::kDisarm));
+  EXPECT_FALSE(verify_datagram_tag(key, untagged.data(), untagged.size));
+}
+
+TEST(HilProtocol, AKeyFileWithAShortKeyOrAStrayCharacterIsRefusedNamingTheLine) {
+  EXPECT_EQ(parse_key_text("# board 3\n" + std::string(64, 'a') + "\n", "k").bytes.size(), 32u);
+  try {
+    parse_key_text("# comment\n0123456789abcdef\n", "board.key");
+    ADD_FAILURE() << "a 16-digit key was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "board.key:2: expected 32 to 128 hex digits (an even number: a 16- to 64-byte key), got 16");
+  }
+  try {
+    parse_key_text(std::string(31, 'a') + "g\n", "board.key");
+    ADD_FAILURE() << "a non-hex digit was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "board.key:1: expected hex digits, got 'g' at column 32");
+  }
 }
 
 TEST(HilProtocol, Crc32IsTheStandardIeeeCrc) {
@@ -129,12 +194,12 @@ TEST(HilProtocol, RejectsADatagramWithAWrongCrc) {
 
 TEST(HilProtocol, RefusesAPeerOfAnotherVersionWithAClearMessage) {
   Datagram d = encode(1, 0.0, sample(MessageType::kHeartbeat));
-  d.bytes[5] = 2;  // version 2
+  d.bytes[5] = 1;  // version 1: a peer that predates session keys
   d = with_crc_fixed(d);
   const Decoded r = decode(d.data(), d.size);
   EXPECT_EQ(r.status, DecodeStatus::kBadVersion);
-  EXPECT_EQ(r.peer_version, 2);
-  EXPECT_NE(describe(r).find("protocol version 2"), std::string::npos) << describe(r);
+  EXPECT_EQ(r.peer_version, 1);
+  EXPECT_EQ(describe(r), "bad version: the peer speaks trackbench HIL protocol version 1, this build speaks version 2: refused");
   EXPECT_NE(describe(r).find("refused"), std::string::npos);
 }
 
