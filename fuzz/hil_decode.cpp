@@ -18,7 +18,7 @@ void check(const std::uint8_t* data, std::size_t size) {
   (void)describe(d);
   if (d.ok()) {
     const Datagram again = encode(d.message.header.sequence, d.message.header.sender_time_s,
-                                  d.message.payload);
+                                  d.message.payload, d.tag);
     if (again.size != size || std::memcmp(again.data(), data, size) != 0) {
       std::fprintf(stderr, "fuzz: an accepted datagram of %zu bytes does not re-encode to itself\n", size);
       std::abort();
