@@ -570,6 +570,36 @@ TEST(HilCli, AForgedDatagramWithASequenceJumpIsCountedAndDoesNotPoisonTheSequenc
   EXPECT_EQ(json_number(json, "hil_faults"), 0.0);
 }
 
+// Issue 19, item 1. With a key, a datagram that claims to be the board's (its address and port,
+// forged through a raw socket) but carries no valid session tag is counted unauthenticated and
+// dropped: the run completes, its sequence untouched. Without the key the testbed could not
+// tell it from the board's.
+TEST(HilCli, AForgedDatagramWithoutTheSessionTagIsCountedUnauthenticated) {
+  const fs::path out = fresh_dir("forged_tag");
+  const std::string key = write_key_file(out.parent_path() / "forged_tag_key", kKeyHex);
+  Board board("plant_on_board", {"--key-file", key});
+  ASSERT_GT(board.port(), 0) << board.process().output();
+  const int testbed_port = free_udp_port();
+  const hil::Endpoint testbed{0x7F000001u, static_cast<std::uint16_t>(testbed_port)};
+  auto p = start_run(kPlantOnBoard, out, board.port(), 1.0,
+                     {"hil.bind_port=" + std::to_string(testbed_port), kTolerant, "hil.key_file=" + key});
+  ASSERT_NE(board.process().wait_for_line("running", milliseconds(10000)), "") << board.process().output();
+  // 10 rad/s as if read from the encoders, numbered a little ahead of the board's datagrams.
+  hil::EncoderMessage fake;
+  fake.speeds = {10.0, 10.0};
+  fake.odometry = {5.0, 5.0, 0.0};
+  const bool forged = send_forged(board.endpoint(), testbed, hil::encode(100, 0.0, fake));
+  const int why = errno;
+  const int code = p->wait(milliseconds(30000));
+  if (!forged) GTEST_SKIP() << "no raw socket (needs CAP_NET_RAW): " << std::strerror(why);
+  ASSERT_EQ(code, 0) << p->output();
+  const std::string json = read_text(out / "metrics.json");
+  EXPECT_EQ(json_number(json, "hil_packets_unauthenticated"), 1.0);
+  EXPECT_EQ(json_number(json, "hil_packets_reordered"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_packets_duplicated"), 0.0);
+  EXPECT_EQ(json_number(json, "hil_faults"), 0.0);
+}
+
 // Issue 13, item 2. The emulator flips 1-3 bits in 20 % of its datagrams and loses none. Each
 // corrupted one arrived (it fails the CRC) and is counted malformed; none is lost, so the loss
 // share is 0 % (it used to be about 20 %: the gap a corrupted datagram leaves was counted lost).

@@ -37,6 +37,20 @@ TEST(HilLink, AcceptsNewerPacketsFromThePeer) {
   EXPECT_EQ(link.last_feed_s(), 0.02);
 }
 
+// Issue 19: a datagram from the peer's address and port whose session tag is wrong (a forged
+// source) is counted and dropped before its sequence number is looked at: a forged number far
+// ahead cannot make the real board's next datagram late, nor feed the watchdog.
+TEST(HilLink, AnUnauthenticatedDatagramIsCountedAndDoesNotMoveTheWindowOrFeedTheWatchdog) {
+  auto link = armed_link();
+  EXPECT_EQ(link.on_datagram(kBoard, command(1), 0.01), V::kAccepted);
+  EXPECT_EQ(link.on_datagram(kBoard, command(1000), 0.02, false), V::kUnauthenticated);
+  EXPECT_EQ(link.stats().unauthenticated, 1u);
+  EXPECT_EQ(link.last_feed_s(), 0.01);
+  EXPECT_EQ(link.on_datagram(kBoard, command(2), 0.03), V::kAccepted);  // not "late"
+  EXPECT_EQ(link.stats().lost, 0u);
+  EXPECT_EQ(link.stats().reordered, 0u);
+}
+
 TEST(HilLink, DropsAndCountsPacketsFromAnotherPeer) {
   auto link = armed_link();
   const Endpoint stranger{0x7F000001u, 47811};
