@@ -92,7 +92,7 @@ class Board:
         if mtype == ARM:  # (token, watchdog_timeout): starts a session, or restarts ours
             if self.peer is None and sender[0] != self.args.peer:
                 return False  # only the allowed testbed address may start a session
-            if self.challenged != sender:  # an ARM needs a HELLO first: result 2
+            if self.challenged != sender and self.peer != sender:  # a HELLO first (or a resent ARM): else result 2
                 self.send_to(sender, ACK, ">IIIII", ARM, seq, body[0], 2, 0)
                 return False
             self.challenged = None
