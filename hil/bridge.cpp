@@ -82,14 +82,14 @@ std::vector<ParamSpec> hil_param_specs() {
                         "plant_on_board: send the wheel loops' motor inputs u (motor_inputs), or "
                         "the desired wheel speeds for the board's own wheel loops (wheel_speeds).")
           .one_of({"motor_inputs", "wheel_speeds"}),
-      ParamSpec::string("key_file", std::string(""),
+      ParamSpec::string("key_file", std::string("none"),
                         "File holding the session key shared with the board: one line of 32 to "
                         "128 hex digits, readable by its owner only (chmod 600). With it only a "
                         "board holding the same key is armed, every datagram of the session is "
                         "authenticated, and another process can neither take the board nor drive "
-                        "the wheels. Empty: an unauthenticated session (a board with a key refuses "
+                        "the wheels. none: an unauthenticated session (a board with a key refuses "
                         "it; a board without one can be taken by any local process). Relative "
-                        "paths are from the working directory.")
+                        "paths are from the working directory (a file named none: ./none).")
   };
 }
 
@@ -105,7 +105,7 @@ ParamSetCheck hil_param_check() {
       return "reply_timeout_s: must be shorter than timeout_s (" +
              seconds_text(p.number("timeout_s")) + "), got " +
              seconds_text(p.number("reply_timeout_s"));
-    if (!p.string("key_file").empty()) {
+    if (p.string("key_file") != "none") {
       try {
         load_key_file(p.string("key_file"));
       } catch (const std::exception& e) {
@@ -130,8 +130,10 @@ BridgeConfig bridge_config(const ParamSet& p, double period_s) {
   c.arm_timeout_s = p.number("arm_timeout_s");
   c.plant_command = p.string("plant_command") == "wheel_speeds" ? CommandKind::kWheelSpeeds
                                                                 : CommandKind::kMotorInputs;
-  c.key_file = p.string("key_file");
-  if (!c.key_file.empty()) c.key = load_key_file(c.key_file);
+  if (p.string("key_file") != "none") {
+    c.key_file = p.string("key_file");
+    c.key = load_key_file(c.key_file);
+  }
   return c;
 }
 

@@ -44,7 +44,7 @@ struct BridgeConfig {
   double arm_timeout_s = 1.0;     // how long arm() waits for the board's ACK
   CommandKind plant_command = CommandKind::kMotorInputs;  // what plant_on_board sends
   bool log_missed_deadlines = true;  // a line on stderr per missed deadline (off: --quiet)
-  // The key shared with the board (hil.key_file); empty: an unauthenticated session, which a
+  // The key shared with the board (hil.key_file, "none": empty here); empty: an unauthenticated session, which a
   // board with a key refuses (docs/hil-protocol.md, "Sessions and keys").
   std::string key_file;
   std::optional<SharedKey> key;

@@ -35,7 +35,7 @@ std::string HilLink::open() {
 std::string HilLink::arm() {
   if (!bridge_) return "";
   if (!quiet_ && !bridge_->config().key)
-    std::cerr << "hil: warning: hil.key_file is not set: the session is not authenticated, and a board "
+    std::cerr << "hil: warning: hil.key_file is none: the session is not authenticated, and a board "
                  "without a key can be taken over by any process that reaches its port\n";
   if (const auto armed = bridge_->arm(); !armed.ok) return armed.message;
   if (remote_plant_) {
