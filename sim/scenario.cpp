@@ -733,11 +733,16 @@ ComparePlan load_compare(const std::string& path, const std::vector<Override>& o
   // with the same run loaded as the file has it.
   if (!plan.paper_reference.empty() && !overrides.empty()) {
     const ScenarioFile as_written = read_scenario_file(path, {});
-    for (std::size_t i = 0; i < n_runs; ++i)
-      if (plan.paper_reference.count(plan.runs[i].name))
-        if (auto d = setup_differences(plan.runs[i].resolved_yaml, load_run(as_written, i, {}, nullptr).resolved_yaml);
-            !d.empty())
-          plan.paper_setup_differences[plan.runs[i].name] = std::move(d);
+    for (std::size_t i = 0; i < n_runs; ++i) {
+      if (!plan.paper_reference.count(plan.runs[i].name)) continue;
+      std::vector<std::string> d;
+      try {
+        d = setup_differences(plan.runs[i].resolved_yaml, load_run(as_written, i, {}, nullptr).resolved_yaml);
+      } catch (const ConfigError& e) {
+        d = {std::string("the file does not load without the overrides (") + e.what() + ")"};
+      }
+      if (!d.empty()) plan.paper_setup_differences[plan.runs[i].name] = std::move(d);
+    }
   }
   return plan;
 }
