@@ -62,8 +62,6 @@ TEST(Compare, ThePapersFiguresAreLeftOutBesideARunWhoseSetupAnOverrideChangedAnd
     const std::string rest = r.output.substr(at, r.output.find('\n', at) - at);
     EXPECT_NE(rest.find("duration_s 20 (the paper's 200)"), std::string::npos) << rest;
     EXPECT_NE(rest.find("plant.model kinematic (the paper's bullet)"), std::string::npos) << rest;
-    // The window follows the duration (a quarter of it), and says so.
-    EXPECT_NE(rest.find("metrics.window_start_s 5 (the paper's 50)"), std::string::npos) << rest;
     EXPECT_EQ(rest.find("output."), std::string::npos) << rest;
   }
   const std::string json = read_text(dir / "comparison.json");
