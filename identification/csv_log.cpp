@@ -27,7 +27,7 @@ std::vector<std::string> split_fields(const std::string& line) {
 
 }  // namespace
 
-CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& names) {
+CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& names, std::size_t max_rows) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot be read");
   std::string line;
@@ -59,6 +59,8 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line == "\r" || line[0] == '#') continue;
+    if (out.rows() == max_rows)
+      throw std::invalid_argument(path + ": too long: more than " + std::to_string(max_rows) + " data rows");
     const std::vector<std::string> fields = split_fields(line);
     if (fields.size() != header.size())
       throw std::invalid_argument(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(header.size()) +

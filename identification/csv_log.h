@@ -18,6 +18,8 @@ struct CsvColumns {
 //   "FILE:LINE: x: not a finite number ('nan')"  (an empty cell counts as missing)
 //   "FILE:LINE: expected 23 fields like the header, got 12"
 //   "FILE: no header line" / "FILE: cannot be read"
-CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& names);
+//   "FILE: too long: more than MAX data rows"  (reading stops there; the caller says why)
+CsvColumns read_csv_columns(const std::string& path, const std::vector<std::string>& names,
+                            std::size_t max_rows = static_cast<std::size_t>(-1));
 
 }  // namespace trackbench::ident

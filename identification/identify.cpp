@@ -143,39 +143,50 @@ double second_order_cost(const Eigen::Vector3d& p, const std::vector<Channel>& c
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
 }
 
-// Levenberg-Marquardt on (wn, zeta, dc_gain) with central-difference sensitivities.
+// The output sensitivities to (wn, zeta, dc_gain) by central differences, stacked over the
+// estimation part of every channel, and the output errors.
+void second_order_jacobian(const Eigen::Vector3d& p, const std::vector<Channel>& chans,
+                           const std::vector<std::size_t>& n_est, int delay, double Ts, Eigen::MatrixXd& J,
+                           Eigen::VectorXd& e) {
+  std::size_t rows = 0;
+  for (auto n : n_est) rows += n;
+  J.resize(static_cast<Eigen::Index>(rows), 3);
+  e.resize(static_cast<Eigen::Index>(rows));
+  const auto outputs = [&](const Eigen::Vector3d& q) {
+    const MotorModelParams m = held_second_order(q, Ts);
+    std::vector<double> all;
+    for (size_t c = 0; c < chans.size(); ++c) {
+      const std::vector<double> y = simulate_state_space(m, chans[c].u, delay, n_est[c]);
+      all.insert(all.end(), y.begin(), y.end());
+    }
+    return all;
+  };
+  const std::vector<double> y0 = outputs(p);
+  Eigen::Index r = 0;
+  for (size_t c = 0; c < chans.size(); ++c)
+    for (std::size_t k = 0; k < n_est[c]; ++k, ++r) e(r) = chans[c].y[k] - y0[static_cast<size_t>(r)];
+  for (int j = 0; j < 3; ++j) {
+    const double h = 1e-6 * std::max(std::abs(p(j)), 1e-3);
+    Eigen::Vector3d up = p, down = p;
+    up(j) += h;
+    down(j) -= h;
+    const std::vector<double> yu = outputs(up), yd = outputs(down);
+    for (Eigen::Index i = 0; i < J.rows(); ++i)
+      J(i, j) = (yu[static_cast<size_t>(i)] - yd[static_cast<size_t>(i)]) / (2.0 * h);
+  }
+}
+
+// Levenberg-Marquardt on (wn, zeta, dc_gain) with central-difference sensitivities; `jtj` is J'J
+// at the returned optimum (for the parameters' covariance).
 Eigen::Vector3d fit_second_order(Eigen::Vector3d p, const std::vector<Channel>& chans,
                                  const std::vector<std::size_t>& n_est, int delay, double Ts, int max_iterations,
-                                 int& iterations, double& cost) {
+                                 int& iterations, double& cost, Eigen::Matrix3d& jtj) {
   cost = second_order_cost(p, chans, n_est, delay, Ts);
   double lambda = 1e-3;
+  Eigen::MatrixXd J;
+  Eigen::VectorXd e;
   for (iterations = 0; iterations < max_iterations; ++iterations) {
-    std::size_t rows = 0;
-    for (auto n : n_est) rows += n;
-    Eigen::MatrixXd J(static_cast<Eigen::Index>(rows), 3);
-    Eigen::VectorXd e(static_cast<Eigen::Index>(rows));
-    const auto outputs = [&](const Eigen::Vector3d& q) {
-      const MotorModelParams m = held_second_order(q, Ts);
-      std::vector<double> all;
-      for (size_t c = 0; c < chans.size(); ++c) {
-        const std::vector<double> y = simulate_state_space(m, chans[c].u, delay, n_est[c]);
-        all.insert(all.end(), y.begin(), y.end());
-      }
-      return all;
-    };
-    const std::vector<double> y0 = outputs(p);
-    Eigen::Index r = 0;
-    for (size_t c = 0; c < chans.size(); ++c)
-      for (std::size_t k = 0; k < n_est[c]; ++k, ++r) e(r) = chans[c].y[k] - y0[static_cast<size_t>(r)];
-    for (int j = 0; j < 3; ++j) {
-      const double h = 1e-6 * std::max(std::abs(p(j)), 1e-3);
-      Eigen::Vector3d up = p, down = p;
-      up(j) += h;
-      down(j) -= h;
-      const std::vector<double> yu = outputs(up), yd = outputs(down);
-      for (Eigen::Index i = 0; i < J.rows(); ++i)
-        J(i, j) = (yu[static_cast<size_t>(i)] - yd[static_cast<size_t>(i)]) / (2.0 * h);
-    }
+    second_order_jacobian(p, chans, n_est, delay, Ts, J, e);
     const Eigen::Matrix3d JtJ = J.transpose() * J;
     const Eigen::Vector3d Jte = J.transpose() * e;
     bool improved = false, done = false;
@@ -197,7 +208,143 @@ Eigen::Vector3d fit_second_order(Eigen::Vector3d p, const std::vector<Channel>& 
     }
     if (!improved || done) break;
   }
+  second_order_jacobian(p, chans, n_est, delay, Ts, J, e);
+  jtj = J.transpose() * J;
   return p;
+}
+
+// Stages 1 and 2 for one (order, delay): the least-squares start, then the output-error fit.
+struct FreeFit {
+  TransferModel arx, oe;
+  double cost_arx = 0.0, cost_oe = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  Eigen::MatrixXd jtj;  // J'J of the output error at the optimum
+};
+FreeFit fit_free(const ArxSolution& start, const std::vector<Channel>& chans, const std::vector<std::size_t>& n_est,
+                 int max_iterations) {
+  FreeFit f;
+  const int n = start.model.order;
+  f.arx = start.model;
+  f.cost_arx = oe_cost(f.arx, chans, n_est);
+  // Levenberg-Marquardt on the output error (Marquardt's scaling by diag(J'J)).
+  TransferModel m = f.arx;
+  double cost = f.cost_arx;
+  if (!stable(m)) {
+    // An unstable least-squares start cannot be simulated; shrink its poles into the unit circle.
+    for (int i = 0; i < n; ++i) m.a[static_cast<size_t>(i)] *= std::pow(0.95, i + 1);
+    cost = oe_cost(m, chans, n_est);
+  }
+  double lambda = 1e-3;
+  std::vector<double> yhat;
+  const auto gradient = [&](const TransferModel& at, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jte) {
+    JtJ = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    Jte = Eigen::VectorXd::Zero(2 * n);
+    for (size_t c = 0; c < chans.size(); ++c) {
+      Eigen::MatrixXd psi;
+      simulate_with_gradient(at, chans[c].u, n_est[c], yhat, &psi);
+      Eigen::VectorXd e(static_cast<Eigen::Index>(n_est[c]));
+      for (std::size_t k = 0; k < n_est[c]; ++k) e(static_cast<Eigen::Index>(k)) = chans[c].y[k] - yhat[k];
+      JtJ += psi.transpose() * psi;
+      Jte += psi.transpose() * e;
+    }
+  };
+  Eigen::MatrixXd JtJ;
+  Eigen::VectorXd Jte;
+  for (f.iterations = 0; f.iterations < max_iterations; ++f.iterations) {
+    gradient(m, JtJ, Jte);
+    bool improved = false;
+    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
+      Eigen::MatrixXd Aug = JtJ;
+      Aug.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
+      const Eigen::VectorXd step = Aug.ldlt().solve(Jte);
+      const TransferModel trial = from_theta(theta_of(m) + step, n, m.delay);
+      const double trial_cost = stable(trial) ? oe_cost(trial, chans, n_est) : std::numeric_limits<double>::infinity();
+      if (trial_cost < cost) {
+        const double relative = (cost - trial_cost) / std::max(cost, 1e-300);
+        m = trial;
+        cost = trial_cost;
+        lambda = std::max(lambda / 10.0, 1e-12);
+        improved = true;
+        if (relative < 1e-12 || step.norm() <= 1e-12 * (1.0 + theta_of(m).norm())) f.converged = true;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) f.converged = true;  // no step lowers the cost: a minimum (to round-off)
+    if (f.converged) break;
+  }
+  gradient(m, JtJ, Jte);
+  f.jtj = JtJ;
+  f.oe = m;
+  f.cost_oe = cost;
+  return f;
+}
+
+// The squared output error over the validation part of every channel, the model simulated from
+// the input alone over the whole record.
+double validation_cost(const TransferModel& m, const std::vector<Channel>& chans,
+                       const std::vector<std::size_t>& n_est) {
+  double v = 0.0;
+  for (size_t c = 0; c < chans.size(); ++c) {
+    const std::vector<double> yhat = simulate(m, chans[c].u);
+    for (std::size_t k = n_est[c]; k < yhat.size(); ++k) v += (chans[c].y[k] - yhat[k]) * (chans[c].y[k] - yhat[k]);
+  }
+  return std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
+}
+
+// Standard errors sigma (diag (J'J)^-1)^(1/2), sigma^2 = cost / (N - k); a direction J'J does not
+// see (singular) has an infinite standard error.
+std::vector<double> standard_errors(const Eigen::MatrixXd& jtj, double cost, std::size_t samples) {
+  const auto k = static_cast<std::size_t>(jtj.rows());
+  const double sigma2 = cost / static_cast<double>(samples > k ? samples - k : 1);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(jtj);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const double floor = 1e-14 * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
+  std::vector<double> se(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    double var = 0.0;
+    for (Eigen::Index j = 0; j < ev.size(); ++j) {
+      const double vij = es.eigenvectors()(static_cast<Eigen::Index>(i), j);
+      if (ev(j) <= floor) {
+        if (std::abs(vij) > 1e-9) var = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      var += vij * vij / ev(j);
+    }
+    se[i] = std::sqrt(sigma2 * var);
+  }
+  return se;
+}
+
+std::string pole_text(std::complex<double> z) {
+  if (std::abs(z.imag()) <= 1e-12 * std::max(1.0, std::abs(z))) return num(z.real());
+  return num(z.real()) + (z.imag() < 0 ? " - " : " + ") + num(std::abs(z.imag())) + "j";
+}
+
+// Roots of c0 x^m + c1 x^(m-1) + ... + cm (leading zeros dropped).
+Eigen::VectorXcd roots(std::vector<double> c) {
+  while (!c.empty() && c.front() == 0.0) c.erase(c.begin());
+  const int m = static_cast<int>(c.size()) - 1;
+  if (m < 1) return Eigen::VectorXcd(0);
+  Eigen::MatrixXd comp = Eigen::MatrixXd::Zero(m, m);
+  for (int i = 0; i < m; ++i) comp(0, i) = -c[static_cast<size_t>(i + 1)] / c[0];
+  for (int i = 1; i < m; ++i) comp(i, i - 1) = 1.0;
+  return comp.eigenvalues();
+}
+
+// The numerator of C (sI - A)^-1 B, highest power first (Faddeev-LeVerrier:
+// adj(sI - A) = sum_k M_k s^(n-1-k), M_0 = I, M_k = A M_(k-1) + c_k I, c_k = -tr(A M_(k-1)) / k).
+std::vector<double> numerator(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, n);
+  std::vector<double> num_coeffs;
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    num_coeffs.push_back((C * M * B)(0, 0));
+    const double ck = -(A * M).trace() / static_cast<double>(k);
+    M = A * M + ck * Eigen::MatrixXd::Identity(n, n);
+  }
+  return num_coeffs;
 }
 
 }  // namespace
@@ -273,26 +420,75 @@ std::vector<double> step_response(const MotorModelParams& m, std::size_t samples
   return y;
 }
 
+std::string dynamics_text(const MotorModelParams& m) {
+  const MotorResponseSummary s = summarise(m);
+  const auto is_real = [](std::complex<double> p) { return std::abs(p.imag()) <= 1e-9 * std::max(1.0, std::abs(p)); };
+  const auto list = [&](const Eigen::VectorXcd& v, bool continuous) {
+    std::string out;
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      const std::complex<double> p = v(i);
+      if (!is_real(p) && p.imag() < 0.0) continue;  // one of each conjugate pair
+      out += out.empty() ? "" : ", ";
+      if (!continuous)
+        out += is_real(p) ? num(p.real()) : num(p.real()) + " +- " + num(p.imag()) + "j";
+      else if (!is_real(p))
+        out += "wn " + num(std::abs(p)) + " rad/s zeta " + num(-p.real() / std::abs(p));
+      else if (p.real() == 0.0)
+        out += "integrator";
+      else
+        out += "tau " + num(-1.0 / p.real()) + " s";
+    }
+    return out.empty() ? std::string("none") : out;
+  };
+  const auto zeros_of = [](const std::vector<double>& c) {
+    Eigen::VectorXcd z = roots(c);
+    return z;
+  };
+  try {
+    const ContinuousMotorModel c = continuous_equivalent(m);
+    const Eigen::VectorXcd zeros = zeros_of(numerator(c.A, c.B, c.C));
+    std::string z;
+    for (Eigen::Index i = 0; i < zeros.size(); ++i) {
+      if (!is_real(zeros(i)) && zeros(i).imag() < 0.0) continue;
+      z += (z.empty() ? "" : ", ") + std::string(is_real(zeros(i)) ? num(zeros(i).real())
+                                                                   : num(zeros(i).real()) + " +- " +
+                                                                         num(zeros(i).imag()) + "j");
+    }
+    return "poles " + list(s.poles_s, true) + "; zeros (s) " + (z.empty() ? "none" : z) + "; DC gain " +
+           num(s.dc_gain);
+  } catch (const std::invalid_argument&) {
+    const Eigen::VectorXcd zeros = zeros_of(numerator(m.G, m.H, m.C));
+    return "poles (z) " + list(s.poles_z, false) + "; zeros (z) " + list(zeros, false) + "; DC gain " +
+           num(s.dc_gain) + " (discrete only: no continuous-time equivalent)";
+  }
+}
+
 Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o) {
-  if (o.order < 1 || o.order > 3)
+  const bool search_order = o.order == -1;
+  if (!search_order && (o.order < 1 || o.order > 3))
     throw std::invalid_argument("order: expected 1, 2 or 3, got " + std::to_string(o.order));
-  if (o.structure == IdentifyOptions::Structure::kSecondOrder && o.order != 2)
+  if (o.structure == IdentifyOptions::Structure::kSecondOrder && o.order != 2 && !search_order)
     throw std::invalid_argument("order: the second_order structure has order 2, got " + std::to_string(o.order));
   if (o.delay < -1 || o.delay > 50) throw std::invalid_argument("delay: expected 0 to 50 ticks or auto");
   if (!(o.estimation_fraction > 0.0 && o.estimation_fraction < 1.0))
     throw std::invalid_argument("estimation fraction: expected a number in (0, 1), got " + num(o.estimation_fraction));
   if (chans.empty()) throw std::invalid_argument("no channel to identify");
-  const int n = o.order;
-  const std::size_t need = kSamplesPerParameter * static_cast<std::size_t>(2 * n);
+  std::vector<int> orders = {o.order};
+  if (o.structure == IdentifyOptions::Structure::kSecondOrder)
+    orders = {2};
+  else if (search_order)
+    orders = {1, 2, 3};
+  const auto need_for = [](int n) { return kSamplesPerParameter * static_cast<std::size_t>(2 * n); };
   std::vector<std::size_t> n_est;
   for (const auto& c : chans) {
     if (c.u.size() != c.y.size()) throw std::invalid_argument(c.name + ": input and output differ in length");
     const auto est = static_cast<std::size_t>(std::floor(o.estimation_fraction * static_cast<double>(c.u.size())));
+    const std::size_t need = need_for(orders.front());
     if (est < need || c.u.size() - est < need)
       throw std::invalid_argument(c.name + ": too short: " + std::to_string(c.u.size()) + " samples, split " +
                                   std::to_string(est) + " / " + std::to_string(c.u.size() - est) + "; order " +
-                                  std::to_string(n) + " needs at least " + std::to_string(need) + " in each part (" +
-                                  std::to_string(kSamplesPerParameter) + " per parameter)");
+                                  std::to_string(orders.front()) + " needs at least " + std::to_string(need) +
+                                  " in each part (" + std::to_string(kSamplesPerParameter) + " per parameter)");
     // A constant input carries no information about the dynamics.
     const auto [umin, umax] = std::minmax_element(c.u.begin(), c.u.begin() + static_cast<std::ptrdiff_t>(est));
     if (!(*umax - *umin > 1e-9 * std::max(1.0, std::abs(*umax))))
@@ -303,88 +499,116 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
       throw std::invalid_argument(c.name + ": the output is constant (" + num(*ymin) + "): the wheel did not move");
     n_est.push_back(est);
   }
+  std::size_t n_val = 0, n_est_total = 0;
+  double val_square = 0.0, val_spread = 0.0;
+  for (size_t c = 0; c < chans.size(); ++c) {
+    n_est_total += n_est[c];
+    double mean = 0.0;
+    for (std::size_t k = n_est[c]; k < chans[c].y.size(); ++k) mean += chans[c].y[k];
+    mean /= static_cast<double>(chans[c].y.size() - n_est[c]);
+    for (std::size_t k = n_est[c]; k < chans[c].y.size(); ++k) {
+      val_square += chans[c].y[k] * chans[c].y[k];
+      val_spread += (chans[c].y[k] - mean) * (chans[c].y[k] - mean);
+      ++n_val;
+    }
+  }
+  // Errors below 1e-6 of the output's rms are round-off (or the log's text): all equal.
+  const double cost_floor = 1e-12 * val_square;
 
   Identified r;
-  // Stage 1: least squares, at the given delay or the best of 0..kMaxAutoDelay.
-  ArxSolution best;
-  best.residual = std::numeric_limits<double>::infinity();
+  r.order_searched = search_order && o.structure == IdentifyOptions::Structure::kFree;
+  r.delay_searched = o.delay < 0;
   const int d_from = o.delay < 0 ? 0 : o.delay, d_to = o.delay < 0 ? kMaxAutoDelay : o.delay;
-  for (int d = d_from; d <= d_to; ++d) {
-    const ArxSolution s = arx(chans, n_est, n, d);
-    if (s.rank < 2 * n) {
-      if (o.delay >= 0 || d == d_from)
-        throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
-                                    " model (least-squares rank " + std::to_string(s.rank) + " < " +
-                                    std::to_string(2 * n) +
-                                    "): the input is not exciting enough (use prbs or "
-                                    "multisine), or the system is of lower order (noise-free data of an order-" +
-                                    std::to_string(s.rank / 2) + " system): try --order " +
-                                    std::to_string(std::max(1, static_cast<int>(s.rank / 2))));
-      continue;
-    }
-    if (s.residual < best.residual) best = s;
-  }
-  r.arx = best.model;
-  r.cost_arx = oe_cost(r.arx, chans, n_est);
-
-  // Stage 2: Levenberg-Marquardt on the output error (Marquardt's scaling by diag(J'J)).
-  TransferModel m = r.arx;
-  double cost = r.cost_arx;
-  if (!stable(m)) {
-    // An unstable least-squares start cannot be simulated; shrink its poles into the unit circle.
-    for (int i = 0; i < n; ++i) m.a[static_cast<size_t>(i)] *= std::pow(0.95, i + 1);
-    cost = oe_cost(m, chans, n_est);
-  }
-  double lambda = 1e-3;
-  std::vector<double> yhat;
-  for (r.iterations = 0; r.iterations < o.max_iterations; ++r.iterations) {
-    Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-    Eigen::VectorXd Jte = Eigen::VectorXd::Zero(2 * n);
-    for (size_t c = 0; c < chans.size(); ++c) {
-      Eigen::MatrixXd psi;
-      simulate_with_gradient(m, chans[c].u, n_est[c], yhat, &psi);
-      Eigen::VectorXd e(static_cast<Eigen::Index>(n_est[c]));
-      for (std::size_t k = 0; k < n_est[c]; ++k) e(static_cast<Eigen::Index>(k)) = chans[c].y[k] - yhat[k];
-      JtJ += psi.transpose() * psi;
-      Jte += psi.transpose() * e;
-    }
-    bool improved = false;
-    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
-      Eigen::MatrixXd Aug = JtJ;
-      Aug.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-12);
-      const Eigen::VectorXd step = Aug.ldlt().solve(Jte);
-      const TransferModel trial = from_theta(theta_of(m) + step, n, m.delay);
-      const double trial_cost = stable(trial) ? oe_cost(trial, chans, n_est) : std::numeric_limits<double>::infinity();
-      if (trial_cost < cost) {
-        const double relative = (cost - trial_cost) / std::max(cost, 1e-300);
-        m = trial;
-        cost = trial_cost;
-        lambda = std::max(lambda / 10.0, 1e-12);
-        improved = true;
-        if (relative < 1e-12 || step.norm() <= 1e-12 * (1.0 + theta_of(m).norm())) r.converged = true;
-      } else {
-        lambda *= 10.0;
+  FreeFit best;
+  const Candidate* chosen = nullptr;
+  std::size_t chosen_index = 0;
+  ArxSolution first_refused;
+  bool any_refused = false;
+  for (int n : orders) {
+    for (int d = d_from; d <= d_to; ++d) {
+      Candidate c;
+      c.order = n;
+      c.delay = d;
+      bool short_record = false;
+      for (size_t i = 0; i < chans.size(); ++i)
+        short_record = short_record || n_est[i] < need_for(n) || chans[i].u.size() - n_est[i] < need_for(n);
+      if (short_record) {
+        c.status = Candidate::Status::kTooShort;
+        r.candidates.push_back(c);
+        continue;
       }
+      const ArxSolution s = arx(chans, n_est, n, d);
+      c.rank = static_cast<long>(s.rank);
+      if (s.rank < 2 * n) {
+        c.status = Candidate::Status::kRankDeficient;
+        if (!any_refused) first_refused = s;
+        any_refused = true;
+        r.candidates.push_back(c);
+        continue;
+      }
+      FreeFit f = fit_free(s, chans, n_est, o.max_iterations);
+      c.validation_cost = validation_cost(f.oe, chans, n_est);
+      const double v = std::max(c.validation_cost, cost_floor);
+      c.criterion = static_cast<double>(n_val) * std::log(v / static_cast<double>(n_val)) +
+                    2.0 * n * std::log(static_cast<double>(n_val));
+      c.fit_validation_pct = 100.0 * (1.0 - std::sqrt(c.validation_cost) / std::sqrt(val_spread));
+      r.candidates.push_back(c);
+      // Ties (to 1e-9 of the criterion) go to the earlier candidate: fewer parameters, then less delay.
+      if (!chosen || c.criterion < chosen->criterion - 1e-9 * std::abs(chosen->criterion)) {
+        best = std::move(f);
+        chosen_index = r.candidates.size() - 1;
+        chosen = &r.candidates.back();
+      }
+      chosen = &r.candidates[chosen_index];  // the vector may have moved
     }
-    if (!improved) r.converged = true;  // no step lowers the cost: a minimum (to round-off)
-    if (r.converged) break;
   }
-  r.oe = m;
-  r.cost_oe = cost;
+  if (!chosen) {
+    const int n = orders.front();
+    const Eigen::Index rank = first_refused.rank;
+    throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
+                                " model (least-squares rank " + std::to_string(rank) + " < " +
+                                std::to_string(2 * n) +
+                                "): the input is not exciting enough (use prbs or "
+                                "multisine), or the system is of lower order (noise-free data of an order-" +
+                                std::to_string(rank / 2) + " system): try --order " +
+                                std::to_string(std::max(1, static_cast<int>(rank / 2))));
+  }
+  r.arx = best.arx;
+  r.cost_arx = best.cost_arx;
+  r.oe = best.oe;
+  r.cost_oe = best.cost_oe;
+  r.iterations = best.iterations;
+  r.converged = best.converged;
+  const TransferModel& m = r.oe;
+  const int n = m.order;
   r.model = state_space_of(m, o.Ts_s, &r.basis);
   r.summary = summarise(r.model);
+  {
+    const Eigen::VectorXd theta = theta_of(m);
+    const std::vector<double> se = standard_errors(best.jtj, r.cost_oe, n_est_total);
+    for (int i = 0; i < 2 * n; ++i)
+      r.parameters.push_back({(i < n ? "a" : "b") + std::to_string(i % n + 1), theta(i), se[static_cast<size_t>(i)],
+                              !(se[static_cast<size_t>(i)] > 0.5 * std::abs(theta(i)))});
+  }
   if (o.structure == IdentifyOptions::Structure::kSecondOrder) {
     // From the free fit's wn, zeta and DC gain: close to the constrained optimum.
     Eigen::Vector3d p(r.summary.wn_radps, r.summary.zeta, r.summary.dc_gain);
     if (!(p(0) > 0.0 && p(0) * o.Ts_s < 3.0) || !(p(1) >= 0.0 && p(1) < 5.0) || !std::isfinite(p(2)))
       p = Eigen::Vector3d(0.5 / o.Ts_s, 0.5, 1.0);
     int iterations = 0;
-    p = fit_second_order(p, chans, n_est, m.delay, o.Ts_s, o.max_iterations, iterations, r.cost_oe);
+    Eigen::Matrix3d jtj;
+    p = fit_second_order(p, chans, n_est, m.delay, o.Ts_s, o.max_iterations, iterations, r.cost_oe, jtj);
     r.iterations += iterations;
     r.second_order = SecondOrderMotor{p(0), p(1), p(2)};
     r.model = held_second_order(p, o.Ts_s);
     r.basis = "continuous: x1 = wheel speed, x2 = d x1/dt (second-order structure, no zero)";
     r.summary = summarise(r.model);
+    const std::vector<double> se = standard_errors(jtj, r.cost_oe, n_est_total);
+    const char* names[] = {"wn_radps", "zeta", "dc_gain"};
+    r.parameters.clear();
+    for (int i = 0; i < 3; ++i)
+      r.parameters.push_back({names[i], p(i), se[static_cast<size_t>(i)],
+                              !(se[static_cast<size_t>(i)] > 0.5 * std::abs(p(i)))});
   }
   for (size_t c = 0; c < chans.size(); ++c) {
     ChannelResult cr;
@@ -398,6 +622,68 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     cr.fit_validation_pct = fit_percent(chans[c].y, cr.y_simulated, n_est[c], chans[c].u.size());
     r.channels.push_back(std::move(cr));
   }
+
+  // ---- what the data do not support ----
+  // Each mode's share of the impulse response h(k) = C G^(k-1) H = sum_i R_i p_i^(k-1), by its l1
+  // norm |R_i| / (1 - |p_i|), R_i = (C v_i)(w_i' H) from G = V diag(p) V^-1.
+  const Eigen::EigenSolver<Eigen::MatrixXd> eig(r.model.G);
+  const Eigen::VectorXcd poles = eig.eigenvalues();
+  r.summary.poles_z = poles;  // the same eigenvalues, in the order the shares are in
+  for (Eigen::Index i = 0; i < poles.size(); ++i)
+    r.summary.poles_s(i) = std::log(poles(i)) / o.Ts_s;
+  {
+    const Eigen::MatrixXcd V = eig.eigenvectors();
+    const Eigen::MatrixXcd W = V.inverse();
+    std::vector<double> weight;
+    double total = 0.0;
+    for (Eigen::Index i = 0; i < poles.size(); ++i) {
+      const std::complex<double> R = (r.model.C.cast<std::complex<double>>() * V.col(i))(0, 0) *
+                                     (W.row(i) * r.model.H.cast<std::complex<double>>())(0, 0);
+      const double w = std::abs(poles(i)) < 1.0 ? std::abs(R) / (1.0 - std::abs(poles(i)))
+                                                 : std::numeric_limits<double>::infinity();
+      weight.push_back(w);
+      total += w;
+    }
+    for (double w : weight) r.mode_share.push_back(std::isfinite(total) && total > 0.0 ? w / total : 1.0);
+  }
+  const std::string lower = n > 1 ? " (an order-" + std::to_string(n - 1) + " model with one more tick of delay "
+                                        "may be what it is)"
+                                  : "";
+  const std::string advice = r.order_searched ? "" : "; with --order given, compare the search (no --order)";
+  for (Eigen::Index i = 0; i < poles.size(); ++i) {
+    const std::complex<double> p = poles(i);
+    const bool real = std::abs(p.imag()) <= 1e-9 * std::max(1.0, std::abs(p));
+    if (!real && p.imag() < 0.0) continue;
+    const std::string where = "pole z = " + pole_text(p);
+    if (std::abs(p) <= kPoleAtZero)
+      r.doubts.push_back({Doubt::Kind::kPoleAtZero, where +
+                                                        " is at zero: no continuous-time equivalent; it is a one-tick "
+                                                        "delay or a mode faster than the sample time" +
+                                                        lower + advice});
+    else if (real && p.real() > 0.0 && p.real() < kFastPole)
+      r.doubts.push_back({Doubt::Kind::kFastPole, where + " (tau " + num(-o.Ts_s / std::log(p.real())) +
+                                                      " s < Ts / 3): faster than the data resolve" + lower + advice});
+    else if (real && p.real() < 0.0)
+      r.doubts.push_back({Doubt::Kind::kNegativeRealPole,
+                          where + " is on the negative real axis: its mode changes sign every tick, no "
+                                  "continuous-time motor has it; the order is likely too high" +
+                              advice});
+    const double share = r.mode_share[static_cast<size_t>(i)] * (real ? 1.0 : 2.0);
+    if (share < kMinModeShare && std::abs(p) > kPoleAtZero)
+      r.doubts.push_back({Doubt::Kind::kCancelledPole,
+                          where + (real ? "" : " (and its conjugate)") + " carries " + num(100.0 * share) +
+                              " % of the impulse response: nearly cancelled by a zero, the data do not determine "
+                              "it; the order is likely too high" +
+                              advice});
+  }
+  std::string undetermined;
+  for (const auto& q : r.parameters)
+    if (!q.determined)
+      undetermined += (undetermined.empty() ? "" : ", ") + q.name + " = " + num(q.value) + " +- " +
+                      num(q.standard_error);
+  if (!undetermined.empty())
+    r.doubts.push_back({Doubt::Kind::kUndetermined,
+                        "not determined by the data (standard error above half the value): " + undetermined});
   return r;
 }
 

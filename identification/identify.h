@@ -41,8 +41,8 @@ struct IdentifyOptions {
   // the constraint removes the variance of the fourth parameter (H1 from a step train).
   enum class Structure { kFree, kSecondOrder };
   Structure structure = Structure::kFree;
-  int order = 2;                     // n, 1 to 3
-  int delay = -1;                    // d >= 0 ticks, or -1: the d in 0..5 with the least ARX residual
+  int order = 2;                     // n, 1 to 3, or -1: chosen with the delay (below)
+  int delay = -1;                    // d >= 0 ticks, or -1: chosen with the order (below)
   double estimation_fraction = 0.5;  // the first part of every channel estimates, the rest validates
   double Ts_s = 0.01;
   int max_iterations = 200;  // Levenberg-Marquardt
@@ -63,6 +63,44 @@ struct ChannelResult {
   std::vector<double> y_simulated;  // the whole record, simulated from the input alone
 };
 
+// One (order, delay) pair that the search considered. Order and delay are chosen together on the
+// validation data by the criterion
+//     J = N_v ln(V_v / N_v) + k ln(N_v),
+// V_v the squared output error (the model simulated from the input alone) summed over the
+// validation part of every channel, N_v its samples, k = 2 n the free parameters: BIC's parsimony
+// penalty applied to held-out error. V_v is floored at N_v (1e-6 rms(y))^2, so that noise-free
+// candidates that all fit to round-off tie and the one with fewer parameters wins. The least J
+// wins; a tie goes to fewer parameters, then to the shorter delay.
+struct Candidate {
+  enum class Status {
+    kFitted,
+    kRankDeficient,  // the least-squares regressors are collinear: over-parameterised for the data
+    kTooShort,       // the record is too short for this order
+  };
+  int order = 0, delay = 0;
+  Status status = Status::kFitted;
+  long rank = 0;                  // of the least-squares regressors (2 n when full)
+  double validation_cost = 0.0;   // V_v
+  double criterion = 0.0;         // J (kFitted only)
+  double fit_validation_pct = 0.0;  // over all channels' validation parts together
+};
+
+// What the data does not support in the chosen model: each a sentence for the user.
+struct Doubt {
+  enum class Kind {
+    kPoleAtZero,        // |z| <= kPoleAtZero: no continuous-time equivalent; a delay or a dead-beat mode
+    kFastPole,          // |z| < kFastPole: faster than Ts / 3, hardly seen by the data
+    kNegativeRealPole,  // z on the negative real axis: no continuous-time equivalent
+    kCancelledPole,     // the pole's mode carries less than kMinModeShare of the impulse response
+    kUndetermined,      // a parameter whose standard error exceeds half its size
+  };
+  Kind kind;
+  std::string text;
+};
+constexpr double kPoleAtZero = 1e-6;
+constexpr double kFastPole = 0.05;  // e^-3: a mode settled to 5 % within one tick
+constexpr double kMinModeShare = 0.01;
+
 struct Identified {
   TransferModel arx;              // stage 1
   TransferModel oe;               // stage 2 (the result; with Structure::kSecondOrder the free fit it starts from)
@@ -74,9 +112,25 @@ struct Identified {
   std::string basis;
   MotorResponseSummary summary;
   std::vector<ChannelResult> channels;
+  // How the order and delay were chosen (every pair considered, in order then delay), and why.
+  std::vector<Candidate> candidates;
+  bool order_searched = false, delay_searched = false;
+  // The fitted parameters' standard errors, from the least-squares covariance at the optimum,
+  // sigma^2 (J'J)^-1 with sigma^2 = cost / (N_e - k): per name ("a1" ... "bn", or "wn_radps",
+  // "zeta", "dc_gain" for the second-order structure), value, standard error.
+  struct Parameter {
+    std::string name;
+    double value = 0.0, standard_error = 0.0;
+    bool determined = true;  // standard error at most half the value's size
+  };
+  std::vector<Parameter> parameters;
+  // The share of the impulse response (its l1 norm) that each pole's mode carries, in the order of
+  // summary.poles_z.
+  std::vector<double> mode_share;
+  std::vector<Doubt> doubts;
 };
 
-// Refuses (std::invalid_argument, one line naming the channel) an order outside 1..3, a record
+// Refuses (std::invalid_argument, one line naming the channel) an order outside 1..3 (or -1), a record
 // too short for the order (each part needs at least 20 samples per parameter), a constant or
 // not persistently exciting input, and outputs that do not move.
 Identified identify(const std::vector<Channel>& channels, const IdentifyOptions& options);
@@ -93,5 +147,13 @@ MotorModelParams state_space_of(const TransferModel& m, double Ts_s, std::string
 
 // Step response of a model from rest, `samples` long.
 std::vector<double> step_response(const MotorModelParams& m, std::size_t samples);
+
+// The fitted dynamics in words that rebuild exactly that model: real poles as time constants,
+// complex pairs as wn and zeta, the zeros and the DC gain of the continuous equivalent (when G
+// has a real logarithm), else the poles and zeros in z with the discrete gain. E.g.
+//   "tau 0.050001 s; no zero; DC gain 1"
+//   "wn 87.717 rad/s zeta 0.049124; zero s -1.2e+05; DC gain 1"
+//   "z poles 0, 0.81873 (tau 0.05 s); z zeros -0.5; DC gain 3 (no continuous equivalent: a pole at z = 0)"
+std::string dynamics_text(const MotorModelParams& m);
 
 }  // namespace trackbench::ident
