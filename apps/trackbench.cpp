@@ -231,13 +231,14 @@ int main(int argc, char** argv) {
                        "INPUT:OUTPUT column names of one channel (repeatable; default ul:wl and ur:wr, the motor "
                        "inputs and measured wheel speeds of trajectory.csv)")
       ->allow_extra_args(false);
-  identify->add_option("--order", identify_request.order, "model order, 1 to 3 (default 2, the paper's)");
+  identify->add_option("--order", identify_request.order,
+                       "model order, 1 to 3, kept as given (default: chosen with the delay on the validation data)");
   identify->add_option("--structure", identify_request.structure,
                        "free: any transfer function of the order (2n parameters); second_order: the paper's "
                        "structure, wn^2 K / (s^2 + 2 zeta wn s + wn^2) held at the sample time (3 parameters, "
                        "order 2; default free)");
   identify->add_option("--delay", identify_request.delay,
-                       "input delay in ticks, or auto: the best of 0 to 5 by least squares (default auto)");
+                       "input delay in ticks, or auto: chosen from 0 to 5 with the order on the validation data (default auto)");
   identify->add_option("--split", identify_request.estimation_fraction,
                        "share of each record that estimates; the rest validates (default 0.5)");
   identify->add_option("--period", identify_request.period_s,
@@ -304,6 +305,7 @@ int main(int argc, char** argv) {
     }
     if (*identify) {
       identify_request.plot = identify->count("--no-plot") == 0;
+      identify_request.order_given = identify->count("--order") > 0;
       return run_identify(identify_request);
     }
     if (*bench) return run_bench(load_scenario(bench_scenario, parse_overrides(sets)), repeats);
