@@ -75,7 +75,9 @@ def main(argv):
         if name == "t":
             continue
         m = own.get(name, {})
-        label = f"{name}: wn {m.get('wn_radps', float('nan')):.1f} rad/s, zeta {m.get('zeta', float('nan')):.3f}"
+        # The fitted dynamics as identify prints them: time constants for real poles, wn and zeta
+        # for a complex pair only (wn and zeta are null in the JSON when every pole is real).
+        label = f"{name}: {m.get('dynamics', '')}"
         ax.step(ts, [float(r[name]) for r in steps], where="post", label=label)
     ax.set_title("unit step response of the identified models")
     ax.set_xlabel("t [s]")
