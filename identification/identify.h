@@ -99,7 +99,7 @@ struct Doubt {
 };
 constexpr double kPoleAtZero = 1e-6;
 constexpr double kFastPole = 0.05;  // e^-3: a mode settled to 5 % within one tick
-constexpr double kMinModeShare = 0.01;
+constexpr double kMinModeShare = 0.05;  // a mode carrying less is a near pole-zero cancellation
 
 struct Identified {
   TransferModel arx;              // stage 1
@@ -148,12 +148,13 @@ MotorModelParams state_space_of(const TransferModel& m, double Ts_s, std::string
 // Step response of a model from rest, `samples` long.
 std::vector<double> step_response(const MotorModelParams& m, std::size_t samples);
 
-// The fitted dynamics in words that rebuild exactly that model: real poles as time constants,
-// complex pairs as wn and zeta, the zeros and the DC gain of the continuous equivalent (when G
-// has a real logarithm), else the poles and zeros in z with the discrete gain. E.g.
-//   "tau 0.050001 s; no zero; DC gain 1"
-//   "wn 87.717 rad/s zeta 0.049124; zero s -1.2e+05; DC gain 1"
-//   "z poles 0, 0.81873 (tau 0.05 s); z zeros -0.5; DC gain 3 (no continuous equivalent: a pole at z = 0)"
+// The fitted dynamics in words that rebuild exactly that model (to the 6 significant digits
+// printed): from the continuous equivalent (when G has a real logarithm) real poles as time
+// constants, complex pairs as wn and zeta (never a real pole as "zeta 1"), the zeros in s and the
+// DC gain; otherwise the poles and zeros in z with the DC gain. E.g.
+//   "poles tau 0.0414306 s, tau 0.0131149 s; zeros (s) none; DC gain 1"
+//   "poles wn 87.7016 rad/s zeta 0.0479445; zeros (s) -35267; DC gain 0.986987"
+//   "poles (z) 0, 0.5; zeros (z) -0.5; DC gain 3 (discrete only: no continuous-time equivalent)"
 std::string dynamics_text(const MotorModelParams& m);
 
 }  // namespace trackbench::ident
