@@ -248,8 +248,12 @@ TEST(IdentifyBadInput, ALogWithoutAHeaderIsRefused) {
 }
 
 TEST(IdentifyBadInput, ATooShortLogIsRefusedWithTheSamplesItNeeds) {
-  expect_one_line_refusal(identify_text("too_short", prbs_csv(100)), "log.csv: column 'wl': too short: 100 samples",
-                          "needs at least 80 in each part");
+  // Order 2 given: 4 parameters need 80 samples in each part.
+  expect_one_line_refusal(identify_text("too_short", prbs_csv(100), "--order 2"),
+                          "log.csv: column 'wl': too short: 100 samples", "order 2 needs at least 80 in each part");
+  // The order searched: even order 1 (2 parameters, 40 samples in each part) does not fit in 60.
+  expect_one_line_refusal(identify_text("too_short_search", prbs_csv(60)), "log.csv: column 'wl': too short: 60 samples",
+                          "order 1 needs at least 40 in each part");
 }
 
 TEST(IdentifyBadInput, AConstantInputIsRefusedAsNotExciting) {
