@@ -448,14 +448,22 @@ std::string dynamics_text(const MotorModelParams& m) {
     const ContinuousMotorModel c = continuous_equivalent(m);
     const Eigen::VectorXcd zeros = zeros_of(numerator(c.A, c.B, c.C));
     std::string z;
+    // A zero beyond 1e6 / Ts (1e8 1/s at 10 ms) is round-off of a model without one (its effect on
+    // the step response is below 1e-6 of the output's rate): named, not listed.
+    int far = 0;
     for (Eigen::Index i = 0; i < zeros.size(); ++i) {
+      if (std::abs(zeros(i)) > 1e6 / m.Ts_s) {
+        ++far;
+        continue;
+      }
       if (!is_real(zeros(i)) && zeros(i).imag() < 0.0) continue;
       z += (z.empty() ? "" : ", ") + std::string(is_real(zeros(i)) ? num(zeros(i).real())
                                                                    : num(zeros(i).real()) + " +- " +
                                                                          num(zeros(i).imag()) + "j");
     }
-    return "poles " + list(s.poles_s, true) + "; zeros (s) " + (z.empty() ? "none" : z) + "; DC gain " +
-           num(s.dc_gain);
+    if (z.empty()) z = "none";
+    if (far) z += " (" + std::to_string(far) + " beyond " + num(1e6 / m.Ts_s) + " 1/s)";
+    return "poles " + list(s.poles_s, true) + "; zeros (s) " + z + "; DC gain " + num(s.dc_gain);
   } catch (const std::invalid_argument&) {
     const Eigen::VectorXcd zeros = zeros_of(numerator(m.G, m.H, m.C));
     return "poles (z) " + list(s.poles_z, false) + "; zeros (z) " + list(zeros, false) + "; DC gain " +
@@ -520,8 +528,9 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   r.delay_searched = o.delay < 0;
   const int d_from = o.delay < 0 ? 0 : o.delay, d_to = o.delay < 0 ? kMaxAutoDelay : o.delay;
   FreeFit best;
-  const Candidate* chosen = nullptr;
-  std::size_t chosen_index = 0;
+  // The chosen candidate by index: r.candidates grows (and moves) as the search goes.
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t chosen = kNone;
   ArxSolution first_refused;
   bool any_refused = false;
   for (int n : orders) {
@@ -554,15 +563,14 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
       c.fit_validation_pct = 100.0 * (1.0 - std::sqrt(c.validation_cost) / std::sqrt(val_spread));
       r.candidates.push_back(c);
       // Ties (to 1e-9 of the criterion) go to the earlier candidate: fewer parameters, then less delay.
-      if (!chosen || c.criterion < chosen->criterion - 1e-9 * std::abs(chosen->criterion)) {
+      const double to_beat = chosen == kNone ? 0.0 : r.candidates[chosen].criterion;
+      if (chosen == kNone || c.criterion < to_beat - 1e-9 * std::abs(to_beat)) {
         best = std::move(f);
-        chosen_index = r.candidates.size() - 1;
-        chosen = &r.candidates.back();
+        chosen = r.candidates.size() - 1;
       }
-      chosen = &r.candidates[chosen_index];  // the vector may have moved
     }
   }
-  if (!chosen) {
+  if (chosen == kNone) {
     const int n = orders.front();
     const Eigen::Index rank = first_refused.rank;
     throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
@@ -672,8 +680,8 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     if (share < kMinModeShare && std::abs(p) > kPoleAtZero)
       r.doubts.push_back({Doubt::Kind::kCancelledPole,
                           where + (real ? "" : " (and its conjugate)") + " carries " + num(100.0 * share) +
-                              " % of the impulse response: nearly cancelled by a zero, the data do not determine "
-                              "it; the order is likely too high" +
+                              " % of the impulse response: a near pole-zero cancellation, the data hardly "
+                              "determine it; the order is likely too high" +
                               advice});
   }
   std::string undetermined;

@@ -210,33 +210,56 @@ TEST(IdentifyDoubts, AFirstOrderMotorBehindATwoTickDelayIsOrderOneWithDelayTwoAt
   expect_order_one_delay_two("doubts_delay2_30db", 30.0);
 }
 
-// The printed dynamics of model `name`: time constants, zeros (s) and DC gain, rebuilt as the
-// continuous transfer function K prod(1 - s / z_j) / prod(1 + tau_i s) and held at Ts.
-MotorModelParams rebuild_from_printed(const std::string& output, const std::string& name) {
+// The printed dynamics of model `name`: time constants (or wn and zeta of a complex pair), zeros
+// (s) and DC gain, rebuilt as the continuous transfer function
+//     K prod(1 - s / z_j) / D(s),  D = (1 + t1 s)(1 + t2 s)  or  (s^2 + 2 zeta wn s + wn^2) / wn^2,
+// and held at Ts. An order-2 line only.
+MotorModelParams rebuild_from_printed(const std::string& output, const std::string& name, bool complex_pair) {
   std::istringstream lines(output);
   std::string line;
   while (std::getline(lines, line))
     if (line.rfind(name + " ", 0) == 0) break;
-  EXPECT_NE(line.find("poles tau"), std::string::npos) << output;
-  EXPECT_EQ(line.find("zeta"), std::string::npos) << "an overdamped motor has no wn, zeta: " << line;
   std::vector<double> taus, zeros;
-  const std::regex tau_re("tau ([-+0-9.eE]+) s"), zero_re("zeros \\(s\\) ([^;]+);"), gain_re("DC gain ([-+0-9.eE]+)");
+  const std::regex tau_re("tau ([-+0-9.eE]+) s"), pair_re("wn ([-+0-9.eE]+) rad/s zeta ([-+0-9.eE]+)"),
+      zero_re("zeros \\(s\\) ([^;]+);"), gain_re("DC gain ([-+0-9.eE]+)");
   for (auto it = std::sregex_iterator(line.begin(), line.end(), tau_re); it != std::sregex_iterator(); ++it)
     taus.push_back(std::stod((*it)[1]));
   std::smatch m;
-  if (std::regex_search(line, m, zero_re) && m[1] != "none") {
+  // "none", "-213.348", or either with "(1 beyond 1e+08 1/s)": zeros that far change the step
+  // response by less than 1e-6 of its rate, left out of the rebuild as out of the printout.
+  if (std::regex_search(line, m, zero_re) && m[1].str().rfind("none", 0) != 0) {
     std::istringstream z(m[1]);
     std::string item;
-    while (std::getline(z, item, ',')) zeros.push_back(std::stod(item));
+    while (std::getline(z, item, ','))
+      if (item.find("beyond") == std::string::npos) zeros.push_back(std::stod(item));
   }
-  EXPECT_TRUE(std::regex_search(line, m, gain_re)) << line;
-  const double gain = std::stod(m[1]);
-  EXPECT_EQ(taus.size(), 2u) << line;
   EXPECT_LE(zeros.size(), 1u) << line;
-  if (taus.size() != 2) return MotorModelParams{};
-  // Denominator (1 + t1 s)(1 + t2 s) made monic: s^2 + a1 s + a0; numerator n1 s + n0.
-  const double t1 = taus[0], t2 = taus[1];
-  const double a1 = (t1 + t2) / (t1 * t2), a0 = 1.0 / (t1 * t2);
+  double a1 = 0.0, a0 = 0.0;  // D made monic: s^2 + a1 s + a0
+  if (complex_pair) {
+    EXPECT_TRUE(taus.empty()) << line;
+    if (!std::regex_search(line, m, pair_re)) {
+      ADD_FAILURE() << "no wn, zeta in: " << line;
+      return MotorModelParams{};
+    }
+    const double wn = std::stod(m[1]), zeta = std::stod(m[2]);
+    a1 = 2.0 * zeta * wn;
+    a0 = wn * wn;
+  } else {
+    EXPECT_EQ(line.find("zeta"), std::string::npos) << "an overdamped motor has no wn, zeta: " << line;
+    if (taus.size() != 2) {
+      ADD_FAILURE() << "expected two time constants in: " << line;
+      return MotorModelParams{};
+    }
+    const double t1 = taus[0], t2 = taus[1];
+    a1 = (t1 + t2) / (t1 * t2);
+    a0 = 1.0 / (t1 * t2);
+  }
+  if (!std::regex_search(line, m, gain_re)) {
+    ADD_FAILURE() << "no DC gain in: " << line;
+    return MotorModelParams{};
+  }
+  const double gain = std::stod(m[1]);
+  // Numerator n1 s + n0 = K a0 (1 - s / z).
   const double n0 = gain * a0, n1 = zeros.empty() ? 0.0 : -gain * a0 / zeros[0];
   ContinuousMotorModel c;
   c.A = (Eigen::MatrixXd(2, 2) << 0.0, 1.0, -a0, -a1).finished();
@@ -257,7 +280,7 @@ void expect_overdamped_rebuilds(const std::string& test, double snr_db) {
   const std::string json = read_text(dir / "id" / "identification.json");
   EXPECT_EQ(number_after(json, "order", model_at(json, "wl")), 2.0);
   const MotorModelParams fitted = load_motor_model((dir / "id" / "motor_wl.yaml").string());
-  const MotorModelParams rebuilt = rebuild_from_printed(r.output, "wl");
+  const MotorModelParams rebuilt = rebuild_from_printed(r.output, "wl", false);
   if (rebuilt.G.size() == 0) return;
   // Six significant digits printed: the rebuilt model is the fitted one to round-off of those.
   const double diff = max_step_difference(rebuilt, fitted);
@@ -276,6 +299,21 @@ TEST(IdentifyDoubts, AnOverdampedMotorIsPrintedAsTwoTimeConstantsThatRebuildTheF
   // a second-order motor 0.236 away in its step response.
   expect_overdamped_rebuilds("doubts_overdamped_clean", 0.0);
   expect_overdamped_rebuilds("doubts_overdamped_40db", 40.0);
+}
+
+TEST(IdentifyDoubts, ThePapersMotorIsPrintedAsWnAndZetaThatRebuildTheFittedModel) {
+  // A complex pair is printed as wn and zeta (with the zero and the DC gain), and those rebuild
+  // the written model: the paper's motor at 30 dB.
+  const auto dir = fresh_dir("doubts_paper_rebuild");
+  const std::string log = write_log(dir, [](const std::vector<double>& u) { return run_model(paper_motor_model(), u); },
+                                    30.0);
+  const auto r = identify(log, dir / "id");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const MotorModelParams rebuilt = rebuild_from_printed(r.output, "wl", true);
+  if (rebuilt.G.size() == 0) return;
+  const double diff = max_step_difference(rebuilt, load_motor_model((dir / "id" / "motor_wl.yaml").string()));
+  std::printf("step response rebuilt from the printed wn, zeta within %.2e of motor_wl.yaml\n", diff);
+  EXPECT_LT(diff, 1e-3);
 }
 
 TEST(IdentifyDoubts, OrderTwoGivenOnAFirstOrderMotorAt30dBFlagsWhatTheDataDoNotDetermine) {
