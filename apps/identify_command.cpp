@@ -37,7 +37,9 @@ struct NamedModel {
 };
 
 // Shortest round-trip text; not-a-number and infinities by name (number_to_text writes JSON's null).
-std::string text(double v) { return std::isfinite(v) ? number_to_text(v) : std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf"; }
+std::string text(double v) {
+  return std::isfinite(v) ? number_to_text(v) : std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+}
 
 // In JSON a number that is not finite is null (number_to_text), and the writer puts the reason
 // beside it: strict JSON readers (python's json with parse_constant raising) accept every file.
@@ -157,7 +159,8 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
     << ",\n      \"channels\": [";
   for (size_t i = 0; i < m.channels.size(); ++i) o << (i ? ", " : "") << json_string(m.channels[i]);
   o << "],\n      \"order\": " << r.oe.order << ",\n      \"order_chosen\": " << (r.order_searched ? "true" : "false")
-    << ",\n      \"delay_ticks\": " << r.oe.delay << ",\n      \"delay_chosen\": " << (r.delay_searched ? "true" : "false")
+    << ",\n      \"delay_ticks\": " << r.oe.delay
+    << ",\n      \"delay_chosen\": " << (r.delay_searched ? "true" : "false")
     << ",\n      \"delay_in_model_file\": false"
     << ",\n      \"selection\": {\"criterion\": "
     << json_string("N_v ln(V_v / N_v) + 2 n ln(N_v) on the validation output error (lower is better)")
@@ -173,7 +176,8 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
       << ", \"chosen\": " << (fitted && c.order == r.oe.order && c.delay == r.oe.delay ? "true" : "false") << "}";
   }
   o << "]}"
-    << ",\n      \"G\": " << matrix_text(r.model.G, json_number) << ",\n      \"H\": " << column_text(r.model.H, json_number)
+    << ",\n      \"G\": " << matrix_text(r.model.G, json_number)
+    << ",\n      \"H\": " << column_text(r.model.H, json_number)
     << ",\n      \"C\": " << column_text(r.model.C, json_number) << ",\n      \"D\": 0"
     << ",\n      \"basis\": " << json_string(r.basis) << ",\n      \"structure\": " << json_string(structure)
     << ",\n      \"dynamics\": " << json_string(ident::dynamics_text(r.model))
@@ -184,7 +188,8 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
   for (const auto& n : notes) any_note = any_note || !n.empty();
   if (any_note) {
     o << ",\n      \"poles_s_note\": [";
-    for (size_t i = 0; i < notes.size(); ++i) o << (i ? ", " : "") << (notes[i].empty() ? "null" : json_string(notes[i]));
+    for (size_t i = 0; i < notes.size(); ++i)
+      o << (i ? ", " : "") << (notes[i].empty() ? "null" : json_string(notes[i]));
     o << "]";
   }
   // Time constants of the real poles, wn and zeta of the complex pairs: never both for one pole.
@@ -196,8 +201,8 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
       any_complex = true;
       continue;
     }
-    o << (first ? "" : ", ") << (notes[static_cast<size_t>(i)].empty() ? number_to_text(-1.0 / r.summary.poles_s(i).real())
-                                                                      : "null");
+    o << (first ? "" : ", ")
+      << (notes[static_cast<size_t>(i)].empty() ? number_to_text(-1.0 / r.summary.poles_s(i).real()) : "null");
     first = false;
   }
   o << "]";
@@ -212,11 +217,10 @@ std::string model_json(const NamedModel& m, const std::string& structure) {
       zeta = -p.real() / std::abs(p);
     }
   }
-  const std::string no_pair = any_complex ? "the complex poles have no continuous-time equivalent"
-                                          : "every pole is real: see time_constants_s";
+  const std::string no_pair =
+      any_complex ? "the complex poles have no continuous-time equivalent" : "every pole is real: see time_constants_s";
   o << ",\n      " << json_field("wn_radps", wn, no_pair) << ",\n      " << json_field("zeta", zeta, no_pair)
-    << ",\n      "
-    << json_field("dc_gain", r.summary.dc_gain, "a pole at z = 1 (an integrator) has no DC gain")
+    << ",\n      " << json_field("dc_gain", r.summary.dc_gain, "a pole at z = 1 (an integrator) has no DC gain")
     << ",\n      \"mode_share\": " << list_json(r.mode_share) << ",\n      \"parameters\": [";
   std::string undetermined;
   for (size_t i = 0; i < r.parameters.size(); ++i) {
@@ -437,8 +441,7 @@ int run_identify(const IdentifyRequest& req) {
       m.result = ident::identify(chans, opt);
       work_done += chans.size();
       if (long_input) {
-        const double elapsed =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         std::fprintf(stderr, "identify: model %s done, %.1f s elapsed, about %.0f s to go\n", name.c_str(), elapsed,
                      elapsed / static_cast<double>(work_done) * static_cast<double>(total_work - work_done));
       }
@@ -469,8 +472,9 @@ int run_identify(const IdentifyRequest& req) {
   {
     std::ostringstream j;
     j << "{\n  \"log\": " << json_string(fs::absolute(req.log).string()) << ",\n  \"Ts_s\": " << number_to_text(Ts)
-      << ",\n  \"rows\": " << rows << ",\n  \"order\": "
-      << (req.order_given ? std::to_string(req.order) : std::string("\"auto\"")) << ",\n  \"delay\": " << json_string(req.delay)
+      << ",\n  \"rows\": " << rows
+      << ",\n  \"order\": " << (req.order_given ? std::to_string(req.order) : std::string("\"auto\""))
+      << ",\n  \"delay\": " << json_string(req.delay)
       << ",\n  \"estimation_fraction\": " << number_to_text(req.estimation_fraction) << ",\n  \"models\": [\n";
     for (size_t i = 0; i < models.size(); ++i) j << (i ? ",\n" : "") << model_json(models[i], req.structure);
     j << "\n  ]";
@@ -532,7 +536,8 @@ int run_identify(const IdentifyRequest& req) {
           "%s and %s chosen together on the validation data: least J = N_v ln(V_v / N_v) + 2 n ln(N_v), "
           "V_v the squared output error over the N_v validation samples (docs/identification.md)\n",
           any.order_searched ? "order (1 to 3)" : ("order " + std::to_string(any.oe.order) + " as given,").c_str(),
-          any.delay_searched ? "delay (0 to 5 ticks)" : ("delay " + std::to_string(any.oe.delay) + " as given").c_str());
+          any.delay_searched ? "delay (0 to 5 ticks)"
+                             : ("delay " + std::to_string(any.oe.delay) + " as given").c_str());
     std::printf("%-8s %-14s %5s %5s %10s %10s  %s\n", "model", "file", "order", "delay", "fit est %", "fit val %",
                 "dynamics (continuous-time equivalent)");
     for (const auto& m : models)

@@ -10,7 +10,7 @@ struct IdentifyRequest {
   std::string log;                   // trajectory.csv or any CSV with a header of names
   std::vector<std::string> columns;  // "INPUT:OUTPUT" per channel; empty: ul:wl and ur:wr
   int order = 2;
-  bool order_given = false;  // false: the order (1 to 3) is chosen with the delay on the validation data
+  bool order_given = false;        // false: the order (1 to 3) is chosen with the delay on the validation data
   std::string structure = "free";  // free or second_order (identification/identify.h)
   std::string delay = "auto";      // ticks, or auto
   double estimation_fraction = 0.5;

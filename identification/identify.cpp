@@ -457,17 +457,17 @@ std::string dynamics_text(const MotorModelParams& m) {
         continue;
       }
       if (!is_real(zeros(i)) && zeros(i).imag() < 0.0) continue;
-      z += (z.empty() ? "" : ", ") + std::string(is_real(zeros(i)) ? num(zeros(i).real())
-                                                                   : num(zeros(i).real()) + " +- " +
-                                                                         num(zeros(i).imag()) + "j");
+      z += (z.empty() ? "" : ", ") + std::string(is_real(zeros(i))
+                                                     ? num(zeros(i).real())
+                                                     : num(zeros(i).real()) + " +- " + num(zeros(i).imag()) + "j");
     }
     if (z.empty()) z = "none";
     if (far) z += " (" + std::to_string(far) + " beyond " + num(1e6 / m.Ts_s) + " 1/s)";
     return "poles " + list(s.poles_s, true) + "; zeros (s) " + z + "; DC gain " + num(s.dc_gain);
   } catch (const std::invalid_argument&) {
     const Eigen::VectorXcd zeros = zeros_of(numerator(m.G, m.H, m.C));
-    return "poles (z) " + list(s.poles_z, false) + "; zeros (z) " + list(zeros, false) + "; DC gain " +
-           num(s.dc_gain) + " (discrete only: no continuous-time equivalent)";
+    return "poles (z) " + list(s.poles_z, false) + "; zeros (z) " + list(zeros, false) + "; DC gain " + num(s.dc_gain) +
+           " (discrete only: no continuous-time equivalent)";
   }
 }
 
@@ -574,8 +574,7 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     const int n = orders.front();
     const Eigen::Index rank = first_refused.rank;
     throw std::invalid_argument(chans.front().name + ": the data do not determine an order-" + std::to_string(n) +
-                                " model (least-squares rank " + std::to_string(rank) + " < " +
-                                std::to_string(2 * n) +
+                                " model (least-squares rank " + std::to_string(rank) + " < " + std::to_string(2 * n) +
                                 "): the input is not exciting enough (use prbs or "
                                 "multisine), or the system is of lower order (noise-free data of an order-" +
                                 std::to_string(rank / 2) + " system): try --order " +
@@ -615,8 +614,8 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     const char* names[] = {"wn_radps", "zeta", "dc_gain"};
     r.parameters.clear();
     for (int i = 0; i < 3; ++i)
-      r.parameters.push_back({names[i], p(i), se[static_cast<size_t>(i)],
-                              !(se[static_cast<size_t>(i)] > 0.5 * std::abs(p(i)))});
+      r.parameters.push_back(
+          {names[i], p(i), se[static_cast<size_t>(i)], !(se[static_cast<size_t>(i)] > 0.5 * std::abs(p(i)))});
   }
   for (size_t c = 0; c < chans.size(); ++c) {
     ChannelResult cr;
@@ -637,8 +636,7 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   const Eigen::EigenSolver<Eigen::MatrixXd> eig(r.model.G);
   const Eigen::VectorXcd poles = eig.eigenvalues();
   r.summary.poles_z = poles;  // the same eigenvalues, in the order the shares are in
-  for (Eigen::Index i = 0; i < poles.size(); ++i)
-    r.summary.poles_s(i) = std::log(poles(i)) / o.Ts_s;
+  for (Eigen::Index i = 0; i < poles.size(); ++i) r.summary.poles_s(i) = std::log(poles(i)) / o.Ts_s;
   {
     const Eigen::MatrixXcd V = eig.eigenvectors();
     const Eigen::MatrixXcd W = V.inverse();
@@ -647,14 +645,15 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
     for (Eigen::Index i = 0; i < poles.size(); ++i) {
       const std::complex<double> R = (r.model.C.cast<std::complex<double>>() * V.col(i))(0, 0) *
                                      (W.row(i) * r.model.H.cast<std::complex<double>>())(0, 0);
-      const double w = std::abs(poles(i)) < 1.0 ? std::abs(R) / (1.0 - std::abs(poles(i)))
-                                                 : std::numeric_limits<double>::infinity();
+      const double w =
+          std::abs(poles(i)) < 1.0 ? std::abs(R) / (1.0 - std::abs(poles(i))) : std::numeric_limits<double>::infinity();
       weight.push_back(w);
       total += w;
     }
     for (double w : weight) r.mode_share.push_back(std::isfinite(total) && total > 0.0 ? w / total : 1.0);
   }
-  const std::string lower = n > 1 ? " (an order-" + std::to_string(n - 1) + " model with one more tick of delay "
+  const std::string lower = n > 1 ? " (an order-" + std::to_string(n - 1) +
+                                        " model with one more tick of delay "
                                         "may be what it is)"
                                   : "";
   const std::string advice = r.order_searched ? "" : "; with --order given, compare the search (no --order)";
@@ -672,10 +671,11 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
       r.doubts.push_back({Doubt::Kind::kFastPole, where + " (tau " + num(-o.Ts_s / std::log(p.real())) +
                                                       " s < Ts / 3): faster than the data resolve" + lower + advice});
     else if (real && p.real() < 0.0)
-      r.doubts.push_back({Doubt::Kind::kNegativeRealPole,
-                          where + " is on the negative real axis: its mode changes sign every tick, no "
-                                  "continuous-time motor has it; the order is likely too high" +
-                              advice});
+      r.doubts.push_back(
+          {Doubt::Kind::kNegativeRealPole, where +
+                                               " is on the negative real axis: its mode changes sign every tick, no "
+                                               "continuous-time motor has it; the order is likely too high" +
+                                               advice});
     const double share = r.mode_share[static_cast<size_t>(i)] * (real ? 1.0 : 2.0);
     if (share < kMinModeShare && std::abs(p) > kPoleAtZero)
       r.doubts.push_back({Doubt::Kind::kCancelledPole,
@@ -687,8 +687,8 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   std::string undetermined;
   for (const auto& q : r.parameters)
     if (!q.determined)
-      undetermined += (undetermined.empty() ? "" : ", ") + q.name + " = " + num(q.value) + " +- " +
-                      num(q.standard_error);
+      undetermined +=
+          (undetermined.empty() ? "" : ", ") + q.name + " = " + num(q.value) + " +- " + num(q.standard_error);
   if (!undetermined.empty())
     r.doubts.push_back({Doubt::Kind::kUndetermined,
                         "not determined by the data (standard error above half the value): " + undetermined});

@@ -79,9 +79,9 @@ struct Candidate {
   };
   int order = 0, delay = 0;
   Status status = Status::kFitted;
-  long rank = 0;                  // of the least-squares regressors (2 n when full)
-  double validation_cost = 0.0;   // V_v
-  double criterion = 0.0;         // J (kFitted only)
+  long rank = 0;                    // of the least-squares regressors (2 n when full)
+  double validation_cost = 0.0;     // V_v
+  double criterion = 0.0;           // J (kFitted only)
   double fit_validation_pct = 0.0;  // over all channels' validation parts together
 };
 
@@ -98,7 +98,7 @@ struct Doubt {
   std::string text;
 };
 constexpr double kPoleAtZero = 1e-6;
-constexpr double kFastPole = 0.05;  // e^-3: a mode settled to 5 % within one tick
+constexpr double kFastPole = 0.05;      // e^-3: a mode settled to 5 % within one tick
 constexpr double kMinModeShare = 0.05;  // a mode carrying less is a near pole-zero cancellation
 
 struct Identified {

@@ -252,8 +252,8 @@ TEST(IdentifyBadInput, ATooShortLogIsRefusedWithTheSamplesItNeeds) {
   expect_one_line_refusal(identify_text("too_short", prbs_csv(100), "--order 2"),
                           "log.csv: column 'wl': too short: 100 samples", "order 2 needs at least 80 in each part");
   // The order searched: even order 1 (2 parameters, 40 samples in each part) does not fit in 60.
-  expect_one_line_refusal(identify_text("too_short_search", prbs_csv(60)), "log.csv: column 'wl': too short: 60 samples",
-                          "order 1 needs at least 40 in each part");
+  expect_one_line_refusal(identify_text("too_short_search", prbs_csv(60)),
+                          "log.csv: column 'wl': too short: 60 samples", "order 1 needs at least 40 in each part");
 }
 
 TEST(IdentifyBadInput, AConstantInputIsRefusedAsNotExciting) {

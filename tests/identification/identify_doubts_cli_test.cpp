@@ -79,8 +79,8 @@ std::string write_log(const fs::path& dir, Motor motor, double snr_db = 0.0) {
   std::ostringstream csv;
   csv << "t,ul,wl,ur,wr\n";
   for (std::size_t k = 0; k < kRows; ++k)
-    csv << number_to_text(static_cast<double>(k) * kTs) << "," << number_to_text(ul[k]) << ","
-        << number_to_text(wl[k]) << "," << number_to_text(ur[k]) << "," << number_to_text(wr[k]) << "\n";
+    csv << number_to_text(static_cast<double>(k) * kTs) << "," << number_to_text(ul[k]) << "," << number_to_text(wl[k])
+        << "," << number_to_text(ur[k]) << "," << number_to_text(wr[k]) << "\n";
   return write_text(dir / "log.csv", csv.str());
 }
 
@@ -100,9 +100,7 @@ MotorModelParams first_order_model() {
 }
 
 // The overdamped motor wn = 42.9 rad/s, zeta = 1.17 (poles -24.17 and -76.21 1/s), no zero, held.
-MotorModelParams overdamped_model() {
-  return discretise_zoh(continuous_model(SecondOrderMotor{42.9, 1.17, 1.0}), kTs);
-}
+MotorModelParams overdamped_model() { return discretise_zoh(continuous_model(SecondOrderMotor{42.9, 1.17, 1.0}), kTs); }
 std::vector<double> run_model(const MotorModelParams& p, const std::vector<double>& u) {
   MotorModel m(p);
   std::vector<double> y;
@@ -158,8 +156,9 @@ TEST(IdentifyDoubts, APoleAtExactlyZeroIsNullInTheJsonWithTheReasonAndTheFilePar
   // y = (z + 0.5) / (z (z - 0.5)) u: order 2 with one pole at exactly z = 0, noise free. log(0) is
   // -inf: the code before wrote "poles_s": [[-inf, 0], ...], which no JSON reader accepts.
   const auto dir = fresh_dir("doubts_pole_at_zero");
-  const std::string log =
-      write_log(dir, [](const std::vector<double>& u) { return simulate_tf({-0.5, 0.0}, {1.0, 0.5}, 0, u); });
+  const std::string log = write_log(dir, [](const std::vector<double>& u) {
+    return simulate_tf({-0.5, 0.0}, {1.0, 0.5}, 0, u);
+  });
   const auto r = identify(log, dir / "id", "--order 2 --delay 0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string json = read_text(dir / "id" / "identification.json");
@@ -174,7 +173,8 @@ TEST(IdentifyDoubts, APoleAtExactlyZeroIsNullInTheJsonWithTheReasonAndTheFilePar
 
 void expect_order_one_delay_two(const std::string& test, double snr_db) {
   const auto dir = fresh_dir(test);
-  const std::string log = write_log(dir, [](const std::vector<double>& u) { return first_order(u, 2); }, snr_db);
+  const std::string log = write_log(
+      dir, [](const std::vector<double>& u) { return first_order(u, 2); }, snr_db);
   const auto r = identify(log, dir / "id");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::cout << r.output;
@@ -272,8 +272,8 @@ MotorModelParams rebuild_from_printed(const std::string& output, const std::stri
 void expect_overdamped_rebuilds(const std::string& test, double snr_db) {
   const auto dir = fresh_dir(test);
   const MotorModelParams truth = overdamped_model();
-  const std::string log =
-      write_log(dir, [&](const std::vector<double>& u) { return run_model(truth, u); }, snr_db);
+  const std::string log = write_log(
+      dir, [&](const std::vector<double>& u) { return run_model(truth, u); }, snr_db);
   const auto r = identify(log, dir / "id");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::cout << r.output;
@@ -305,8 +305,8 @@ TEST(IdentifyDoubts, ThePapersMotorIsPrintedAsWnAndZetaThatRebuildTheFittedModel
   // A complex pair is printed as wn and zeta (with the zero and the DC gain), and those rebuild
   // the written model: the paper's motor at 30 dB.
   const auto dir = fresh_dir("doubts_paper_rebuild");
-  const std::string log = write_log(dir, [](const std::vector<double>& u) { return run_model(paper_motor_model(), u); },
-                                    30.0);
+  const std::string log = write_log(
+      dir, [](const std::vector<double>& u) { return run_model(paper_motor_model(), u); }, 30.0);
   const auto r = identify(log, dir / "id");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const MotorModelParams rebuilt = rebuild_from_printed(r.output, "wl", true);
@@ -319,7 +319,8 @@ TEST(IdentifyDoubts, ThePapersMotorIsPrintedAsWnAndZetaThatRebuildTheFittedModel
 TEST(IdentifyDoubts, OrderTwoGivenOnAFirstOrderMotorAt30dBFlagsWhatTheDataDoNotDetermine) {
   // The code before reported a phantom resonance (wn 314 rad/s, zeta 0.02-0.09) and no doubt.
   const auto dir = fresh_dir("doubts_overfit");
-  const std::string log = write_log(dir, [](const std::vector<double>& u) { return first_order(u, 0); }, 30.0);
+  const std::string log = write_log(
+      dir, [](const std::vector<double>& u) { return first_order(u, 0); }, 30.0);
   const auto given = identify(log, dir / "given", "--order 2");
   ASSERT_EQ(given.exit_code, 0) << given.output;
   std::cout << given.output;
@@ -364,8 +365,8 @@ TEST(IdentifyDoubts, ALogWithAPeriodOf1e300IsRefusedInOneLine) {
   std::vector<double> y = first_order(u, 0);
   add_noise(y, 30.0, 13);
   for (std::size_t k = 0; k < kRows; ++k)
-    csv << number_to_text(static_cast<double>(k) * 1e-300) << "," << u[k] << "," << number_to_text(y[k]) << ","
-        << u[k] << "," << number_to_text(y[k]) << "\n";
+    csv << number_to_text(static_cast<double>(k) * 1e-300) << "," << u[k] << "," << number_to_text(y[k]) << "," << u[k]
+        << "," << number_to_text(y[k]) << "\n";
   const std::string log = write_text(dir / "log.csv", csv.str());
   const auto r = identify(log, dir / "id");
   EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -420,8 +421,8 @@ TEST(IdentifyDoubts, ALongLogGetsProgressLinesOnStderrWithTheTimeSoFarAndToGo) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.rfind("identify " + log + ": 100000 rows x 2 channel(s): fitting", 0), 0u) << r.output;
   for (const std::string name : {"wl", "wr", "motor"})
-    EXPECT_TRUE(std::regex_search(r.output, std::regex("identify: model " + name +
-                                                       " done, [0-9.]+ s elapsed, about [0-9]+ s to go\n")))
+    EXPECT_TRUE(std::regex_search(
+        r.output, std::regex("identify: model " + name + " done, [0-9.]+ s elapsed, about [0-9]+ s to go\n")))
         << r.output;
 }
 
