@@ -120,6 +120,8 @@ const char* doubt_name(ident::Doubt::Kind k) {
       return "cancelled_pole";
     case ident::Doubt::Kind::kUndetermined:
       return "undetermined_parameters";
+    case ident::Doubt::Kind::kSearchPrefersOther:
+      return "search_prefers_other";
   }
   return "";
 }

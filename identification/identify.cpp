@@ -533,35 +533,40 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   std::size_t chosen = kNone;
   ArxSolution first_refused;
   bool any_refused = false;
+  // One candidate: its status, and when fitted its criterion (and the fit, into `fit`).
+  const auto evaluate = [&](int n, int d, FreeFit& fit) {
+    Candidate c;
+    c.order = n;
+    c.delay = d;
+    bool short_record = false;
+    for (size_t i = 0; i < chans.size(); ++i)
+      short_record = short_record || n_est[i] < need_for(n) || chans[i].u.size() - n_est[i] < need_for(n);
+    if (short_record) {
+      c.status = Candidate::Status::kTooShort;
+      return c;
+    }
+    const ArxSolution s = arx(chans, n_est, n, d);
+    c.rank = static_cast<long>(s.rank);
+    if (s.rank < 2 * n) {
+      c.status = Candidate::Status::kRankDeficient;
+      if (!any_refused) first_refused = s;
+      any_refused = true;
+      return c;
+    }
+    fit = fit_free(s, chans, n_est, o.max_iterations);
+    c.validation_cost = validation_cost(fit.oe, chans, n_est);
+    const double v = std::max(c.validation_cost, cost_floor);
+    c.criterion = static_cast<double>(n_val) * std::log(v / static_cast<double>(n_val)) +
+                  2.0 * n * std::log(static_cast<double>(n_val));
+    c.fit_validation_pct = 100.0 * (1.0 - std::sqrt(c.validation_cost) / std::sqrt(val_spread));
+    return c;
+  };
   for (int n : orders) {
     for (int d = d_from; d <= d_to; ++d) {
-      Candidate c;
-      c.order = n;
-      c.delay = d;
-      bool short_record = false;
-      for (size_t i = 0; i < chans.size(); ++i)
-        short_record = short_record || n_est[i] < need_for(n) || chans[i].u.size() - n_est[i] < need_for(n);
-      if (short_record) {
-        c.status = Candidate::Status::kTooShort;
-        r.candidates.push_back(c);
-        continue;
-      }
-      const ArxSolution s = arx(chans, n_est, n, d);
-      c.rank = static_cast<long>(s.rank);
-      if (s.rank < 2 * n) {
-        c.status = Candidate::Status::kRankDeficient;
-        if (!any_refused) first_refused = s;
-        any_refused = true;
-        r.candidates.push_back(c);
-        continue;
-      }
-      FreeFit f = fit_free(s, chans, n_est, o.max_iterations);
-      c.validation_cost = validation_cost(f.oe, chans, n_est);
-      const double v = std::max(c.validation_cost, cost_floor);
-      c.criterion = static_cast<double>(n_val) * std::log(v / static_cast<double>(n_val)) +
-                    2.0 * n * std::log(static_cast<double>(n_val));
-      c.fit_validation_pct = 100.0 * (1.0 - std::sqrt(c.validation_cost) / std::sqrt(val_spread));
+      FreeFit f;
+      const Candidate c = evaluate(n, d, f);
       r.candidates.push_back(c);
+      if (c.status != Candidate::Status::kFitted) continue;
       // Ties (to 1e-9 of the criterion) go to the earlier candidate: fewer parameters, then less delay.
       const double to_beat = chosen == kNone ? 0.0 : r.candidates[chosen].criterion;
       if (chosen == kNone || c.criterion < to_beat - 1e-9 * std::abs(to_beat)) {
@@ -692,6 +697,36 @@ Identified identify(const std::vector<Channel>& chans, const IdentifyOptions& o)
   if (!undetermined.empty())
     r.doubts.push_back({Doubt::Kind::kUndetermined,
                         "not determined by the data (standard error above half the value): " + undetermined});
+  // A given order or delay is kept, but checked against the whole search: when another pair
+  // scores better on the validation data, say so.
+  if (chosen != kNone && o.structure == IdentifyOptions::Structure::kFree && (!search_order || o.delay >= 0)) {
+    const Candidate& mine = r.candidates[chosen];
+    const Candidate* better = nullptr;
+    std::vector<Candidate> others;
+    for (int n2 = 1; n2 <= 3; ++n2)
+      for (int d2 = 0; d2 <= kMaxAutoDelay; ++d2) {
+        bool seen = false;
+        for (const auto& c : r.candidates) seen = seen || (c.order == n2 && c.delay == d2);
+        if (seen) continue;
+        FreeFit unused;
+        others.push_back(evaluate(n2, d2, unused));
+      }
+    for (const auto& c : others)
+      if (c.status == Candidate::Status::kFitted && c.criterion < mine.criterion - 1e-9 * std::abs(mine.criterion) &&
+          (!better || c.criterion < better->criterion))
+        better = &c;
+    if (better)
+      r.doubts.push_back({Doubt::Kind::kSearchPrefersOther,
+                          "with the order and delay searched, order " + std::to_string(better->order) + " delay " +
+                              std::to_string(better->delay) + " scores better on the validation data (criterion " +
+                              num(mine.criterion - better->criterion) + " lower, fit " +
+                              num(better->fit_validation_pct) + " % against " + num(mine.fit_validation_pct) +
+                              " %): the given " +
+                              (search_order   ? "--delay"
+                               : o.delay >= 0 ? "--order / --delay"
+                                              : "--order") +
+                              " may be wrong"});
+  }
   return r;
 }
 

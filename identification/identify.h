@@ -88,11 +88,12 @@ struct Candidate {
 // What the data does not support in the chosen model: each a sentence for the user.
 struct Doubt {
   enum class Kind {
-    kPoleAtZero,        // |z| <= kPoleAtZero: no continuous-time equivalent; a delay or a dead-beat mode
-    kFastPole,          // |z| < kFastPole: faster than Ts / 3, hardly seen by the data
-    kNegativeRealPole,  // z on the negative real axis: no continuous-time equivalent
-    kCancelledPole,     // the pole's mode carries less than kMinModeShare of the impulse response
-    kUndetermined,      // a parameter whose standard error exceeds half its size
+    kPoleAtZero,          // |z| <= kPoleAtZero: no continuous-time equivalent; a delay or a dead-beat mode
+    kFastPole,            // |z| < kFastPole: faster than Ts / 3, hardly seen by the data
+    kNegativeRealPole,    // z on the negative real axis: no continuous-time equivalent
+    kCancelledPole,       // the pole's mode carries less than kMinModeShare of the impulse response
+    kUndetermined,        // a parameter whose standard error exceeds half its size
+    kSearchPrefersOther,  // a given order or delay: another pair of the full search scores better
   };
   Kind kind;
   std::string text;

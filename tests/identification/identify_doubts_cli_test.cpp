@@ -342,6 +342,11 @@ TEST(IdentifyDoubts, OrderTwoGivenOnAFirstOrderMotorAt30dBFlagsWhatTheDataDoNotD
     // ... and on the terminal.
     const std::string file = name == "motor" ? "motor.yaml" : "motor_" + name + ".yaml";
     EXPECT_NE(given.output.find("warning: " + file + ": "), std::string::npos) << given.output;
+    // The whole search is still run to check the given order: order 1 scores better.
+    EXPECT_NE(
+        given.output.find("warning: " + file + ": with the order and delay searched, order 1 delay 0 scores better"),
+        std::string::npos)
+        << given.output;
   }
   // Without --order the search takes order 1, the motor, with nothing to doubt.
   const auto searched = identify(log, dir / "searched");
@@ -399,8 +404,8 @@ TEST(IdentifyDoubts, ALogOfMoreThanAMillionRowsIsRefusedInOneLine) {
 }
 
 TEST(IdentifyDoubts, ALongLogGetsProgressLinesOnStderrWithTheTimeSoFarAndToGo) {
-  // 100000 rows (16.7 min at 10 ms) is where progress lines start; order and delay given keep the
-  // test short (one candidate per model instead of 18).
+  // 100000 rows (16.7 min at 10 ms) is where progress lines start. Order and delay are given
+  // (the check of a given pair still fits the whole grid: about 8 s here).
   const auto dir = fresh_dir("doubts_progress");
   std::ostringstream csv;
   csv << "ul,wl,ur,wr\n";
