@@ -238,7 +238,8 @@ int main(int argc, char** argv) {
                        "structure, wn^2 K / (s^2 + 2 zeta wn s + wn^2) held at the sample time (3 parameters, "
                        "order 2; default free)");
   identify->add_option("--delay", identify_request.delay,
-                       "input delay in ticks, or auto: chosen from 0 to 5 with the order on the validation data (default auto)");
+                       "input delay in ticks, or auto: chosen from 0 to 5 with the order on the validation data "
+                       "(default auto)");
   identify->add_option("--split", identify_request.estimation_fraction,
                        "share of each record that estimates; the rest validates (default 0.5)");
   identify->add_option("--period", identify_request.period_s,
