@@ -44,8 +44,15 @@ CsvColumns read_csv_columns(const std::string& path, const std::vector<std::stri
   std::vector<std::size_t> index;
   for (const auto& name : names) {
     std::size_t at = header.size();
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) at = i;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] != name) continue;
+      // Two columns of one name: which one is the data is a guess, so it is not made.
+      if (at != header.size())
+        throw std::invalid_argument(path + ":" + std::to_string(line_no) + ": column '" + name +
+                                    "': given twice in the header (columns " + std::to_string(at + 1) + " and " +
+                                    std::to_string(i + 1) + ")");
+      at = i;
+    }
     if (at == header.size()) {
       std::string known;
       for (const auto& h : header) known += (known.empty() ? "" : ", ") + h;

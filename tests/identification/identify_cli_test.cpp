@@ -243,6 +243,12 @@ TEST(IdentifyBadInput, ALogWithoutTheNamedColumnsIsRefusedNamingTheColumn) {
   expect_one_line_refusal(r, "log.csv: column 'ul': not in the header", "columns: t, left_u, left_w");
 }
 
+TEST(IdentifyBadInput, AColumnGivenTwiceInTheHeaderIsRefusedNamingBoth) {
+  // Issue 19: two `wl` columns silently used the last one.
+  const auto r = identify_text("twice", "t,ul,wl,ur,wr,wl\n0,1,0,1,0,5\n0.01,1,0.3,1,0.3,5\n");
+  expect_one_line_refusal(r, "log.csv:1: column 'wl': given twice in the header", "(columns 3 and 6)");
+}
+
 TEST(IdentifyBadInput, ALogWithoutAHeaderIsRefused) {
   expect_one_line_refusal(identify_text("no_header", ""), "log.csv: no header line", "column names");
 }
