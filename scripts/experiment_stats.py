@@ -211,7 +211,10 @@ def compare_censored(name_a, name_b, xa, xb, delta, unit, seed, event="settled")
     out["mcnemar_p"] = mcnemar_p(only_a, only_b)
     p = out["wilcoxon_p"]
     if not ha.any() and not hb.any():
-        out["verdict"], out["words"] = "inconclusive", "neither " + event + ": " + counts
+        # Null in every run of both: the event never came, or the run has none to measure (a
+        # recovery time without a push, a goal time without a route).
+        out["verdict"], out["words"] = "inconclusive", "no value in any trial (it never came, or the runs have none: " \
+            "no push, no route): " + counts
     elif p < ALPHA:
         better = name_a if np.sum(np.sign(d)) < 0 else name_b
         out["verdict"] = better + " better"
