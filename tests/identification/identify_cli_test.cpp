@@ -243,13 +243,23 @@ TEST(IdentifyBadInput, ALogWithoutTheNamedColumnsIsRefusedNamingTheColumn) {
   expect_one_line_refusal(r, "log.csv: column 'ul': not in the header", "columns: t, left_u, left_w");
 }
 
+TEST(IdentifyBadInput, AColumnGivenTwiceInTheHeaderIsRefusedNamingBoth) {
+  // Issue 19: two `wl` columns silently used the last one.
+  const auto r = identify_text("twice", "t,ul,wl,ur,wr,wl\n0,1,0,1,0,5\n0.01,1,0.3,1,0.3,5\n");
+  expect_one_line_refusal(r, "log.csv:1: column 'wl': given twice in the header", "(columns 3 and 6)");
+}
+
 TEST(IdentifyBadInput, ALogWithoutAHeaderIsRefused) {
   expect_one_line_refusal(identify_text("no_header", ""), "log.csv: no header line", "column names");
 }
 
 TEST(IdentifyBadInput, ATooShortLogIsRefusedWithTheSamplesItNeeds) {
-  expect_one_line_refusal(identify_text("too_short", prbs_csv(100)), "log.csv: column 'wl': too short: 100 samples",
-                          "needs at least 80 in each part");
+  // Order 2 given: 4 parameters need 80 samples in each part.
+  expect_one_line_refusal(identify_text("too_short", prbs_csv(100), "--order 2"),
+                          "log.csv: column 'wl': too short: 100 samples", "order 2 needs at least 80 in each part");
+  // The order searched: even order 1 (2 parameters, 40 samples in each part) does not fit in 60.
+  expect_one_line_refusal(identify_text("too_short_search", prbs_csv(60)),
+                          "log.csv: column 'wl': too short: 60 samples", "order 1 needs at least 40 in each part");
 }
 
 TEST(IdentifyBadInput, AConstantInputIsRefusedAsNotExciting) {
