@@ -16,6 +16,7 @@ trackbench_library(trackbench_sim sim
   paper_reference.cpp
   scenario_schema.cpp
   waypoint_file.cpp
+  route_file_section.cpp
   simulation.cpp
   world.cpp
   ground.cpp

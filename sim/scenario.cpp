@@ -21,7 +21,6 @@
 #include "sim/control_period.h"
 #include "sim/scenario_sections.h"
 #include "sim/scenario_source.h"
-#include "sim/waypoint_file.h"
 
 namespace fs = std::filesystem;
 
@@ -196,44 +195,6 @@ std::string short_number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6g", v);
   return text;
-}
-
-std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
-                         const std::string& value) {
-  // The system would read "a\0b" as "a": a different file from the one named.
-  if (value.find('\0') != std::string::npos)
-    src.fail(node, key_path, "'" + ConfigError::one_line(value) + "': a file name cannot hold a NUL byte");
-  std::vector<fs::path> candidates;
-  const fs::path p(value);
-  if (p.is_absolute()) {
-    candidates.push_back(p);
-  } else {
-    candidates.push_back(fs::absolute(fs::path(src.file).parent_path() / p));
-    candidates.push_back(fs::path(data_dir()) / p);
-  }
-  std::error_code ec;
-  for (const auto& c : candidates)
-    if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c).string();
-  std::string tried;
-  for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.lexically_normal().string();
-  src.fail(node, key_path, "no such file '" + value + "' (looked for " + tried + ")");
-}
-
-// A route's waypoint file is read into its points (so scenario.resolved.yaml holds the
-// waypoints themselves and repeats the run even if the file changes). Relative to the scenario
-// file, or to where the command runs when given with --set.
-void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set) {
-  if (!set.has("file")) return;
-  const std::string given = set.string("file");
-  const YAML::Node at = child_of(node, "file");
-  if (child_of(node, "points").IsDefined()) src.fail(at, "reference.file", "give the waypoints as points or file, not both");
-  std::error_code ec;
-  const std::string file = src.overrides.count("reference.file") != 0 && fs::path(given).is_relative() &&
-                                   fs::is_regular_file(given, ec)
-                               ? fs::weakly_canonical(fs::absolute(given)).string()
-                               : resolve_path(src, at, "reference.file", given);
-  set.set("points", read_waypoint_csv(file));
-  set.erase("file");
 }
 
 // yaml-cpp keeps the first of two equal keys and drops the second without a word: refuse them.

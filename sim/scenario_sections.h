@@ -29,4 +29,8 @@ std::map<std::string, std::vector<std::pair<std::string, double>>> load_paper_re
 // change no result (name, description, output.*, render.*) are left out.
 std::vector<std::string> setup_differences(const std::string& resolved, const std::string& paper_resolved);
 
+// `reference.file` of a route: the CSV read into `points` (the key dropped), so that
+// scenario.resolved.yaml holds the waypoints themselves. `node` is the reference section's node.
+void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set);
+
 }  // namespace trackbench

@@ -1,6 +1,13 @@
 #include "sim/scenario_source.h"
 
+#include <filesystem>
+#include <system_error>
+#include <vector>
+
 #include "core/error.h"
+#include "sim/scenario.h"
+
+namespace fs = std::filesystem;
 
 namespace trackbench {
 
@@ -38,6 +45,27 @@ bool quoted(const YAML::Node& n) { return n.Tag() == "!" || n.Tag() == "tag:yaml
 bool scalar_number(const YAML::Node& n, double& out) {
   if (!n.IsScalar() || quoted(n)) return false;
   return YAML::convert<double>::decode(n, out);
+}
+
+std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
+                         const std::string& value) {
+  // The system would read "a\0b" as "a": a different file from the one named.
+  if (value.find('\0') != std::string::npos)
+    src.fail(node, key_path, "'" + ConfigError::one_line(value) + "': a file name cannot hold a NUL byte");
+  std::vector<fs::path> candidates;
+  const fs::path p(value);
+  if (p.is_absolute()) {
+    candidates.push_back(p);
+  } else {
+    candidates.push_back(fs::absolute(fs::path(src.file).parent_path() / p));
+    candidates.push_back(fs::path(data_dir()) / p);
+  }
+  std::error_code ec;
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c).string();
+  std::string tried;
+  for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.lexically_normal().string();
+  src.fail(node, key_path, "no such file '" + value + "' (looked for " + tried + ")");
 }
 
 }  // namespace trackbench

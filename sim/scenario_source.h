@@ -30,4 +30,9 @@ bool quoted(const YAML::Node& n);
 // An unquoted scalar that reads as a double.
 bool scalar_number(const YAML::Node& n, double& out);
 
+// The file a scenario key names: absolute, else beside the scenario file, else in the data folder
+// (data_dir()); canonical. Fails naming the key for a NUL in the name or a file found nowhere.
+std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
+                         const std::string& value);
+
 }  // namespace trackbench
