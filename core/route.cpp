@@ -252,7 +252,19 @@ std::vector<PathPiece> pieces_from_segments(const Pose2& start, const std::vecto
     const auto [length, turn] = segments[i];
     if (!(length > 0.0))
       throw std::invalid_argument("segment " + std::to_string(i) + ": length must be > 0, got " + num(length));
+    const size_t before = pieces.size();
     append(pieces, start, length, turn / length);
+    if (pieces.size() == before) continue;
+    // The path may not leave the world (docs/outputs.md, Limits): a line stays within the square
+    // when its ends do, and an arc is sampled finely enough that it cannot bulge out unseen by more
+    // than a part in a thousand of its radius.
+    const PathPiece& piece = pieces.back();
+    for (int k = 64; k >= 1; --k) {  // the end first: where a line that leaves the world gets to
+      const Pose2 at = point_on(piece, piece.length_m * k / 64.0);
+      if (!(std::abs(at.x) <= kMaxWorldCoordinate_m && std::abs(at.y) <= kMaxWorldCoordinate_m))
+        throw std::invalid_argument("segment " + std::to_string(i) + " reaches (" + num(at.x) + ", " + num(at.y) +
+                                    "), beyond " + num(kMaxWorldCoordinate_m) + " m of the origin (kMaxWorldCoordinate_m)");
+    }
   }
   return pieces;
 }
@@ -352,6 +364,7 @@ TrajectoryEntry route_entry() {
       ParamSpec::number_matrix("points", std::nullopt, "m",
                                "waypoints [x, y] or [x, y, corner radius], joined by straight lines whose corners "
                                "are rounded by tangent arcs")
+          .world_coordinate()
           .optional_key(),
       ParamSpec::string("file", std::nullopt,
                         "CSV of waypoints instead of `points`: a header naming x_m, y_m and optionally radius_m, "
@@ -362,7 +375,8 @@ TrajectoryEntry route_entry() {
                                "turn is 0 and else an arc of radius length / |turn| (> 0 turns left)")
           .optional_key(),
       ParamSpec::number_list("start", NumberList{0.0, 0.0, 0.0}, "", "start pose [x m, y m, heading rad] of `segments`")
-          .with_length(3),
+          .with_length(3)
+          .world_coordinate(),
       ParamSpec::number("corner_radius_m", 0.2, "m", "radius of the corners whose waypoint gives none").at_least(0),
       ParamSpec::boolean("closed", false, "the waypoints close from the last to the first (a loop)"),
       ParamSpec::integer("laps", 1, "times a closed route is driven before the stop").at_least(1).at_most(10000),

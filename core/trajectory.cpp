@@ -395,6 +395,19 @@ std::vector<TrajectoryEntry> build_registry() {
             return "points: waypoints " + std::to_string(i) + " and " + std::to_string((i + 1) % pts.size()) +
                    " coincide (the path closes from the last to the first)";
         }
+        // A waypoint where the path goes back along the line it came on is a cusp: a smooth curve
+        // through it stops there, so its speed (and the reference's heading) is 0/0. Refused
+        // rather than rounded: the route type turns back through a corner radius instead.
+        for (size_t i = 0; i < pts.size(); ++i) {
+          const auto& a = pts[(i + pts.size() - 1) % pts.size()];
+          const auto& b = pts[i];
+          const auto& c = pts[(i + 1) % pts.size()];
+          const double ux = b[0] - a[0], uy = b[1] - a[1], wx = c[0] - b[0], wy = c[1] - b[1];
+          if (std::abs(ux * wy - uy * wx) <= 1e-9 * std::hypot(ux, uy) * std::hypot(wx, wy) && ux * wx + uy * wy < 0.0)
+            return "points: waypoint " + std::to_string(i) + " at " + format_value(NumberList{b[0], b[1]}) +
+                   " turns the path back along the line it came on (a cusp the spline cannot pass at speed); "
+                   "move it off that line or leave it out";
+        }
         return "";
       },
       [](const ParamSet& p) {

@@ -159,7 +159,11 @@ std::vector<SectionSpec> build_schema() {
                                       "0.1-0.2 % fast and unevenly (a slow heading drift), 50 removes it")
                        .at_least(1)
                        .at_most(1000),
-                   ParamSpec::number("gravity_mps2", 9.81, "m/s^2", "gravity along -z").greater_than(0),
+                   ParamSpec::number("gravity_mps2", 9.81, "m/s^2",
+                                     "gravity along -z; at most 100 (about 10 g: Jupiter's is 24.8), beyond which no "
+                                     "floor a robot drives on is modelled and the contacts tuned at 9.81 are meaningless")
+                       .greater_than(0)
+                       .at_most(100),
                    ParamSpec::number("ground_friction", 1.0, "",
                                      "Coulomb friction of the ground; Bullet multiplies it by the link's")
                        .at_least(0),
@@ -223,7 +227,7 @@ std::vector<SectionSpec> build_schema() {
                .at_least(0)
                .optional_key(),
        },
-       1000});
+       500});
   s.push_back(ground_section);
 
   s.push_back({"plant",
@@ -257,8 +261,11 @@ std::vector<SectionSpec> build_schema() {
                        .at_most(100),
                    ParamSpec::number_list("payload_position_m", NumberList{0.0, 0.0, 0.0}, "m",
                                           "where the payload sits, (x, y, z) in the base link frame (the axle "
-                                          "midpoint for diffbot)")
-                       .with_length(3),
+                                          "midpoint for diffbot); each within 2 m: a payload rides on the robot, and far "
+                                          "off its m r^2 dwarfs the chassis' inertia (1e300 m made it infinite)")
+                       .with_length(3)
+                       .at_least(-2)
+                       .at_most(2),
                    ParamSpec::number("motor_gain_scale_left", 1.0, "",
                                      "DC gain of the left motor / the identified model's (H and D scaled)")
                        .greater_than(0)
@@ -344,8 +351,12 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::number("push_start_s", 0.0, "s", "when the push starts").at_least(0),
                    ParamSpec::number("push_duration_s", 0.0, "s", "how long it lasts; 0: no push").at_least(0),
                    ParamSpec::number_list("push_force_N", NumberList{0.0, 0.0}, "N",
-                                          "horizontal force (x, y) in the world frame, at the chassis' centre of mass")
-                       .with_length(2),
+                                          "horizontal force (x, y) in the world frame, at the chassis' centre of mass; "
+                                          "each at most 1000 N either way: 1 g on the heaviest robot a scenario "
+                                          "makes (a payload of at most 100 kg)")
+                       .with_length(2)
+                       .at_least(-1000)
+                       .at_most(1000),
                },
                "", "", {}, {}, {}, {}});
 

@@ -1,6 +1,5 @@
 #include "sim/waypoint_file.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -68,10 +67,16 @@ NumberMatrix read_waypoint_csv(const std::string& path) {
     for (size_t i = 0; i < fields.size(); ++i) {
       const char* text = fields[i].c_str();
       char* end = nullptr;
-      errno = 0;
       const double v = std::strtod(text, &end);
-      if (fields[i].empty() || end == text || *end != '\0' || !std::isfinite(v) || errno == ERANGE)
+      // strtod sets ERANGE also for a subnormal such as 4e-320, which is finite and a fine value
+      // (and for 1e-400, which reads as 0); only an overflow gives a non-finite value.
+      if (fields[i].empty() || end == text || *end != '\0' || !std::isfinite(v))
         fail(line_no, header[i] + ": expected a finite number, got '" + fields[i] + "'");
+      // Positions and radii end within the world (docs/outputs.md, Limits).
+      if (std::abs(v) > kMaxWorldCoordinate_m)
+        fail(line_no, header[i] + ": expected a number in [-" + std::to_string(static_cast<int>(kMaxWorldCoordinate_m)) + ", " +
+                          std::to_string(static_cast<int>(kMaxWorldCoordinate_m)) + "] (10 km of the origin), got '" +
+                          fields[i] + "'");
       values[i] = v;
     }
     NumberList row{values[static_cast<size_t>(x_col)], values[static_cast<size_t>(y_col)]};

@@ -11,7 +11,8 @@ namespace trackbench {
 
 // Rows [x, y] or, with a radius_m column, [x, y, radius]. Throws ConfigError with a one-line
 // "FILE:LINE: column: message": a missing or unknown column, a row of the wrong length, a value
-// that is not a finite number, a negative radius, a waypoint that repeats the one before it, or
+// that is not a finite number (a subnormal such as 4e-320 is one) or lies beyond
+// kMaxWorldCoordinate_m (10 km), a negative radius, a waypoint that repeats the one before it, or
 // fewer than two waypoints.
 NumberMatrix read_waypoint_csv(const std::string& path);
 

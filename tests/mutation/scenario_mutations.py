@@ -9,7 +9,8 @@ Mutations, drawn deterministically from --seed over scenarios/**/*.yaml and mode
   duplicate   a key (the copy right after the original)
   type        a value replaced by one of another type: a string, a quoted number, a list, a
               mapping, null, a boolean
-  extreme     a scalar replaced by 1e308, -1e308, nan, inf, -inf, 0, -1, huge integers, denormals
+  extreme     a scalar replaced by 1e308, +-1e300 (issue 19: far past every stated limit), nan, inf,
+              -inf, 0, -1, huge integers, denormals (5e-324, 4e-320)
   empty       the whole file emptied
   truncate    the file cut at a random byte
 
@@ -47,8 +48,8 @@ except ImportError:
     print("scenario_mutations: needs PyYAML for /usr/bin/python3 (Debian's python3-yaml; scripts/setup installs it)")
     sys.exit(1)
 
-EXTREMES = ["1e308", "-1e308", ".nan", "nan", ".inf", "-.inf", "inf", "0", "-1", "0.0", "-0.0",
-            "1e400", "5e-324", "99999999999999999999999999", "9223372036854775807",
+EXTREMES = ["1e308", "-1e308", "1e300", "-1e300", ".nan", "nan", ".inf", "-.inf", "inf", "0", "-1", "0.0", "-0.0",
+            "1e400", "5e-324", "4e-320", "99999999999999999999999999", "9223372036854775807",
             "-9223372036854775808", "4294967296", "2147483648"]
 TYPE_SWAPS = ["'abc'", "''", "[1, 2]", "[]", "{a: 1}", "{}", "~", "true", "[[1, 2], [3]]"]
 OVERRIDDEN_KEYS = {"duration_s"}  # --set duration_s=0.3 unless the mutation is on it

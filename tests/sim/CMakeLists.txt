@@ -30,3 +30,7 @@ add_test(NAME sim.strict_json
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/strict_json_test.py $<TARGET_FILE:trackbench>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/strict_json)
 set_tests_properties(sim.strict_json PROPERTIES TIMEOUT 600)
+# The stated limits that did not hold (issue 19, items 3 and 6): a small binary of its own.
+trackbench_add_test(limits_hold_tests SOURCES limits_hold_test.cpp LIBS trackbench_sim)
+add_dependencies(limits_hold_tests trackbench)
+target_compile_definitions(limits_hold_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
