@@ -1,6 +1,9 @@
 #include "apps/experiment_command.h"
 
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <string>
 #include <filesystem>
 
 #include "apps/plot_command.h"
@@ -13,19 +16,27 @@ namespace trackbench {
 
 namespace {
 
+// "I/N" exactly: decimal digits without sign, space or leading zero (0 itself excepted), so that
+// a shard names one index and the script that made it is not silently read another way.
+bool shard_number(const std::string& text, std::int64_t& out) {
+  if (text.empty() || text.size() > 12 || (text.size() > 1 && text[0] == '0')) return false;
+  out = 0;
+  for (char c : text) {
+    if (c < '0' || c > '9') return false;
+    out = out * 10 + (c - '0');
+  }
+  return true;
+}
+
 void parse_shard(const std::string& text, std::int64_t& shard, std::int64_t& shards) {
   const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    std::size_t a = 0, b = 0;
-    shard = std::stoll(text.substr(0, slash), &a);
-    shards = std::stoll(text.substr(slash + 1), &b);
-    if (a != slash || b != text.size() - slash - 1) throw std::invalid_argument("trailing text");
-  } catch (const std::exception&) {
-    throw ConfigError("--shard " + text + ": expected I/N, e.g. --shard 0/4");
-  }
-  if (shards < 1 || shard < 0 || shard >= shards)
-    throw ConfigError("--shard " + text + ": expected I/N with 0 <= I < N");
+  const std::string shown = ConfigError::one_line(text);
+  if (slash == std::string::npos || !shard_number(text.substr(0, slash), shard) ||
+      !shard_number(text.substr(slash + 1), shards))
+    throw ConfigError("--shard '" + shown + "': expected I/N in plain decimal digits, e.g. --shard 0/4");
+  if (shards < 1 || shard >= shards)
+    throw ConfigError("--shard '" + shown + "': expected I/N with 0 <= I < N, got I = " + std::to_string(shard) +
+                      ", N = " + std::to_string(shards));
 }
 
 }  // namespace
@@ -52,7 +63,7 @@ static int stats_and_report(const std::string& dir, bool quiet, bool report) {
 
 int run_experiment_command(const std::string& path, const std::vector<Override>& overrides, std::string out_dir,
                            int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop,
-                           bool report) {
+                           const std::atomic<int>* stop_signal, bool report) {
   const experiments::ExperimentSpec spec = experiments::load_experiment(path, overrides);
   experiments::RunnerOptions options;
   if (!shard.empty()) parse_shard(shard, options.shard, options.shards);
@@ -64,9 +75,12 @@ int run_experiment_command(const std::string& path, const std::vector<Override>&
   options.stop = stop;
   const experiments::RunnerResult r = experiments::run_experiment(spec, options);
   if (r.interrupted) {
-    std::fprintf(stderr, "trackbench experiment: interrupted; %lld cells done in %s, the same command resumes\n",
+    // 128 + the signal's number, as `run` and a shell say it (SIGINT when none is known).
+    const int signal_number = stop_signal && stop_signal->load() > 0 ? stop_signal->load() : SIGINT;
+    std::fprintf(stderr, "trackbench experiment: interrupted (%s); %lld cells done in %s, the same command resumes\n",
+                 sigabbrev_np(signal_number) ? (std::string("SIG") + sigabbrev_np(signal_number)).c_str() : "a signal",
                  static_cast<long long>(r.cells_resumed + r.cells_run), out_dir.c_str());
-    return 130;
+    return 128 + signal_number;
   }
   if (!quiet)
     std::fprintf(stderr, "trackbench experiment: %lld cells in %s (%lld run now, %lld already there), %lld runs not completed\n",

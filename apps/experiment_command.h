@@ -13,7 +13,7 @@ namespace trackbench {
 // "I/N". Returns the exit code.
 int run_experiment_command(const std::string& path, const std::vector<Override>& overrides, std::string out_dir,
                            int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop,
-                           bool report = true);
+                           const std::atomic<int>* stop_signal = nullptr, bool report = true);
 
 // `trackbench merge DIR... --out DIR`: shard folders into one, then the statistics.
 // report: then report.html (scripts/report.py) when the statistics succeeded.

@@ -284,7 +284,7 @@ int main(int argc, char** argv) {
     if (*experiment) {
       stop_on_signals();
       return run_experiment_command(experiment_path, parse_overrides(sets), experiment_out, jobs, shard, quiet,
-                                    !no_stats, &g_stop, !no_report);
+                                    !no_stats, &g_stop, &g_stop_signal, !no_report);
     }
     if (*merge) return run_merge_command(merge_dirs, merge_out, quiet, !no_stats, !no_report);
     if (*compare) {

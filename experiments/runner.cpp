@@ -236,9 +236,10 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
   const ComparePlan first = load_compare(spec.scenario_path, overrides_of(options, make_cell(spec, 0)));
   const Layout layout = make_layout(spec, options, first);
   const fs::path dir(options.out_dir);
+  RunnerResult result;
+  result.lock = std::make_unique<FolderLock>(options.out_dir);
   claim_folder(dir, layout.json);
 
-  RunnerResult result;
   result.cells_total = spec.cells();
   std::vector<std::int64_t> todo;
   std::error_code ec;

@@ -14,10 +14,12 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "experiments/experiment.h"
+#include "experiments/folder_lock.h"
 
 namespace trackbench::experiments {
 
@@ -39,10 +41,13 @@ struct RunnerResult {
   std::int64_t runs_failed = 0;    // status other than completed, among the cells run now
   bool interrupted = false;
   bool complete = false;           // every cell of the experiment is in the folder: trials.csv written
+  // The folder's lock, still held: the caller keeps it while the statistics write beside trials.csv.
+  std::unique_ptr<FolderLock> lock;
 };
 
 // Validates the experiment (its first cell is loaded: a key no run can take fails here, before
-// anything is written), then runs the shard's missing cells.
+// anything is written), locks the folder (another process holding it: ConfigError naming its pid
+// and host), then runs the shard's missing cells.
 RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& options);
 
 // Combines shard folders of one experiment into out_dir (cells copied, trials.csv written).

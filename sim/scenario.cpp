@@ -36,6 +36,8 @@ std::string folder_name_problem(const std::string& name, const std::string& why 
   for (char c : name)
     if (!folder_name_char(c)) return "'" + ConfigError::one_line(name) + "': use letters, digits, '_', '-' and '.' only" + why;
   if (name.empty() || name == "." || name == "..") return "'" + name + "' is not a folder name";
+  if (name.size() > 255)  // NAME_MAX of Linux file systems: found here, not after other runs wrote
+    return "'" + name.substr(0, 24) + "...' is " + std::to_string(name.size()) + " bytes; a folder name holds at most 255";
   return "";
 }
 

@@ -14,3 +14,8 @@ trackbench_add_test(verdict_tests SOURCES verdict_cli_test.cpp LIBS trackbench_s
 add_dependencies(verdict_tests trackbench)
 target_include_directories(verdict_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(verdict_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+# The experiment command's plumbing (issue 19, item 4): lock, signals, long names, --shard.
+trackbench_add_test(experiment_plumbing_tests SOURCES experiment_plumbing_test.cpp LIBS trackbench_sim)
+add_dependencies(experiment_plumbing_tests trackbench)
+target_include_directories(experiment_plumbing_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(experiment_plumbing_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
