@@ -26,7 +26,11 @@ namespace {
 std::string md_number(double v) {
   if (std::isnan(v)) return "n/a";  // e.g. settling_time_s of a run that never settled
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
+  // A whole number (control_ticks) in full: "%.4g" wrote 100000 as 1e+05.
+  if (v == std::trunc(v) && std::abs(v) < 1e15)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
 

@@ -46,6 +46,8 @@ std::optional<Eigen::Vector4f> file_colour(const aiScene& scene, const std::map<
 }  // namespace
 
 std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
+  // The format is judged by the name the system opens, which ends at a NUL.
+  if (path.find('\0') != std::string::npos) throw ConfigError("a mesh file name cannot hold a NUL byte");
   const std::string ext = lower_extension(path);
   if (ext != ".stl" && ext != ".obj" && ext != ".dae")
     throw ConfigError("mesh format '" + ext + "' is not supported (STL, OBJ or COLLADA .dae)");

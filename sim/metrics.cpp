@@ -288,7 +288,11 @@ std::string metric_table_markdown() {
 std::string number_to_text(double v) {
   if (!std::isfinite(v)) return "null";
   char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  // A whole number (a count of ticks or steps) as an integer: the shortest form would write
+  // 100000 as 1e+05. Below 2^53 every such double is an exact integer.
+  const bool whole = v == std::trunc(v) && std::abs(v) < 9007199254740992.0;
+  const auto res = whole ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                         : std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, res.ptr);
 }
 

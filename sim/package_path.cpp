@@ -143,6 +143,10 @@ std::string resolve_uri(const std::string& uri, const std::string& urdf_dir, con
   }
   if (uri.rfind(file_scheme, 0) == 0) {
     const std::string rest = percent_decoded(uri.substr(file_scheme.size()));
+    // "m.stl%00.obj" would pass as an OBJ by its name and then open m.stl: the system ends a
+    // file name at the NUL.
+    if (rest.find('\0') != std::string::npos)
+      throw ConfigError("a file:// URI that decodes to a NUL byte (%00) names no file");
     if (rest.empty() || rest[0] != '/')
       throw ConfigError("a file:// URI names an absolute path: file:///path/to/file (no host)");
     return fs::path(rest).lexically_normal().string();

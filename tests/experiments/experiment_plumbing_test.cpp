@@ -136,5 +136,18 @@ TEST(ExperimentPlumbing, ShardIsReadStrictlyWithOneLineAndExit2) {
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
 }
 
+TEST(ExperimentPlumbing, TrialsCsvWritesWholeNumbersAsIntegers) {
+  // 100,000 control ticks were 1e+05 in trials.csv.
+  const auto dir = fresh_dir("plumbing_integers");
+  const std::string path = write_text(dir / "e.yaml",
+                                      "duration_s: 100\ncontrol: {period_s: 0.001}\nplant: {model: kinematic}\n"
+                                      "compare:\n  - {name: a}\n  - {name: b}\nexperiment: {trials: 2, seed: 1}\n");
+  const CliResult r = run_cli("experiment " + path + " -q --no-stats --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string trials = read_text(dir / "out" / "trials.csv");
+  EXPECT_EQ(trials.find("e+05"), std::string::npos) << trials;
+  EXPECT_NE(trials.find(",100000"), std::string::npos) << trials;
+}
+
 }  // namespace
 }  // namespace trackbench

@@ -130,5 +130,43 @@ TEST(BadInputLimitsHold, ASubnormalInARouteCsvIsAFiniteNumber) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 
+TEST(BadInputLimitsHold, APercentEscapedNulCannotDisguiseAMeshsFormat) {
+  // file://.../m.stl%00.obj passed as an OBJ by its name and opened m.stl: the name ends at the NUL.
+  const auto dir = fresh_dir("limits_hold_mesh_nul");
+  write_text(dir / "m.stl",
+             "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0\nvertex 0 0.1 0\nendloop\n"
+             "endfacet\nendsolid t\n");
+  std::string urdf = read_text(kSource + "/models/diffbot.urdf");
+  const std::string box = "<geometry><box size=\"0.40 0.46 0.08\"/></geometry>";
+  const auto at = urdf.find(box);
+  ASSERT_NE(at, std::string::npos);
+  urdf.replace(at, box.size(), "<geometry><mesh filename=\"file://" + dir.string() + "/m.stl%00.obj\"/></geometry>");
+  write_text(dir / "r.urdf", urdf);
+  write_text(dir / "s.yaml", "duration_s: 0.05\nrobot: {urdf: r.urdf}\n");
+  const CliResult r = run_in(dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("a file:// URI that decodes to a NUL byte (%00) names no file"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(BadInputLimitsHold, AWholeNumberIsWrittenAsAnIntegerInEveryOutput) {
+  // 100,000 control ticks: 1e+05 in metrics.json and comparison.md before.
+  const auto dir = fresh_dir("limits_hold_integers");
+  write_text(dir / "s.yaml",
+             "duration_s: 100\ncontrol: {period_s: 0.001}\nplant: {model: kinematic}\n"
+             "compare:\n  - {name: a}\n  - {name: b, initial_pose: {y: 0.1}}\n");
+  CliResult r = run_in(dir, "run s.yaml --entry a --out one --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(read_text(dir / "one" / "metrics.json").find("\"control_ticks\": 100000"), std::string::npos);
+  r = run_in(dir, "compare s.yaml --out cmp --quiet --no-plots --no-report");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = read_text(dir / "cmp" / "comparison.md"), csv = read_text(dir / "cmp" / "comparison.csv");
+  EXPECT_EQ(md.find("e+05"), std::string::npos) << md;
+  EXPECT_NE(md.find("100000"), std::string::npos) << md;
+  EXPECT_EQ(csv.find("e+05"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("100000"), std::string::npos) << csv;
+}
+
 }  // namespace
 }  // namespace trackbench
