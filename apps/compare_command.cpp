@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "sim/output_path.h"
 #include "sim/run.h"
 
 namespace fs = std::filesystem;
@@ -131,6 +132,11 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
       for (const auto& w : r.warnings)
         if (said.insert(w).second) std::cerr << "trackbench compare: warning: " << w << "\n";
   }
+
+  for (const auto& r : runs)
+    if (const std::string bad = output_folder_problem((fs::path(out_dir) / r.name).string()); !bad.empty())
+      throw ConfigError("run '" + r.name.substr(0, 40) + "': output folder " + (fs::path(out_dir) / r.name).string() +
+                        ": " + bad);
 
   std::vector<RunResult> results(runs.size());
   std::atomic<std::size_t> next{0};

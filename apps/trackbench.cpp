@@ -33,6 +33,7 @@
 #include "core/error.h"
 #include "plugins/loader.h"
 #include "sim/metrics.h"
+#include "sim/output_path.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 #ifdef TRACKBENCH_WITH_PYTHON
@@ -83,6 +84,8 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
   const Scenario scenario = load_scenario(scenario_path, overrides, entry);
   for (const auto& w : scenario.warnings) std::cerr << "trackbench: warning: " << w << "\n";
   if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
+  if (const std::string bad = output_folder_problem(out_dir); !bad.empty())
+    throw ConfigError("output folder " + out_dir + ": " + bad);
   stop_on_signals();
   RunOptions options;
   options.out_dir = out_dir;

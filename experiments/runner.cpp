@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "experiments/cell_file.h"
+#include "sim/output_path.h"
 #include "sim/run.h"
 
 namespace fs = std::filesystem;
@@ -236,6 +237,12 @@ RunnerResult run_experiment(const ExperimentSpec& spec, const RunnerOptions& opt
   const ComparePlan first = load_compare(spec.scenario_path, overrides_of(options, make_cell(spec, 0)));
   const Layout layout = make_layout(spec, options, first);
   const fs::path dir(options.out_dir);
+  // The deepest folders it may write, checked before anything is: a kept run's, else the cells'.
+  for (const auto& run : first.runs) {
+    const fs::path deepest = spec.keep_logs == KeepLogs::kNone ? dir / "cells" : dir / "runs" / cell_name(0) / run.name;
+    if (const std::string bad = output_folder_problem(deepest.string()); !bad.empty())
+      throw ConfigError("--out " + options.out_dir + ": " + deepest.string() + ": " + bad);
+  }
   RunnerResult result;
   result.lock = std::make_unique<FolderLock>(options.out_dir);
   claim_folder(dir, layout.json);

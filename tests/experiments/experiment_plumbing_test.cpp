@@ -116,6 +116,29 @@ TEST(ExperimentPlumbing, ARunNameLongerThanAFileNameIsRefusedAtLoadBeforeAnyRunI
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
 
+TEST(ExperimentPlumbing, ARunWhosePathWouldPassPathMaxIsRefusedBeforeAnyRunIsWritten) {
+  // --out about 3,900 bytes deep: the run 'a' fits, the run named with 250 bytes does not (its
+  // files' paths pass PATH_MAX, 4096). Before: 'a' was written, then the other failed.
+  const auto dir = fresh_dir("plumbing_path_max");
+  fs::path out = dir;
+  while (out.string().size() + 201 <= 3900) out /= std::string(200, 'p');
+  out /= std::string(3900 - out.string().size() - 1, 'q');
+  const std::string long_name(250, 'b');
+  const std::string path = write_text(dir / "c.yaml", "duration_s: 0.05\ncompare:\n  - {name: a}\n  - {name: " + long_name + "}\n");
+  const CliResult r = run_cli("compare " + path + " -q --no-plots --no-report --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output.rfind("run '" + long_name.substr(0, 40) + "': output folder " + (out / long_name).string() +
+                               ": the paths of its files would be ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find(" bytes, beyond PATH_MAX (4096)\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir / std::string(200, 'p')));
+  // `run --out` too.
+  const CliResult one = run_cli("run " + path + " --entry a -q --out " + (out / long_name).string());
+  EXPECT_EQ(one.exit_code, 2) << one.output;
+  EXPECT_EQ(one.output.rfind("output folder " + (out / long_name).string() + ": the paths of its files would be ", 0), 0u);
+  EXPECT_FALSE(fs::exists(dir / std::string(200, 'p')));
+}
+
 TEST(ExperimentPlumbing, ShardIsReadStrictlyWithOneLineAndExit2) {
   // Before: 01/4, " 1/4" and +1/2 were taken as shard 1.
   const auto dir = fresh_dir("plumbing_shard");
