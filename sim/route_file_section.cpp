@@ -17,12 +17,13 @@ void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set) {
   if (!set.has("file")) return;
   const std::string given = set.string("file");
   const YAML::Node at = child_of(node, "file");
-  if (child_of(node, "points").IsDefined()) src.fail(at, "reference.file", "give the waypoints as points or file, not both");
+  if (child_of(node, "points").IsDefined())
+    src.fail(at, "reference.file", "give the waypoints as points or file, not both");
   std::error_code ec;
-  const std::string file = src.overrides.count("reference.file") != 0 && fs::path(given).is_relative() &&
-                                   fs::is_regular_file(given, ec)
-                               ? fs::weakly_canonical(fs::absolute(given)).string()
-                               : resolve_path(src, at, "reference.file", given);
+  const std::string file =
+      src.overrides.count("reference.file") != 0 && fs::path(given).is_relative() && fs::is_regular_file(given, ec)
+          ? fs::weakly_canonical(fs::absolute(given)).string()
+          : resolve_path(src, at, "reference.file", given);
   set.set("points", read_waypoint_csv(file));
   set.erase("file");
 }

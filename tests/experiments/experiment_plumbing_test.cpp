@@ -29,7 +29,9 @@ std::string small_experiment(int trials) {
          "  - {name: polar, controller: {name: polar}}\n"
          "  - {name: kanayama, controller: {name: kanayama}}\n"
          "experiment:\n"
-         "  trials: " + std::to_string(trials) + "\n"
+         "  trials: " +
+         std::to_string(trials) +
+         "\n"
          "  seed: 5\n"
          "  draws:\n"
          "    initial_pose.y: {dist: normal, mean: 0, std: 0.05}\n";
@@ -83,8 +85,9 @@ CliResult interrupted_by(const std::string& name, const std::string& signal) {
   const std::string path = write_text(dir / "e.yaml", small_experiment(400));
   const std::string out = (dir / "out").string();
   return testing::run_shell(kExe + " experiment " + path + " -q --no-stats -j 1 --out " + out + " 2>&1 & p=$!; " +
-                            "for i in $(seq 600); do [ -e " + out + "/cells/c00000000.csv ] && break; sleep 0.1; done; " +
-                            "kill -" + signal + " $p; wait $p; echo rc=$?");
+                            "for i in $(seq 600); do [ -e " + out +
+                            "/cells/c00000000.csv ] && break; sleep 0.1; done; " + "kill -" + signal +
+                            " $p; wait $p; echo rc=$?");
 }
 
 TEST(ExperimentPlumbing, SigtermAndSighupExit128PlusTheSignalAsRunDoes) {
@@ -107,11 +110,13 @@ TEST(ExperimentPlumbing, ARunNameLongerThanAFileNameIsRefusedAtLoadBeforeAnyRunI
       write_text(dir / "c.yaml", "duration_s: 0.05\ncompare:\n  - {name: first}\n  - {name: " + name + "}\n");
   CliResult r = run_cli("compare " + path + " -q --no-plots --no-report --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, path + ":4: compare[1].name: 'nnnnnnnnnnnnnnnnnnnnnnnn...' is 300 bytes; a folder name holds at "
-                             "most 255\n");
+  EXPECT_EQ(r.output, path +
+                          ":4: compare[1].name: 'nnnnnnnnnnnnnnnnnnnnnnnn...' is 300 bytes; a folder name holds at "
+                          "most 255\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
   // 255 is a name.
-  write_text(dir / "c.yaml", "duration_s: 0.05\ncompare:\n  - {name: first}\n  - {name: " + std::string(255, 'n') + "}\n");
+  write_text(dir / "c.yaml",
+             "duration_s: 0.05\ncompare:\n  - {name: first}\n  - {name: " + std::string(255, 'n') + "}\n");
   r = run_cli("compare " + path + " -q --no-plots --no-report --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
 }
@@ -124,18 +129,23 @@ TEST(ExperimentPlumbing, ARunWhosePathWouldPassPathMaxIsRefusedBeforeAnyRunIsWri
   while (out.string().size() + 201 <= 3900) out /= std::string(200, 'p');
   out /= std::string(3900 - out.string().size() - 1, 'q');
   const std::string long_name(250, 'b');
-  const std::string path = write_text(dir / "c.yaml", "duration_s: 0.05\ncompare:\n  - {name: a}\n  - {name: " + long_name + "}\n");
+  const std::string path =
+      write_text(dir / "c.yaml", "duration_s: 0.05\ncompare:\n  - {name: a}\n  - {name: " + long_name + "}\n");
   const CliResult r = run_cli("compare " + path + " -q --no-plots --no-report --out " + out.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_EQ(r.output.rfind("run '" + long_name.substr(0, 40) + "': output folder " + (out / long_name).string() +
-                               ": the paths of its files would be ", 0), 0u) << r.output;
+                               ": the paths of its files would be ",
+                           0),
+            0u)
+      << r.output;
   EXPECT_NE(r.output.find(" bytes, beyond PATH_MAX (4096)\n"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
   EXPECT_FALSE(fs::exists(dir / std::string(200, 'p')));
   // `run --out` too.
   const CliResult one = run_cli("run " + path + " --entry a -q --out " + (out / long_name).string());
   EXPECT_EQ(one.exit_code, 2) << one.output;
-  EXPECT_EQ(one.output.rfind("output folder " + (out / long_name).string() + ": the paths of its files would be ", 0), 0u);
+  EXPECT_EQ(one.output.rfind("output folder " + (out / long_name).string() + ": the paths of its files would be ", 0),
+            0u);
   EXPECT_FALSE(fs::exists(dir / std::string(200, 'p')));
 }
 

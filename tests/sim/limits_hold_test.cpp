@@ -21,7 +21,8 @@ const std::string kSource = TRACKBENCH_SOURCE_DIR;
 
 // `trackbench run s.yaml` in `dir`, its outputs in dir/out.
 CliResult run_in(const fs::path& dir, const std::string& args = "run s.yaml --out out --quiet") {
-  return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL 300 " + std::string(TRACKBENCH_EXE) + " " + args);
+  return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL 300 " + std::string(TRACKBENCH_EXE) + " " +
+                            args);
 }
 
 // The scenario `text` in a fresh folder, run; expects one line starting `start`, exit 2, no output.
@@ -47,11 +48,13 @@ void expect_completed(const std::string& name, const std::string& text) {
 
 TEST(BadInputLimitsHold, RouteWaypointsBeyondTenKilometresAreRefusedNamingTheKey) {
   // Before: completed, exit 0, a reference 1e300 m away.
-  expect_refused("route_points", "duration_s: 1\nreference:\n  type: route\n  points: [[0, 0], [1e300, 0]]\n",
-                 "s.yaml:4: reference.points: expected a list of lists of numbers (N rows of M numbers, each in [-10000, 10000]), "
-                 "got [[0, 0], [1e+300, 0]]");
+  expect_refused(
+      "route_points", "duration_s: 1\nreference:\n  type: route\n  points: [[0, 0], [1e300, 0]]\n",
+      "s.yaml:4: reference.points: expected a list of lists of numbers (N rows of M numbers, each in [-10000, 10000]), "
+      "got [[0, 0], [1e+300, 0]]");
   // The edge itself is inside.
-  expect_completed("route_points_edge", "duration_s: 0.05\nreference:\n  type: route\n  points: [[0, 0], [10000, 0]]\n");
+  expect_completed("route_points_edge",
+                   "duration_s: 0.05\nreference:\n  type: route\n  points: [[0, 0], [10000, 0]]\n");
 }
 
 TEST(BadInputLimitsHold, ARouteCsvRowBeyondTenKilometresNamesTheFileLineAndColumn) {
@@ -60,18 +63,22 @@ TEST(BadInputLimitsHold, ARouteCsvRowBeyondTenKilometresNamesTheFileLineAndColum
   write_text(dir / "s.yaml", "duration_s: 1\nreference: {type: route, file: r.csv}\n");
   const CliResult r = run_in(dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_EQ(r.output, (dir / "r.csv").string() + ":3: x_m: expected a number in [-10000, 10000] (10 km of the origin), got '1e300'\n");
+  EXPECT_EQ(r.output, (dir / "r.csv").string() +
+                          ":3: x_m: expected a number in [-10000, 10000] (10 km of the origin), got '1e300'\n");
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(BadInputLimitsHold, RouteSegmentsThatLeaveTheWorldAndAFarStartAreRefused) {
   expect_refused("route_segments", "duration_s: 1\nreference:\n  type: route\n  segments: [[1e300, 0]]\n",
-                 "s.yaml:4: reference.segments: segment 0 reaches (1e+300, 0), beyond 10000 m of the origin (kMaxWorldCoordinate_m)\n");
+                 "s.yaml:4: reference.segments: segment 0 reaches (1e+300, 0), beyond 10000 m of the origin "
+                 "(kMaxWorldCoordinate_m)\n");
   // A segment that starts inside and runs out past the edge is refused at the segment that does.
   expect_refused("route_segments_out", "duration_s: 1\nreference:\n  type: route\n  segments: [[5000, 0], [5001, 0]]\n",
                  "s.yaml:4: reference.segments: segment 1 reaches (");
-  expect_refused("route_start", "duration_s: 1\nreference:\n  type: route\n  segments: [[1, 0]]\n  start: [1e300, 0, 0]\n",
-                 "s.yaml:5: reference.start: expected a list of numbers (3 numbers, each in [-10000, 10000]), got [1e+300, 0, 0]\n");
+  expect_refused("route_start",
+                 "duration_s: 1\nreference:\n  type: route\n  segments: [[1, 0]]\n  start: [1e300, 0, 0]\n",
+                 "s.yaml:5: reference.start: expected a list of numbers (3 numbers, each in [-10000, 10000]), got "
+                 "[1e+300, 0, 0]\n");
 }
 
 TEST(BadInputLimitsHold, WaypointsThatDoubleBackAreRefusedAtLoadNamingThePoint) {
@@ -90,10 +97,12 @@ TEST(BadInputLimitsHold, GravityAPushAndAPayloadPositionAreBoundedAtLoad) {
   expect_refused("gravity", "duration_s: 1\nphysics: {gravity_mps2: 1e300}\n",
                  "s.yaml:2: physics.gravity_mps2: expected a number (in (0, 100]), got 1e+300\n");
   expect_refused("push", "duration_s: 1\ndisturbance: {push_duration_s: 0.1, push_force_N: [1e300, 0]}\n",
-                 "s.yaml:2: disturbance.push_force_N: expected a list of numbers (2 numbers, each in [-1000, 1000]), got [1e+300, 0]\n");
+                 "s.yaml:2: disturbance.push_force_N: expected a list of numbers (2 numbers, each in [-1000, 1000]), "
+                 "got [1e+300, 0]\n");
   // Before: "controller 'polar' returned a non-finite command" at tick 0, exit 4.
   expect_refused("payload", "duration_s: 1\nplant: {payload_mass_kg: 1, payload_position_m: [1e300, 0, 0]}\n",
-                 "s.yaml:2: plant.payload_position_m: expected a list of numbers (3 numbers, each in [-2, 2]), got [1e+300, 0, 0]\n");
+                 "s.yaml:2: plant.payload_position_m: expected a list of numbers (3 numbers, each in [-2, 2]), got "
+                 "[1e+300, 0, 0]\n");
   // At each limit the run completes.
   expect_completed("physics_edges",
                    "duration_s: 0.05\nphysics: {gravity_mps2: 100}\n"
@@ -145,7 +154,8 @@ TEST(BadInputLimitsHold, APercentEscapedNulCannotDisguiseAMeshsFormat) {
   write_text(dir / "s.yaml", "duration_s: 0.05\nrobot: {urdf: r.urdf}\n");
   const CliResult r = run_in(dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("a file:// URI that decodes to a NUL byte (%00) names no file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("a file:// URI that decodes to a NUL byte (%00) names no file"), std::string::npos)
+      << r.output;
   EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
