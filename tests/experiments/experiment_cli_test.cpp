@@ -19,35 +19,15 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-// One CSV line split into fields (RFC 4180 quotes: list values hold commas).
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-      out.back() += '"';
-      ++i;
-    } else if (c == '"') {
-      quoted = !quoted;
-    } else if (c == ',' && !quoted) {
-      out.emplace_back();
-    } else {
-      out.back() += c;
-    }
-  }
-  return out;
-}
-
 // trials.csv as columns of text.
 std::map<std::string, std::vector<std::string>> read_columns(const fs::path& csv) {
   std::istringstream in(read_text(csv));
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> names = split_csv(line);
+  const std::vector<std::string> names = testing::csv_fields(line);
   std::map<std::string, std::vector<std::string>> cols;
   while (std::getline(in, line)) {
-    const std::vector<std::string> fields = split_csv(line);
+    const std::vector<std::string> fields = testing::csv_fields(line);
     for (std::size_t i = 0; i < names.size(); ++i) cols[names[i]].push_back(i < fields.size() ? fields[i] : "");
   }
   return cols;

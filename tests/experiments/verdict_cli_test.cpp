@@ -19,32 +19,12 @@ using testing::run_cli;
 
 const std::string kRobustness = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/experiments/table1_robustness.yaml";
 
-// A CSV text (RFC 4180: the words hold commas and are quoted) as rows of fields.
-std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows(1, std::vector<std::string>(1));
-  bool quoted = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted && c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-      rows.back().back() += '"';
-      ++i;
-    } else if (c == '"') {
-      quoted = !quoted;
-    } else if (c == ',' && !quoted) {
-      rows.back().emplace_back();
-    } else if (c == '\n' && !quoted) {
-      rows.emplace_back(1);
-    } else {
-      rows.back().back() += c;
-    }
-  }
-  if (rows.back().size() == 1 && rows.back()[0].empty()) rows.pop_back();
-  return rows;
-}
-
 // paired.csv as {metric: {column: value}} for the one pair (polar, lqr) of the one grid point.
 std::map<std::string, std::map<std::string, std::string>> paired(const std::filesystem::path& dir) {
-  const auto rows = csv_rows(read_text(dir / "paired.csv"));
+  // One row a line: the words hold commas (quoted) but no line breaks.
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text(dir / "paired.csv"));
+  for (std::string line; std::getline(in, line);) rows.push_back(testing::csv_fields(line));
   std::map<std::string, std::map<std::string, std::string>> out;
   const auto& header = rows.at(0);
   const auto metric = std::find(header.begin(), header.end(), "metric") - header.begin();

@@ -78,6 +78,26 @@ inline std::string read_text(const std::filesystem::path& path) {
   return ss.str();
 }
 
+// One CSV line split into fields, RFC 4180 quotes undone (list values and sentences hold commas).
+inline std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
 // A CSV text with a header line (trajectory.csv, trials.csv) as its columns by name; an empty
 // cell (a NaN the writer left blank) reads as NaN.
 using CsvColumns = std::map<std::string, std::vector<double>>;
