@@ -16,6 +16,21 @@ option(TRACKBENCH_BUILD_TESTS "Build the test suite" ON)
 option(TRACKBENCH_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(TRACKBENCH_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; docs/testing.md)" OFF)
 
+option(TRACKBENCH_CCACHE "Compile through ccache when it is installed (scripts/setup installs it)" ON)
+
+# A compiler cache, so that a second build of the same sources (a fresh clone, another build
+# folder, CI after a session) compiles nothing it has compiled before. base_dir makes the paths
+# ccache hashes relative to the source tree and hash_dir leaves the build folder's own path out,
+# so two clones in different folders share one cache; no compile definition holds an absolute
+# path for the same reason (tests/support/test_paths.h). docs/testing.md, "Build time".
+if(TRACKBENCH_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(TRACKBENCH_CCACHE_PROGRAM ccache)
+  if(TRACKBENCH_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env "CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}"
+        CCACHE_NOHASHDIR=true ${TRACKBENCH_CCACHE_PROGRAM})
+  endif()
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -97,6 +112,9 @@ add_subdirectory(identification)
 add_subdirectory(python)  # optional: the Python module and the program's embedded interpreter
 add_subdirectory(apps)
 
+if(TRACKBENCH_BUILD_TESTS OR TRACKBENCH_FUZZ)
+  add_subdirectory(tests/support)  # where a test or fuzz binary finds the trees (test_paths.h)
+endif()
 if(TRACKBENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(examples/plugin)

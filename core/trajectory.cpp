@@ -189,7 +189,7 @@ class Waypoints final : public Trajectory {
     for (size_t i = 0; i < n; ++i)
       for (int k = 0; k < kPieces; ++k) {
         const double u0 = chords_[i] * k / kPieces, u1 = chords_[i] * (k + 1) / kPieces;
-        arc_at_piece_.push_back(arc_at_piece_.back() + arc_length(i, u0, u1));
+        arc_at_piece_.push_back(arc_at_piece_.back() + segment_arc_length(i, u0, u1));
       }
     length_m_ = arc_at_piece_.back();
 
@@ -216,7 +216,7 @@ class Waypoints final : public Trajectory {
     const double piece_arc = arc_at_piece_[piece + 1] - arc_at_piece_[piece];
     double u = u0 + (u1 - u0) * (piece_arc > 0.0 ? want / piece_arc : 0.0);
     for (int iter = 0; iter < 8; ++iter) {
-      const double step = (arc_length(i, u0, u) - want) / derivatives(i, u).d1.norm();
+      const double step = (segment_arc_length(i, u0, u) - want) / derivatives(i, u).d1.norm();
       u = std::clamp(u - step, u0, u1);
       if (std::abs(step) < 1e-13 * (1.0 + chords_[i])) break;
     }
@@ -256,7 +256,7 @@ class Waypoints final : public Trajectory {
     return out;
   }
   // Arc length of segment i between u = a and u = b (5-point Gauss-Legendre).
-  double arc_length(size_t i, double a, double b) const {
+  double segment_arc_length(size_t i, double a, double b) const {
     static constexpr double kX[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
                                      0.9061798459386640};
     static constexpr double kW[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,

@@ -7,8 +7,7 @@
 #   ASan + UBSan), linked with libFuzzer into fuzz_<target>. scripts/fuzz builds and runs them.
 add_library(trackbench_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(trackbench_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trackbench_fuzz_support PUBLIC trackbench_core)
-target_compile_definitions(trackbench_fuzz_support PUBLIC TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(trackbench_fuzz_support PUBLIC trackbench_core trackbench_test_paths)
 trackbench_warnings(trackbench_fuzz_support)
 
 set(fuzz_targets hil_decode scenario_yaml scenario_set urdf)

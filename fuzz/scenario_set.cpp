@@ -9,11 +9,12 @@
 
 #include "fuzz/fuzz_support.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace trackbench;
-  static const std::string circle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
-  static const std::string line = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/line.yaml";
+  static const std::string circle = trackbench::testing::source_dir() + "/scenarios/paper/circle_polar.yaml";
+  static const std::string line = trackbench::testing::source_dir() + "/scenarios/line.yaml";
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<Override> overrides;
   try {

@@ -7,16 +7,26 @@ include(GoogleTest)
 function(trackbench_add_test name)
   cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    TRACKBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_link_libraries(${name} PRIVATE ${T_LIBS} trackbench_test_paths GTest::gtest GTest::gtest_main)
   trackbench_warnings(${name})
   set(serial FALSE)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial})
+endfunction()
+
+# Programs and plugins a test binary runs, as compile definitions NAME="path from the build root"
+# (tests/support/test_paths.h: built(NAME) gives the absolute path at run time). Arguments: pairs
+# NAME target. An absolute path in a definition would make the object differ in every clone and
+# defeat the compiler cache.
+function(trackbench_test_built_files test_target)
+  set(pairs ${ARGN})
+  while(pairs)
+    list(POP_FRONT pairs name target)
+    target_compile_definitions(${test_target} PRIVATE
+      ${name}="$<PATH:RELATIVE_PATH,$<TARGET_FILE:${target}>,${PROJECT_BINARY_DIR}>")
+  endwhile()
 endfunction()
 
 set(areas core controllers plugins sim render hil experiments identification)

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -22,7 +23,7 @@ TEST(ControlPeriod, APeriodThatGivesAbsurdlyManyTicksIsRefusedAtLoadWithOneLine)
   // 60 s / 1e-30 s = 6e31 ticks: int64 cannot count them, and the run took none ("completed",
   // control_ticks 0, max_error_norm_m 0). 1e-19: 6e20 ticks, also past int64 (9.2e18).
   const auto dir = fresh_dir("control_period_tiny");
-  const std::string scenario = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/default.yaml";
+  const std::string scenario = trackbench::testing::source_dir() + "/scenarios/default.yaml";
   for (const char* p : {"1e-30", "1e-19", "1e-300"}) {
     const std::string set = std::string("--set control.period_s=") + p;
     const auto r = run_cli("run " + scenario + " -q " + set + " --out " + (dir / "run").string());

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -17,7 +18,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kExe = TRACKBENCH_EXE;
+const std::string kExe = trackbench::testing::built(TRACKBENCH_EXE);
 
 // Two entries on a short circle; `trials` Monte Carlo trials.
 std::string small_experiment(int trials) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -17,7 +18,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kRobustness = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/experiments/table1_robustness.yaml";
+const std::string kRobustness = trackbench::testing::source_dir() + "/scenarios/experiments/table1_robustness.yaml";
 
 // paired.csv as {metric: {column: value}} for the one pair (polar, lqr) of the one grid point.
 std::map<std::string, std::map<std::string, std::string>> paired(const std::filesystem::path& dir) {

@@ -10,11 +10,8 @@ trackbench_add_test(hil_tests SERIAL
 # The HIL link through the command line (issue 13): trackbench and trackbench-board-emu, each in
 # a process of its own. Registered as hil.cli.<Test>, so `ctest -R hil` runs them.
 add_executable(hil_cli_tests cli_hil_test.cpp)
-target_link_libraries(hil_cli_tests PRIVATE trackbench_hil Threads::Threads GTest::gtest GTest::gtest_main)
-target_compile_definitions(hil_cli_tests PRIVATE
-  TRACKBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TRACKBENCH_EXE="$<TARGET_FILE:trackbench>"
-  BOARD_EMU_EXE="$<TARGET_FILE:trackbench-board-emu>")
+target_link_libraries(hil_cli_tests PRIVATE trackbench_hil trackbench_test_paths Threads::Threads GTest::gtest GTest::gtest_main)
+trackbench_test_built_files(hil_cli_tests TRACKBENCH_EXE trackbench BOARD_EMU_EXE trackbench-board-emu)
 trackbench_warnings(hil_cli_tests)
 add_dependencies(hil_cli_tests trackbench trackbench-board-emu)
 # RUN_SERIAL: one of them keeps every core busy on purpose, which would skew the timing of

@@ -35,6 +35,7 @@
 #include "hil/protocol.h"
 #include "hil/udp_socket.h"
 #include "cli_process.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -43,7 +44,7 @@ namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::Process;
 
-const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kSource = trackbench::testing::source_dir();
 const std::string kControllerOnBoard = kSource + "/scenarios/hil/circle_polar_controller_on_board.yaml";
 const std::string kPlantOnBoard = kSource + "/scenarios/hil/circle_plant_on_board.yaml";
 
@@ -76,7 +77,7 @@ double json_number(const std::string& json, const std::string& key) {
 class Board {
  public:
   explicit Board(const std::string& mode, std::vector<std::string> extra = {}) {
-    std::vector<std::string> argv{BOARD_EMU_EXE, "--mode", mode, "--port", "0", "--duration", "60"};
+    std::vector<std::string> argv{trackbench::testing::built(BOARD_EMU_EXE), "--mode", mode, "--port", "0", "--duration", "60"};
     if (mode == "controller_on_board") {
       argv.push_back("--controller");
       argv.push_back("polar");
@@ -110,7 +111,7 @@ const char* const kTolerant = "hil.timeout_s=0.5";
 // `trackbench run SCENARIO --out DIR -q --set board_port --set duration_s ...` as a process.
 std::unique_ptr<Process> start_run(const std::string& scenario, const fs::path& out, int board_port,
                                    double duration_s, std::vector<std::string> sets = {}) {
-  std::vector<std::string> argv{TRACKBENCH_EXE, "run", scenario, "--out", out.string(), "--quiet",
+  std::vector<std::string> argv{trackbench::testing::built(TRACKBENCH_EXE), "run", scenario, "--out", out.string(), "--quiet",
                                 "--set", "hil.board_port=" + std::to_string(board_port),
                                 "--set", "duration_s=" + std::to_string(duration_s)};
   for (const auto& s : sets) {
@@ -722,13 +723,13 @@ TEST(HilCli, TheEmulatorRefusesAbsurdOrNotANumberFlagsInOneLine) {
       {{"--bogus"}, "The following argument was not expected: --bogus"},
   };
   for (const auto& [args, message] : cases) {
-    std::vector<std::string> argv{BOARD_EMU_EXE, "--port", "0"};
+    std::vector<std::string> argv{trackbench::testing::built(BOARD_EMU_EXE), "--port", "0"};
     argv.insert(argv.end(), args.begin(), args.end());
     Process p(argv);
     EXPECT_EQ(p.wait(milliseconds(10000)), 2) << args[0];
     EXPECT_EQ(p.output(), "trackbench-board-emu: " + message + help) << args[0];
   }
-  Process h({BOARD_EMU_EXE, "--help"});
+  Process h({trackbench::testing::built(BOARD_EMU_EXE), "--help"});
   EXPECT_EQ(h.wait(milliseconds(10000)), 0);
   EXPECT_NE(h.output().find("--delay-ms"), std::string::npos) << h.output();
 }
@@ -747,7 +748,7 @@ TEST(HilCli, QuietSilencesTheMissedDeadlineLinesWhichAreStillCounted) {
     Board board("controller_on_board", {"--session-timeout", "10"});
     ASSERT_GT(board.port(), 0);
     const fs::path out = fresh_dir(quiet ? "deadlines_quiet" : "deadlines_loud");
-    std::vector<std::string> argv{TRACKBENCH_EXE, "run", kControllerOnBoard, "--out", out.string(),
+    std::vector<std::string> argv{trackbench::testing::built(TRACKBENCH_EXE), "run", kControllerOnBoard, "--out", out.string(),
                                   "--set", "hil.board_port=" + std::to_string(board.port()),
                                   "--set", "duration_s=0.3"};
     if (quiet) argv.push_back("--quiet");

@@ -16,6 +16,7 @@
 #include "hil/board_emulator.h"
 #include "hil/remote_plant.h"
 #include "sim/run.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -41,7 +42,7 @@ class BoardThread {
   std::thread thread_;
 };
 
-const std::string kCircle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+const std::string kCircle = trackbench::testing::source_dir() + "/scenarios/paper/circle_polar.yaml";
 
 Scenario circle(double duration_s, std::vector<Override> extra = {}) {
   extra.push_back({"duration_s", std::to_string(duration_s)});

@@ -6,4 +6,4 @@ trackbench_add_test(identification_tests
   LIBS trackbench_identification trackbench_sim)
 target_include_directories(identification_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 add_dependencies(identification_tests trackbench trackbench-board-emu)
-target_compile_definitions(identification_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+trackbench_test_built_files(identification_tests TRACKBENCH_EXE trackbench)

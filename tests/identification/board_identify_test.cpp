@@ -12,6 +12,7 @@
 
 #include "cli_helpers.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 testing::CliResult run_script(const std::string& args) {
-  return testing::run_shell("BUILD_DIR=" + std::string(TRACKBENCH_BINARY_DIR) + " " + TRACKBENCH_SOURCE_DIR +
+  return testing::run_shell("BUILD_DIR=" + trackbench::testing::binary_dir() + " " + trackbench::testing::source_dir() +
                             "/scripts/identify_board " + args);
 }
 

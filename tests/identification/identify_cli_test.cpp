@@ -15,6 +15,7 @@
 #include "identification/identify.h"
 #include "sim/metrics.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -183,7 +184,7 @@ TEST(Identify, OnTheFloorTheWheelFollowsTheMotorModelAloneTo99PercentFit) {
   // against models/motor_paper.yaml run open loop on the same input: measured 99.99 % fit,
   // 0.0005 rad/s rms (docs/identification.md); the bound leaves room for solver changes.
   const auto dir = fresh_dir("identify_floor");
-  ASSERT_EQ(run_cli("run " + std::string(TRACKBENCH_SOURCE_DIR) +
+  ASSERT_EQ(run_cli("run " + trackbench::testing::source_dir() +
                     "/scenarios/identification/excitation_bullet.yaml "
                     "--quiet --out " +
                     (dir / "run").string())

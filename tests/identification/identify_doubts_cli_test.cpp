@@ -19,6 +19,7 @@
 #include "identification/identify.h"
 #include "sim/metrics.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -144,7 +145,7 @@ bool parses_strictly(const fs::path& file) {
 // fail on the code before: TRACKBENCH_IDENTIFY_EXE=/path/to/main/build/apps/trackbench).
 std::string executable() {
   const char* other = std::getenv("TRACKBENCH_IDENTIFY_EXE");
-  return other && *other ? other : TRACKBENCH_EXE;
+  return other && *other ? other : trackbench::testing::built(TRACKBENCH_EXE);
 }
 testing::CliResult identify(const std::string& log, const fs::path& out, const std::string& flags = "") {
   // A bound on the time: the code before this change did not return on some of these logs.

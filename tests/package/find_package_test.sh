@@ -8,8 +8,11 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
-cmake -S "$source_dir/tests/package/consumer" -B "$work/build" "${generator[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
+# The consumer is compiled by the compiler that built the package (a sanitized package's static
+# libraries need that compiler's sanitizer runtime).
+compiler=(-DCMAKE_CXX_COMPILER="$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build_dir/CMakeCache.txt")")
+cmake -S "$source_dir/tests/package/consumer" -B "$work/build" "${generator[@]}" "${compiler[@]}" \
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
 cmake --build "$work/build" >/dev/null
 # A sanitized build (TRACKBENCH_SANITIZE) exports its flags with its targets: the consumer's own
 # code is compiled with them, without being told (and links, which needs the sanitizer runtimes).
@@ -27,7 +30,7 @@ echo "$out"
 
 # The example controller plugin, built out of tree against the installed package, loaded by the
 # installed program: its polar law gives the built-in's trajectory byte for byte.
-cmake -S "$source_dir/examples/plugin" -B "$work/plugin" "${generator[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake -S "$source_dir/examples/plugin" -B "$work/plugin" "${generator[@]}" "${compiler[@]}" -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/plugin" >/dev/null
 "$work/prefix/bin/trackbench" run "$source_dir/examples/plugin/circle_plugin_polar.yaml" --quiet --set duration_s=20 \
   --set "plugins=[$work/plugin/polar_plugin.so]" --out "$work/runs/plugin"

@@ -15,10 +15,6 @@ endforeach()
 trackbench_add_test(plugin_tests SOURCES plugin_cli_test.cpp LIBS trackbench_sim)
 add_dependencies(plugin_tests trackbench polar_plugin test_plugin_old_abi test_plugin_clash test_plugin_no_entry test_plugin_nan)
 target_include_directories(plugin_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
-target_compile_definitions(plugin_tests PRIVATE
-  TRACKBENCH_EXE="$<TARGET_FILE:trackbench>"
-  EXAMPLE_PLUGIN="$<TARGET_FILE:polar_plugin>"
-  OLD_ABI_PLUGIN="$<TARGET_FILE:test_plugin_old_abi>"
-  CLASH_PLUGIN="$<TARGET_FILE:test_plugin_clash>"
-  NO_ENTRY_PLUGIN="$<TARGET_FILE:test_plugin_no_entry>"
-  NAN_PLUGIN="$<TARGET_FILE:test_plugin_nan>")
+trackbench_test_built_files(plugin_tests TRACKBENCH_EXE trackbench EXAMPLE_PLUGIN polar_plugin
+  OLD_ABI_PLUGIN test_plugin_old_abi CLASH_PLUGIN test_plugin_clash NO_ENTRY_PLUGIN test_plugin_no_entry
+  NAN_PLUGIN test_plugin_nan)

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -15,7 +16,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 
 // The paper's circle (scenarios/paper/circle_polar.yaml) with `controller_line` and `extra`.
 std::string circle_with(const std::string& plugin, const std::string& controller_line, const std::string& extra = "") {
@@ -27,7 +28,7 @@ std::string circle_with(const std::string& plugin, const std::string& controller
 TEST(Plugin, ThePluginPolarLawGivesTheBuiltInsTrajectoryByteForByteOnTableI) {
   const auto dir = fresh_dir("plugin_polar_identical");
   const std::string path = write_text(dir / "plugin.yaml",
-                                      circle_with(EXAMPLE_PLUGIN, "controller: {name: plugin_polar, k_rho: 0.2, "
+                                      circle_with(trackbench::testing::built(EXAMPLE_PLUGIN), "controller: {name: plugin_polar, k_rho: 0.2, "
                                                                   "k_alpha: 0.39, k_beta: -0.1}"));
   auto r = run_cli("run " + path + " --quiet --out " + (dir / "plugin").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -38,7 +39,7 @@ TEST(Plugin, ThePluginPolarLawGivesTheBuiltInsTrajectoryByteForByteOnTableI) {
   EXPECT_EQ(plugin_csv, read_text(dir / "builtin" / "trajectory.csv"));
   // The resolved scenario names the plugin by its absolute path, so it repeats the run.
   const std::string resolved = read_text(dir / "plugin" / "scenario.resolved.yaml");
-  EXPECT_NE(resolved.find("plugins:\n  - \"" + std::string(EXAMPLE_PLUGIN) + "\""), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("plugins:\n  - \"" + trackbench::testing::built(EXAMPLE_PLUGIN) + "\""), std::string::npos) << resolved;
   r = run_cli("run " + (dir / "plugin" / "scenario.resolved.yaml").string() + " --quiet --set duration_s=10 --out " +
               (dir / "again").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -49,7 +50,7 @@ TEST(Plugin, ComparesAPluginControllerAndAPluginWheelLoopBesideBuiltIns) {
   const auto dir = fresh_dir("plugin_compare");
   const std::string path = write_text(
       dir / "mixed.yaml",
-      circle_with(EXAMPLE_PLUGIN, "controller: {name: polar}",
+      circle_with(trackbench::testing::built(EXAMPLE_PLUGIN), "controller: {name: polar}",
                   "compare:\n  - {name: builtin, controller: {name: polar}}\n"
                   "  - {name: plugin, controller: {name: plugin_polar}}\n"
                   "  - {name: plugin_loop, controller: {name: polar}, inner_loop: {name: plugin_p, k_p: 2}}\n"));
@@ -68,7 +69,7 @@ TEST(Plugin, ComparesAPluginControllerAndAPluginWheelLoopBesideBuiltIns) {
 
 TEST(Plugin, APluginControllersKeysAreValidatedLikeABuiltInsAndNamedByLine) {
   const auto dir = fresh_dir("plugin_bad_key");
-  const std::string path = write_text(dir / "bad.yaml", circle_with(EXAMPLE_PLUGIN, "controller: {name: plugin_polar, k_rho: -1}"));
+  const std::string path = write_text(dir / "bad.yaml", circle_with(trackbench::testing::built(EXAMPLE_PLUGIN), "controller: {name: plugin_polar, k_rho: -1}"));
   auto r = run_cli("run " + path + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output, path + ":5: controller.k_rho: must be > 0 for stability (-1)\n");
@@ -99,29 +100,29 @@ INSTANTIATE_TEST_SUITE_P(
     Plugins, PluginRefused,
     ::testing::Values(
         BadPlugin{"missing", "/nonexistent/p.so", "no such file '/nonexistent/p.so' (looked for /nonexistent/p.so)"},
-        BadPlugin{"no_entry", NO_ENTRY_PLUGIN,
+        BadPlugin{"no_entry", trackbench::testing::built(NO_ENTRY_PLUGIN),
                   "not a trackbench plugin: no trackbench_plugin_abi entry point (define one with TRACKBENCH_PLUGIN, "
                   "plugins/plugin.h)"},
-        BadPlugin{"old_abi", OLD_ABI_PLUGIN,
+        BadPlugin{"old_abi", trackbench::testing::built(OLD_ABI_PLUGIN),
                   "built against trackbench 0.0.1, plugin interface 1, libstdc++ cxx11 ABI 1; this is trackbench 0.1.0, "
                   "plugin interface 1, libstdc++ cxx11 ABI 1: rebuild the plugin"},
-        BadPlugin{"clash", CLASH_PLUGIN, "controller 'polar' clashes with the built-in of that name"}),
+        BadPlugin{"clash", trackbench::testing::built(CLASH_PLUGIN), "controller 'polar' clashes with the built-in of that name"}),
     [](const ::testing::TestParamInfo<BadPlugin>& p) { return std::string(p.param.what); });
 
 TEST(Plugin, AScenarioThatDoesNotListThePluginCannotNameItsController) {
   // Both files in one comparison, so the plugin is loaded in the process when the second is read.
   const auto dir = fresh_dir("plugin_not_listed");
-  const std::string with = write_text(dir / "with.yaml", circle_with(EXAMPLE_PLUGIN, "controller: {name: plugin_polar}"));
+  const std::string with = write_text(dir / "with.yaml", circle_with(trackbench::testing::built(EXAMPLE_PLUGIN), "controller: {name: plugin_polar}"));
   const std::string without = write_text(dir / "without.yaml", "duration_s: 1\ncontroller: {name: plugin_polar}\n");
   const auto r = run_cli("compare " + with + " " + without + " --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, without + ":2: controller.name: 'plugin_polar' comes from the plugin " + std::string(EXAMPLE_PLUGIN) +
+  EXPECT_EQ(r.output, without + ":2: controller.name: 'plugin_polar' comes from the plugin " + trackbench::testing::built(EXAMPLE_PLUGIN) +
                           ", which this scenario does not list under plugins:\n");
 }
 
 TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBeforeIt) {
   const auto dir = fresh_dir("plugin_nan");
-  const std::string path = write_text(dir / "nan.yaml", "duration_s: 5\nplugins: [" + std::string(NAN_PLUGIN) +
+  const std::string path = write_text(dir / "nan.yaml", "duration_s: 5\nplugins: [" + trackbench::testing::built(NAN_PLUGIN) +
                                                             "]\ncontroller: {name: nan_after_1s}\n");
   const auto r = run_cli("run " + path + " --quiet --out " + (dir / "out").string());
   EXPECT_EQ(r.exit_code, 4);
@@ -145,10 +146,10 @@ TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBef
 }
 
 TEST(Plugin, KeysDocumentsAPluginsControllersAndInnerLoopsLikeBuiltIns) {
-  const auto r = run_cli(std::string("keys --plugin ") + EXAMPLE_PLUGIN);
+  const auto r = run_cli(std::string("keys --plugin ") + trackbench::testing::built(EXAMPLE_PLUGIN));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("## Controllers from plugins\n\n### controller.name: plugin_polar\n\nFrom `" +
-                          std::string(EXAMPLE_PLUGIN) + "`."),
+                          trackbench::testing::built(EXAMPLE_PLUGIN) + "`."),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("| `controller.k_rho` | number | 1/s | `0.2` |"), std::string::npos);
@@ -164,9 +165,9 @@ TEST(Plugin, APluginGivenWithSetIsFoundFromTheWorkingFolder) {
   // folder the command runs in.
   const auto dir = fresh_dir("plugin_from_set");
   std::filesystem::create_directories(dir / "work");
-  std::filesystem::copy_file(EXAMPLE_PLUGIN, dir / "work" / "p.so");
+  std::filesystem::copy_file(trackbench::testing::built(EXAMPLE_PLUGIN), dir / "work" / "p.so");
   const std::string path = write_text(dir / "elsewhere.yaml", "duration_s: 1\ncontroller: {name: plugin_polar}\n");
-  const std::string cmd = "cd " + (dir / "work").string() + " && " + TRACKBENCH_EXE + " run " + path +
+  const std::string cmd = "cd " + (dir / "work").string() + " && " + trackbench::testing::built(TRACKBENCH_EXE) + " run " + path +
                           " --quiet --out out --set 'plugins=[p.so]' 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);

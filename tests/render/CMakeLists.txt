@@ -10,7 +10,7 @@ trackbench_add_test(render_tests
 if(TARGET trackbench)
   trackbench_add_test(render_cli_tests SOURCES render_cli_test.cpp ground_render_test.cpp LIBS trackbench_render PNG::PNG)
   add_dependencies(render_cli_tests trackbench)
-  target_compile_definitions(render_cli_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+  trackbench_test_built_files(render_cli_tests TRACKBENCH_EXE trackbench)
 
   # report.html of Table I and of an experiment in headless Chromium: no console message, and a
   # screenshot showing the table, the plots and the pictures. Exit 77: chromium or jinja2 missing.

@@ -15,6 +15,7 @@
 #include "tests/render/png_decode.h"
 #include "tests/render/text_match.h"
 #include "tests/sim/cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench::render {
 namespace {
@@ -23,8 +24,8 @@ namespace fs = std::filesystem;
 using testing::find_label;
 using testing::render_label;
 
-const std::string kTable1 = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/table1.yaml";
-const std::string kCircle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+const std::string kTable1 = trackbench::testing::source_dir() + "/scenarios/paper/table1.yaml";
+const std::string kCircle = trackbench::testing::source_dir() + "/scenarios/paper/circle_polar.yaml";
 const Eigen::Vector3f kWhite{1.0f, 1.0f, 1.0f};
 
 Font& font(int px) {
@@ -151,12 +152,12 @@ TEST(RenderCli, AMeshRobotIsDrawnWhereDiffbotsPrimitivesOfTheSameSizeAreInItsMes
   // or resizes them by tens of pixels), and the colours are the URDF's for the deck (0.55, 0.35,
   // 0.15) and the file's own yellow (0.9, 0.85, 0.1) for the wheels, which have no URDF material.
   const fs::path gen = trackbench::testing::fresh_dir("render_cli_mesh_robot");
-  ASSERT_EQ(trackbench::testing::run_shell("/usr/bin/python3 " + std::string(TRACKBENCH_SOURCE_DIR) +
+  ASSERT_EQ(trackbench::testing::run_shell("/usr/bin/python3 " + trackbench::testing::source_dir() +
                                            "/tests/sim/fixtures/make_mesh_robot.py " + gen.string())
                 .exit_code,
             0);
   const std::string common = " --quiet --frames --set duration_s=0.1 --set render.every_s=1";
-  const std::string straight = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml";
+  const std::string straight = trackbench::testing::source_dir() + "/scenarios/open_loop_straight.yaml";
   auto r = trackbench::testing::run_cli("run " + straight + " --out " + (gen / "mesh").string() + common +
                                         " --set robot.urdf=" + (gen / "ws/src/meshbot/urdf/meshbot.urdf").string() +
                                         " --set robot.package_path=" + (gen / "ws").string());

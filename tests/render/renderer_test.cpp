@@ -8,6 +8,7 @@
 
 #include "tests/render/png_decode.h"
 #include "tests/render/test_scene.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench::render {
 namespace {
@@ -16,7 +17,7 @@ using testing::demo_robot;
 using testing::link_poses;
 
 std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(TRACKBENCH_BINARY_DIR) / "tests" / "render" / "scratch" / name;
+  const auto dir = std::filesystem::path(trackbench::testing::binary_dir()) / "tests" / "render" / "scratch" / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

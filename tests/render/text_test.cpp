@@ -14,6 +14,7 @@
 #include "render/renderer.h"
 #include "tests/render/test_scene.h"
 #include "tests/render/text_match.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench::render {
 namespace {
@@ -89,7 +90,7 @@ TEST(FindFont, FindsDejaVuSansFromFontsDejavuCore) {
 }
 
 TEST(Font, RejectsAFileThatIsNoFont) {
-  EXPECT_THROW(Font(std::string(TRACKBENCH_SOURCE_DIR) + "/README.md", 13), std::runtime_error);
+  EXPECT_THROW(Font(trackbench::testing::source_dir() + "/README.md", 13), std::runtime_error);
 }
 
 TEST(Overlay, NiceStepsAndTickLabels) {

@@ -24,7 +24,7 @@ trackbench_add_test(sim_tests
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
 add_dependencies(sim_tests trackbench)
-target_compile_definitions(sim_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+trackbench_test_built_files(sim_tests TRACKBENCH_EXE trackbench)
 # Every JSON file written on every shipped scenario parses with a strict parser (no NaN/Infinity).
 add_test(NAME sim.strict_json
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/strict_json_test.py $<TARGET_FILE:trackbench>
@@ -33,4 +33,4 @@ set_tests_properties(sim.strict_json PROPERTIES TIMEOUT 600)
 # The stated limits that did not hold (issue 19, items 3 and 6): a small binary of its own.
 trackbench_add_test(limits_hold_tests SOURCES limits_hold_test.cpp LIBS trackbench_sim)
 add_dependencies(limits_hold_tests trackbench)
-target_compile_definitions(limits_hold_tests PRIVATE TRACKBENCH_EXE="$<TARGET_FILE:trackbench>")
+trackbench_test_built_files(limits_hold_tests TRACKBENCH_EXE trackbench)

@@ -12,6 +12,7 @@
 #include "core/params.h"
 #include "sim/robot_model.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -23,13 +24,13 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kSource = trackbench::testing::source_dir();
 
 // `trackbench ARGS` with `dir` as the working folder (where the default runs/<name> goes), and
 // killed after `limit_s`: the old renderer never returned, and a test must end to fail.
 CliResult run_in(const fs::path& dir, const std::string& args, int limit_s = 120) {
   return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL " + std::to_string(limit_s) + " " +
-                            std::string(TRACKBENCH_EXE) + " " + args);
+                            trackbench::testing::built(TRACKBENCH_EXE) + " " + args);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -258,7 +259,7 @@ TEST(BadInputLimits, ARerunIntoTheSameFolderLeavesNothingOfTheEarlierRunButTheUs
 TEST(BadInputLimits, AnOutputFolderThatCannotBeMadeIsOneLineAndExit2) {
   const auto dir = fresh_dir("bad_out_dir");
   write_text(dir / "file", "");
-  const std::string scenario = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml";
+  const std::string scenario = trackbench::testing::source_dir() + "/scenarios/open_loop_straight.yaml";
   const std::string blocked = (dir / "file" / "run").string();
   CliResult r = run_cli("run " + scenario + " --quiet --set duration_s=0.1 --out " + blocked);
   EXPECT_EQ(r.exit_code, 2);

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/test_paths.h"
+
 namespace trackbench::testing {
 
 struct CliResult {
@@ -38,7 +40,7 @@ inline CliResult run_shell(const std::string& command) {
 #ifdef TRACKBENCH_EXE
 // env: "NAME=value ..." put before the command (the shell sets them for it alone).
 inline CliResult run_cli(const std::string& args, const std::string& env = "") {
-  return run_shell((env.empty() ? "" : env + " ") + std::string(TRACKBENCH_EXE) + " " + args);
+  return run_shell((env.empty() ? "" : env + " ") + built(TRACKBENCH_EXE) + " " + args);
 }
 #endif
 
@@ -56,11 +58,7 @@ inline double json_number(const std::string& json, const std::string& name) {
 // A fresh folder, removed first if it exists: under the build folder, so that two builds testing
 // at once on one machine do not share (and clobber) each other's folders.
 inline std::filesystem::path fresh_dir(const std::string& name) {
-#ifdef TRACKBENCH_BINARY_DIR
-  const auto dir = std::filesystem::path(TRACKBENCH_BINARY_DIR) / "test-output" / name;
-#else
-  const auto dir = std::filesystem::temp_directory_path() / "trackbench_tests" / name;
-#endif
+  const auto dir = std::filesystem::path(binary_dir()) / "test-output" / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -11,7 +12,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kTable1 = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/table1.yaml";
+const std::string kTable1 = trackbench::testing::source_dir() + "/scenarios/paper/table1.yaml";
 
 // Table I's file with a shorter run written into it: a file of its own whose paper_reference
 // vouches for its own setup (a --set that changes it drops the paper's figures: see below).
@@ -254,7 +255,7 @@ TEST(Run, RefusesAFileWithACompareListUnlessAnEntryIsNamed) {
 }
 
 TEST(Run, SettingASectionsSelectorSaysHowToReplaceTheWholeSection) {
-  const std::string circle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+  const std::string circle = trackbench::testing::source_dir() + "/scenarios/paper/circle_polar.yaml";
   const auto dir = fresh_dir("run_selector_override");
   auto r = run_cli("run " + circle + " --out " + (dir / "a").string() + " --set inner_loop.name=none");
   EXPECT_EQ(r.exit_code, 2);

@@ -11,6 +11,7 @@
 
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -23,7 +24,7 @@ struct Case {
 };
 
 double settled_max_error(const Case& c, double* max_v_ref) {
-  const Scenario sc = load_scenario(std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/" + c.scenario,
+  const Scenario sc = load_scenario(trackbench::testing::source_dir() + "/scenarios/" + c.scenario,
                                     {}, c.controller);  // the compare entry of that name
   Simulation sim(sc);
   double worst = 0.0;

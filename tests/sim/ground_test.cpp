@@ -14,6 +14,7 @@
 
 #include "cli_helpers.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -83,7 +84,7 @@ struct RobotFacts {
   double mass_kg, wheel_radius_m, wheel_inertia_kgm2;
 };
 RobotFacts diffbot() {
-  const Scenario sc = load_scenario(std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml");
+  const Scenario sc = load_scenario(trackbench::testing::source_dir() + "/scenarios/open_loop_straight.yaml");
   const LinkModel& wheel = sc.robot.links[static_cast<std::size_t>(sc.robot.joints[sc.wheels.left_joint].child_link)];
   return {sc.robot.total_mass_kg(), sc.wheels.geometry.wheel_radius_m, wheel.inertia(1, 1)};
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -17,11 +18,11 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::write_text;
 
-const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kSource = trackbench::testing::source_dir();
 
 // `trackbench run s.yaml` in `dir`, its outputs in dir/out.
 CliResult run_in(const fs::path& dir, const std::string& args = "run s.yaml --out out --quiet") {
-  return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL 300 " + std::string(TRACKBENCH_EXE) + " " +
+  return testing::run_shell("cd '" + dir.string() + "' && timeout -s KILL 300 " + trackbench::testing::built(TRACKBENCH_EXE) + " " +
                             args);
 }
 

@@ -8,6 +8,7 @@
 
 #include "cli_helpers.h"
 #include "sim/metrics.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -17,7 +18,7 @@ using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kSource = trackbench::testing::source_dir();
 
 // The metric names of a metrics.json: every "key": number.
 std::set<std::string> numeric_keys(const std::string& json) {

@@ -7,6 +7,7 @@
 #include "core/noise.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -15,7 +16,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 
 TEST(Noise, NormalDeviatesHaveZeroMeanAndUnitSpread) {
   // 200000 draws: the sample mean has a standard error of 1/sqrt(n) = 0.0022 (bound 4.5 of

@@ -19,11 +19,12 @@
 
 #include "sim/run.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
 
-const std::string kPaper = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/";
+const std::string kPaper = trackbench::testing::source_dir() + "/scenarios/paper/";
 
 std::map<std::string, double> metrics_of(const Scenario& sc) {
   const RunResult r = run_scenario(sc, RunOptions{});

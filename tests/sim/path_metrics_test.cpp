@@ -10,6 +10,7 @@
 #include "sim/metrics.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -18,7 +19,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 constexpr double kPeriod = 0.01;
 
 double metric(const MetricList& list, const std::string& name) {

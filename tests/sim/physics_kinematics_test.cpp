@@ -9,11 +9,12 @@
 #include "core/kinematics.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 
 std::vector<TickRecord> run_all(const Scenario& sc, Pose2* end = nullptr) {
   Simulation sim(sc);

@@ -11,6 +11,7 @@
 
 #include "cli_helpers.h"
 #include "core/motor_model.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -20,7 +21,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 constexpr double kR = 0.06, kB = 0.275, kPeriod = 0.01;
 
 // trajectory.csv as columns by name.

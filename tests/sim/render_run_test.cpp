@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -13,7 +14,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kCircle = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/paper/circle_polar.yaml";
+const std::string kCircle = trackbench::testing::source_dir() + "/scenarios/paper/circle_polar.yaml";
 
 std::size_t count_frames(const std::filesystem::path& dir) {
   std::size_t n = 0;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -18,7 +19,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 
 
 TEST(RouteRun, EveryControllerDrivesTheLShapedRouteToItsStopAndTheMetricsSaySo) {

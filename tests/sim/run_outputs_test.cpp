@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -11,7 +12,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kStraight = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/open_loop_straight.yaml";
+const std::string kStraight = trackbench::testing::source_dir() + "/scenarios/open_loop_straight.yaml";
 
 TEST(RunOutputs, WritesTheThreeFilesWithTheDocumentedColumnsAndMetrics) {
   const auto dir = fresh_dir("outputs");

@@ -7,6 +7,7 @@
 #include "cli_helpers.h"
 #include "core/error.h"
 #include "sim/scenario.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -60,7 +61,7 @@ TEST(ScenarioLoader, RejectsAMissingUrdfFile) {
   const std::string path = (dir / "bad.yaml").string();
   expect_refused("missing_file", "duration_s: 5\nrobot:\n  urdf: nowhere.urdf\n",
                  path + ":3: robot.urdf: no such file 'nowhere.urdf' (looked for " + (dir / "nowhere.urdf").string() +
-                     ", " + std::string(TRACKBENCH_SOURCE_DIR) + "/nowhere.urdf)");
+                     ", " + trackbench::testing::source_dir() + "/nowhere.urdf)");
 }
 
 TEST(ScenarioLoader, RejectsAnUnknownControllerListingTheKnownOnes) {
@@ -96,7 +97,7 @@ TEST(ScenarioLoader, RejectsAMotorMatrixOfTheWrongShape) {
   const auto dir = fresh_dir("motor_shape");
   expect_refused("motor_shape", "motor:\n  H: [1, 2, 3]\n",
                  (dir / "bad.yaml").string() + ":2: motor.H: expected 2 x 1, got 3 x 1 (model " +
-                     std::string(TRACKBENCH_SOURCE_DIR) + "/models/motor_paper.yaml)");
+                     trackbench::testing::source_dir() + "/models/motor_paper.yaml)");
 }
 
 TEST(ScenarioLoader, RejectsAMissingScenarioFile) {
@@ -138,7 +139,7 @@ TEST(ScenarioLoader, MotorParametersFromYamlRoundTrip) {
 }
 
 TEST(ScenarioLoader, PaperMotorFileAndBuiltInModelAgree) {
-  const MotorModelParams file = load_motor_model(std::string(TRACKBENCH_SOURCE_DIR) + "/models/motor_paper.yaml");
+  const MotorModelParams file = load_motor_model(trackbench::testing::source_dir() + "/models/motor_paper.yaml");
   const MotorModelParams built_in = paper_motor_model();
   EXPECT_EQ(file.G, built_in.G);
   EXPECT_EQ(file.H, built_in.H);
@@ -149,7 +150,7 @@ TEST(ScenarioLoader, PaperMotorFileAndBuiltInModelAgree) {
 
 TEST(ScenarioLoader, CommittedKeyReferenceMatchesTheSchema) {
   // docs/scenario-keys.md is generated from the schema; regenerate with `trackbench keys`.
-  const std::string committed = testing::read_text(std::string(TRACKBENCH_SOURCE_DIR) + "/docs/scenario-keys.md");
+  const std::string committed = testing::read_text(trackbench::testing::source_dir() + "/docs/scenario-keys.md");
   EXPECT_EQ(committed, scenario_keys_markdown())
       << "run: build/apps/trackbench keys > docs/scenario-keys.md";
 }
@@ -184,7 +185,7 @@ TEST(ScenarioLoader, RejectsAnOverrideWithACarriageReturnInOneLine) {
 // (23 GB here before the kernel killed it). The loader refuses such a text before LoadAll sees
 // it. Each run has a time limit, and so a bounded memory, in case that guard ever goes.
 testing::CliResult run_cli_bounded(const std::string& args) {
-  const std::string cmd = "timeout 20 " + std::string(TRACKBENCH_EXE) + " " + args + " 2>&1";
+  const std::string cmd = "timeout 20 " + trackbench::testing::built(TRACKBENCH_EXE) + " " + args + " 2>&1";
   testing::CliResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return r;

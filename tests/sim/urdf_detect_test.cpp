@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -21,7 +22,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = std::string(TRACKBENCH_SOURCE_DIR) + "/scenarios/";
+const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
 
 std::string wheel_link(const std::string& name) {
   // A 50 g disc of radius 0.033 m, 0.018 m wide: I_axle = m r^2 / 2, the others m (3 r^2 + w^2) / 12.

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli_helpers.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -18,7 +19,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = std::string(TRACKBENCH_SOURCE_DIR);
+const std::string kSource = trackbench::testing::source_dir();
 
 
 // models/diffbot.urdf with its wheel joints' <limit> element replaced by `limit` (empty: none).

@@ -5,11 +5,12 @@
 
 #include "core/error.h"
 #include "sim/robot_model.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
 
-const std::string kDiffbot = std::string(TRACKBENCH_SOURCE_DIR) + "/models/diffbot.urdf";
+const std::string kDiffbot = trackbench::testing::source_dir() + "/models/diffbot.urdf";
 
 std::string temp_urdf(const std::string& name, const std::string& xml) {
   const auto dir = std::filesystem::temp_directory_path() / "trackbench_urdf_tests";

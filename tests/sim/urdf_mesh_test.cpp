@@ -19,6 +19,7 @@
 #include "sim/package_path.h"
 #include "sim/robot_model.h"
 #include "sim/world.h"
+#include "tests/support/test_paths.h"
 
 namespace trackbench {
 namespace {
@@ -29,7 +30,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = TRACKBENCH_SOURCE_DIR;
+const std::string kSource = trackbench::testing::source_dir();
 
 std::string error_of(const std::function<void()>& f) {
   try {
