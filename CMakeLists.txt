@@ -18,6 +18,7 @@ option(TRACKBENCH_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; docs/t
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+include(cmake/InstallLayout.cmake)
 
 # ---- dependencies: Debian packages only (scripts/setup installs them) ---------------------------
 find_package(PkgConfig REQUIRED)
@@ -46,14 +47,27 @@ function(trackbench_warnings target)
   endif()
 endfunction()
 
+# The folders of installed headers (include/trackbench/<folder>/*.h).
+set(TRACKBENCH_HEADER_DIRS core controllers plugins sim hil render experiments identification)
+# The same layout in the build tree, so that code outside the project includes the headers as it
+# would from an installed package, <trackbench/plugins/plugin.h> (examples/plugin): one link per
+# folder (a link to the whole tree would loop through the build folder inside it).
+foreach(dir ${TRACKBENCH_HEADER_DIRS})
+  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/trackbench)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${PROJECT_BINARY_DIR}/include/trackbench/${dir} SYMBOLIC)
+endforeach()
+
 # One of trackbench's libraries: static, exported as trackbench::<export_name>, with the repository
-# root as its include root (headers are included as "core/types.h", "sim/world.h", ...).
+# root as its include root (headers are included as "core/types.h", "sim/world.h", ...); outside
+# the tree also as <trackbench/core/types.h>, the documented form.
 function(trackbench_library target export_name)
   add_library(${target} STATIC ${ARGN})
   add_library(trackbench::${export_name} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/trackbench>)
   trackbench_warnings(${target})
   if(TRACKBENCH_SANITIZE)
@@ -109,11 +123,27 @@ if(TRACKBENCH_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The build tree's binaries find the source tree's data and the build's Python package from this.
+if(TRACKBENCH_PYTHON)
+  trackbench_write_build_marker(${PROJECT_BINARY_DIR}/python)
+else()
+  trackbench_write_build_marker("")
+endif()
+
 # ---- install and find_package(trackbench) ---------------------------------------------------------
-install(DIRECTORY core controllers plugins sim hil render experiments identification DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
+# The data folder (<prefix>/share/trackbench) is the source tree's layout: models/, scenarios/,
+# scripts/ (what the program runs, the board script, the Slurm jobs) and examples/, so that the
+# paths the README gives work against either (sim/install_paths.h).
+install(DIRECTORY ${TRACKBENCH_HEADER_DIRS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trackbench
         FILES_MATCHING PATTERN "*.h")
-install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench)
-install(PROGRAMS scripts/plot.py scripts/plot_identification.py DESTINATION ${CMAKE_INSTALL_DATADIR}/trackbench/scripts)
+install(DIRECTORY models scenarios DESTINATION ${TRACKBENCH_INSTALL_DATADIR})
+install(PROGRAMS scripts/plot.py scripts/plot_identification.py scripts/report.py scripts/experiment_stats.py
+                 scripts/identify_board
+        DESTINATION ${TRACKBENCH_INSTALL_DATADIR}/scripts)
+install(FILES scripts/report.html.j2 DESTINATION ${TRACKBENCH_INSTALL_DATADIR}/scripts)
+install(PROGRAMS scripts/slurm/experiment.sbatch scripts/slurm/merge.sbatch scripts/slurm/submit
+        DESTINATION ${TRACKBENCH_INSTALL_DATADIR}/scripts/slurm)
+install(DIRECTORY examples DESTINATION ${TRACKBENCH_INSTALL_DATADIR} PATTERN __pycache__ EXCLUDE)
 install(EXPORT trackbenchTargets NAMESPACE trackbench::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
 configure_package_config_file(cmake/trackbenchConfig.cmake.in
@@ -124,3 +154,6 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfigVer
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/trackbenchConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trackbench)
+
+# ---- the Debian package: cpack -G DEB (cmake/Packaging.cmake) ---------------------------------------
+include(cmake/Packaging.cmake)

@@ -9,6 +9,7 @@
 #include "apps/plot_command.h"
 #include "core/error.h"
 #include "experiments/runner.h"
+#include "sim/install_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -41,14 +42,23 @@ void parse_shard(const std::string& text, std::int64_t& shard, std::int64_t& sha
 
 }  // namespace
 
+static std::string experiment_stats_script() { return installed_file("scripts/experiment_stats.py"); }
+
+// What stats_and_report() will run, asked for before any cell runs (plot_command.h).
+static void check_scripts(bool stats, bool report) {
+  if (stats) experiment_stats_script();
+  if (stats && report) report_script();
+}
+
 int run_experiment_stats(const std::string& dir, bool quiet) {
+  const std::string script = experiment_stats_script();
   if (!fs::exists(kDebianPython) || run_process({kDebianPython, "-c", "import numpy, scipy, matplotlib"}) != 0) {
     std::fprintf(stderr, "trackbench: the statistics need numpy, scipy and matplotlib for %s: apt-get install "
                          "python3-numpy python3-scipy python3-matplotlib (scripts/setup does it); trials.csv is "
                          "complete\n", kDebianPython);
     return 3;
   }
-  std::vector<std::string> argv = {kDebianPython, (fs::path(data_dir()) / "scripts" / "experiment_stats.py").string(), dir};
+  std::vector<std::string> argv = {kDebianPython, script, dir};
   if (quiet) argv.push_back("--quiet");
   return run_process(argv);
 }
@@ -65,6 +75,7 @@ int run_experiment_command(const std::string& path, const std::vector<Override>&
                            int jobs, const std::string& shard, bool quiet, bool stats, const std::atomic<bool>* stop,
                            const std::atomic<int>* stop_signal, bool report) {
   const experiments::ExperimentSpec spec = experiments::load_experiment(path, overrides);
+  check_scripts(stats, report);
   experiments::RunnerOptions options;
   if (!shard.empty()) parse_shard(shard, options.shard, options.shards);
   if (out_dir.empty()) out_dir = (fs::path("runs") / (fs::path(path).stem().string() + "_experiment")).string();
@@ -97,6 +108,7 @@ int run_experiment_command(const std::string& path, const std::vector<Override>&
 
 int run_merge_command(const std::vector<std::string>& dirs, const std::string& out_dir, bool quiet, bool stats,
                       bool report) {
+  check_scripts(stats, report);
   experiments::merge_experiment(dirs, out_dir);
   if (!quiet) std::fprintf(stderr, "trackbench merge: %zu folders into %s\n", dirs.size(), out_dir.c_str());
   return stats ? stats_and_report(out_dir, quiet, report) : 0;

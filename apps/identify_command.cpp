@@ -14,6 +14,7 @@
 #include "identification/identify.h"
 #include "sim/metrics.h"
 #include "sim/run.h"
+#include "sim/install_paths.h"
 #include "sim/scenario.h"
 
 namespace fs = std::filesystem;
@@ -573,8 +574,7 @@ int run_identify(const IdentifyRequest& req) {
   for (const auto& m : models)
     for (const auto& d : m.result.doubts) std::fprintf(stderr, "warning: %s: %s\n", m.file.c_str(), d.text.c_str());
   if (req.plot) {
-    const int rc =
-        run_process({kDebianPython, (fs::path(data_dir()) / "scripts" / "plot_identification.py").string(), out});
+    const int rc = run_process({kDebianPython, installed_file("scripts/plot_identification.py"), out});
     if (rc != 0) std::cerr << "trackbench identify: the models are written; plotting failed (exit " << rc << ")\n";
   }
   return 0;

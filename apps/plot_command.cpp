@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "core/error.h"
-#include "sim/scenario.h"
+#include "sim/install_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -28,6 +28,13 @@ int run_process(const std::vector<std::string>& argv) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
+std::string plot_script() { return installed_file("scripts/plot.py"); }
+
+std::string report_script() {
+  installed_file("scripts/report.html.j2");
+  return installed_file("scripts/report.py");
+}
+
 int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
   // Bad input before anything starts, so that it is exit code 2 with or without matplotlib.
   for (const auto& dir : dirs) {
@@ -35,13 +42,14 @@ int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
     if (!fs::is_directory(dir, ec))
       throw ConfigError(dir + ": no such folder (trackbench plot takes run folders or one comparison folder)");
   }
+  const std::string script = plot_script();
   if (!fs::exists(kDebianPython) ||
       run_process({kDebianPython, "-c", "import matplotlib, numpy"}) != 0) {
     std::fprintf(stderr, "trackbench plot: needs matplotlib and numpy for %s: apt-get install python3-matplotlib "
                          "python3-numpy (scripts/setup does it)\n", kDebianPython);
     return 3;
   }
-  std::vector<std::string> argv = {kDebianPython, (fs::path(data_dir()) / "scripts" / "plot.py").string()};
+  std::vector<std::string> argv = {kDebianPython, script};
   argv.insert(argv.end(), dirs.begin(), dirs.end());
   if (!out_dir.empty()) {
     argv.push_back("--out");
@@ -51,12 +59,13 @@ int run_plot(const std::vector<std::string>& dirs, const std::string& out_dir) {
 }
 
 int run_report(const std::string& dir) {
+  const std::string script = report_script();
   if (!fs::exists(kDebianPython) || run_process({kDebianPython, "-c", "import jinja2"}) != 0) {
     std::fprintf(stderr, "trackbench report: needs jinja2 for %s: apt-get install python3-jinja2 (scripts/setup "
                          "does it)\n", kDebianPython);
     return 3;
   }
-  return run_process({kDebianPython, (fs::path(data_dir()) / "scripts" / "report.py").string(), dir});
+  return run_process({kDebianPython, script, dir});
 }
 
 }  // namespace trackbench

@@ -32,6 +32,7 @@
 #include "controllers/lqr_report.h"
 #include "core/error.h"
 #include "plugins/loader.h"
+#include "sim/install_paths.h"
 #include "sim/metrics.h"
 #include "sim/output_path.h"
 #include "sim/run.h"
@@ -283,6 +284,10 @@ int main(int argc, char** argv) {
     return cli::report_parse_error(app, e, "trackbench");
   }
   try {
+    // A scenario named as the README names it (scenarios/default.yaml) is also found in the data
+    // folder, as --model files are: an installed copy runs the shipped ones from any folder.
+    for (auto* path : {&scenario_path, &experiment_path, &bench_scenario}) *path = resolve_data_path(*path);
+    for (auto& path : compare_paths) path = resolve_data_path(path);
     if (*run) return run_command(scenario_path, entry, out_dir, overrides_with_flags(sets, frames, video), quiet);
     if (*plot) return run_plot(plot_dirs, plot_out);
     if (*report_cmd) return run_report(report_dir);
@@ -294,6 +299,9 @@ int main(int argc, char** argv) {
     if (*merge) return run_merge_command(merge_dirs, merge_out, quiet, !no_stats, !no_report);
     if (*compare) {
       const Sweep sweep = sweep_text.empty() ? Sweep{} : parse_sweep(sweep_text);
+      // The scripts of the plots and the report are asked for first (plot_command.h).
+      if (!no_plots) plot_script();
+      if (!no_report) report_script();
       const int rc =
           run_compare(compare_paths, overrides_with_flags(sets, frames, video), compare_out, jobs, quiet, sweep);
       if (rc != 0) return rc;
@@ -332,6 +340,8 @@ int main(int argc, char** argv) {
         if (!fs::is_regular_file(file, ec)) throw ConfigError("--plugin " + file + ": no such file");
         try {
           load_plugin(fs::weakly_canonical(fs::absolute(file)).string());
+        } catch (const InstallError&) {
+          throw;
         } catch (const std::exception& e) {
           throw ConfigError("--plugin " + file + ": " + e.what());
         }
@@ -342,6 +352,9 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::cerr << e.what() << "\n";
     return 2;
+  } catch (const InstallError& e) {
+    std::cerr << "trackbench: installation: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "trackbench: error: " << e.what() << "\n";
     return 1;

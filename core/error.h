@@ -1,5 +1,7 @@
 // Errors that carry their context. A ConfigError is bad input from the user (a scenario, a URDF,
 // a model file, a command-line override): the CLI prints its one-line message and exits with 2.
+// An InstallError is a file of trackbench's own installation that is missing (the data folder, a
+// script, the Python package; sim/install_paths.h): not the user's input, exit code 1.
 #pragma once
 
 #include <cstdio>
@@ -34,6 +36,11 @@ class ConfigError : public std::runtime_error {
     }
     return out;
   }
+};
+
+class InstallError : public std::runtime_error {
+ public:
+  explicit InstallError(const std::string& message) : std::runtime_error(message) {}
 };
 
 }  // namespace trackbench

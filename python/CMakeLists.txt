@@ -6,9 +6,11 @@
 #
 # Build tree: build/python/trackbench/ holds the package (links to python/trackbench/*.py) and
 # _trackbench*.so, so `PYTHONPATH=build/python /usr/bin/python3 -c 'import trackbench'` works.
-# Installed: into TRACKBENCH_PYTHON_INSTALL_DIR under the prefix (Debian's
-# lib/python3.X/dist-packages, on sys.path for the /usr/local prefix; for another prefix add
-# <prefix>/lib/python3.X/dist-packages to PYTHONPATH).
+# Installed: into TRACKBENCH_PYTHON_SITE_DIR under the prefix (cmake/InstallLayout.cmake), by
+# default the folder Debian's python3 reads for the prefix: lib/python3/dist-packages for /usr
+# (the Debian package, cmake/Packaging.cmake), lib/python3.X/dist-packages for any other (on
+# sys.path for /usr/local; for another prefix add it to PYTHONPATH). The program's embedded
+# interpreter finds the package relative to the program, wherever the prefix is moved.
 # Debian's interpreter unless told otherwise: a python3 earlier on PATH (pyenv) has no numpy.
 # A cache entry, so that tests/python and bench/python see the same interpreter.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -24,13 +26,12 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 set(TRACKBENCH_PYTHON ON PARENT_SCOPE)
-set(TRACKBENCH_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
-    CACHE STRING "where the trackbench Python package is installed, relative to the prefix")
-if(IS_ABSOLUTE "${TRACKBENCH_PYTHON_INSTALL_DIR}")
-  set(python_install_abs "${TRACKBENCH_PYTHON_INSTALL_DIR}")
-else()
-  set(python_install_abs "${CMAKE_INSTALL_PREFIX}/${TRACKBENCH_PYTHON_INSTALL_DIR}")
+if(NOT Python_VERSION_MAJOR EQUAL 3)
+  message(FATAL_ERROR "trackbench: the Python module needs Python 3, found ${Python_VERSION}")
 endif()
+set(TRACKBENCH_PYTHON_MINOR ${Python_VERSION_MINOR} PARENT_SCOPE)  # the package's Depends
+set(versioned_site "lib/python3.${Python_VERSION_MINOR}/dist-packages")
+set(debian_site "lib/python3/dist-packages")
 set(package_dir ${PROJECT_BINARY_DIR}/python/trackbench)
 set(package_sources __init__.py env.py)
 
@@ -49,8 +50,19 @@ file(MAKE_DIRECTORY ${package_dir})
 foreach(f ${package_sources})
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/trackbench/${f} ${package_dir}/${f} SYMBOLIC)
 endforeach()
-install(TARGETS trackbench_python_module LIBRARY DESTINATION ${TRACKBENCH_PYTHON_INSTALL_DIR}/trackbench)
-install(FILES trackbench/__init__.py trackbench/env.py DESTINATION ${TRACKBENCH_PYTHON_INSTALL_DIR}/trackbench)
+# The folder is chosen when installing, from the prefix then given (cpack installs at /usr
+# whatever the build was configured with): the \${...} below is read by cmake_install.cmake.
+if(TRACKBENCH_PYTHON_SITE_DIR)
+  install(CODE "set(trackbench_python_site \"${TRACKBENCH_PYTHON_SITE_DIR}\")")
+else()
+  install(CODE "if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+    set(trackbench_python_site ${debian_site})
+  else()
+    set(trackbench_python_site ${versioned_site})
+  endif()")
+endif()
+install(TARGETS trackbench_python_module LIBRARY DESTINATION "\${trackbench_python_site}/trackbench")
+install(FILES trackbench/__init__.py trackbench/env.py DESTINATION "\${trackbench_python_site}/trackbench")
 
 # (b) The embedded module for the trackbench program (apps/), which starts its interpreter only
 # when a scenario lists a .py plugin.
@@ -58,7 +70,19 @@ add_library(trackbench_python_embed STATIC embed.cpp)
 set_target_properties(trackbench_python_embed PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
 target_include_directories(trackbench_python_embed PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(trackbench_python_embed PUBLIC trackbench_python_bindings pybind11::embed)
-target_compile_definitions(trackbench_python_embed PRIVATE
-  TRACKBENCH_PYTHON_BUILD_DIR="${PROJECT_BINARY_DIR}/python"
-  TRACKBENCH_PYTHON_INSTALL_DIR="${python_install_abs}")
+# Where an installed program looks for the package, relative to its folder: the folders the
+# install may have chosen (above), ':'-separated. A build tree's program finds the build's
+# package from the marker (sim/install_paths.h).
+if(TRACKBENCH_PYTHON_SITE_DIR)
+  set(sites ${TRACKBENCH_PYTHON_SITE_DIR})
+else()
+  set(sites ${versioned_site} ${debian_site})
+endif()
+set(python_from_program "")
+foreach(site ${sites})
+  trackbench_relative_path(rel "${CMAKE_INSTALL_BINDIR}" "${site}")
+  list(APPEND python_from_program "${rel}")
+endforeach()
+list(JOIN python_from_program ":" python_from_program)
+target_compile_definitions(trackbench_python_embed PRIVATE TRACKBENCH_PYTHON_FROM_PROGRAM="${python_from_program}")
 trackbench_warnings(trackbench_python_embed)

@@ -6,6 +6,7 @@ trackbench_library(trackbench_sim sim
   package_path.cpp
   plant_effects.cpp
   hil_link.cpp
+  install_paths.cpp
   metrics.cpp
   robot_model.cpp
   run.cpp
@@ -24,8 +25,16 @@ trackbench_library(trackbench_sim sim
 )
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil
-  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp)
-# Where relative model paths in a scenario are looked for after the scenario's own folder.
-# The source tree while it exists, else the installed copy (share/trackbench).
-target_compile_definitions(trackbench_sim PRIVATE TRACKBENCH_DATA_DIR="${PROJECT_SOURCE_DIR}"
-                           TRACKBENCH_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/trackbench")
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp ${CMAKE_DL_LIBS})
+# The data folder (models, scenarios, scripts) relative to the installed program's folder and to
+# the Python module's (sim/install_paths.cpp). Relative only (cmake/InstallLayout.cmake). Both
+# Python folders of the Debian rule (python3/, python3.X/) are as deep, so one path serves them.
+trackbench_relative_path(data_from_program "${CMAKE_INSTALL_BINDIR}" "${TRACKBENCH_INSTALL_DATADIR}")
+if(TRACKBENCH_PYTHON_SITE_DIR)
+  set(python_site "${TRACKBENCH_PYTHON_SITE_DIR}")
+else()
+  set(python_site lib/python3/dist-packages)
+endif()
+trackbench_relative_path(data_from_module "${python_site}/trackbench" "${TRACKBENCH_INSTALL_DATADIR}")
+set_source_files_properties(install_paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  "TRACKBENCH_DATA_FROM_PROGRAM=\"${data_from_program}\";TRACKBENCH_DATA_FROM_MODULE=\"${data_from_module}\"")

@@ -438,19 +438,6 @@ const MotorModelParams& plant_right_motor(const Scenario& sc) {
 
 std::int64_t Scenario::ticks() const { return std::llround(duration_s / period_s); }
 
-std::string data_dir() {
-  std::error_code ec;
-  return fs::is_directory(fs::path(TRACKBENCH_DATA_DIR) / "models", ec) ? TRACKBENCH_DATA_DIR
-                                                                         : TRACKBENCH_INSTALLED_DATA_DIR;
-}
-
-std::string resolve_data_path(const std::string& path) {
-  std::error_code ec;
-  if (fs::exists(path, ec) || fs::path(path).is_absolute()) return path;
-  const fs::path in_data = fs::path(data_dir()) / path;
-  return fs::exists(in_data, ec) ? in_data.string() : path;
-}
-
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -756,6 +743,8 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
                                    : resolve_path(src, p, key, p.Scalar());
       try {
         load_plugin(file);
+      } catch (const InstallError&) {
+        throw;  // the Python package is missing: the installation's fault, not this key's
       } catch (const std::exception& e) {
         src.fail(p, key, e.what());
       }

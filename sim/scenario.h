@@ -195,12 +195,7 @@ struct ComparePlan {
 };
 ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});
 
-// Where the models, scenarios and scripts are (the source tree).
-std::string data_dir();
-
-// A file named on the command line: as given if it exists, else under the trackbench data folder
-// (so `--model models/motor_paper.yaml` works from anywhere), else as given (to fail clearly).
-std::string resolve_data_path(const std::string& path);
+// Where the models, scenarios and scripts are: sim/install_paths.h (data_dir(), resolve_data_path()).
 
 // Loads a motor model file of any form (`form:` discrete, the default and models/motor_paper.yaml's,
 // continuous, second_order or dc_motor; core/motor_model.h). Errors are ConfigErrors

@@ -1,11 +1,12 @@
 #include "sim/scenario_source.h"
 
 #include <filesystem>
+#include <optional>
 #include <system_error>
 #include <vector>
 
 #include "core/error.h"
-#include "sim/scenario.h"
+#include "sim/install_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -54,17 +55,28 @@ std::string resolve_path(const Source& src, const YAML::Node& node, const std::s
     src.fail(node, key_path, "'" + ConfigError::one_line(value) + "': a file name cannot hold a NUL byte");
   std::vector<fs::path> candidates;
   const fs::path p(value);
+  std::vector<std::string> data_looked;
+  std::optional<std::string> data;
   if (p.is_absolute()) {
     candidates.push_back(p);
   } else {
     candidates.push_back(fs::absolute(fs::path(src.file).parent_path() / p));
-    candidates.push_back(fs::path(data_dir()) / p);
+    data = find_data_dir(&data_looked);
+    if (data) candidates.push_back(fs::path(*data) / p);
   }
   std::error_code ec;
   for (const auto& c : candidates)
     if (fs::is_regular_file(c, ec)) return fs::weakly_canonical(c).string();
   std::string tried;
   for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.lexically_normal().string();
+  // Found nowhere while the installation has no data folder: that, not the key, is the fault.
+  if (!p.is_absolute() && !data) {
+    std::string looked;
+    for (const auto& l : data_looked) looked += (looked.empty() ? "" : "; ") + l;
+    throw InstallError(src.where(node, key_path) + ": " + key_path + ": no such file '" + value + "' (looked for " +
+                       tried + ") and no trackbench data folder (looked for " + looked +
+                       "): reinstall, or set TRACKBENCH_DATA_DIR");
+  }
   src.fail(node, key_path, "no such file '" + value + "' (looked for " + tried + ")");
 }
 

@@ -31,7 +31,7 @@ bool quoted(const YAML::Node& n);
 bool scalar_number(const YAML::Node& n, double& out);
 
 // The file a scenario key names: absolute, else beside the scenario file, else in the data folder
-// (data_dir()); canonical. Fails naming the key for a NUL in the name or a file found nowhere.
+// (sim/install_paths.h); canonical. Fails naming the key for a NUL in the name or a file found nowhere.
 std::string resolve_path(const Source& src, const YAML::Node& node, const std::string& key_path,
                          const std::string& value);
 

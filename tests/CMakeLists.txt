@@ -26,10 +26,32 @@ foreach(area ${areas})
   endif()
 endforeach()
 
-# The installed package works from another project (slow-ish: a configure and build).
-add_test(NAME package.find_package_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
+# The installed copy as a user gets it, with the source and build trees hidden (tests/install/):
+# `cmake --install` to a prefix that is then moved, and the Debian package (cpack -G DEB) unpacked.
+# Each runs every documented command from the copy, builds a plugin and a find_package(trackbench)
+# consumer against it (with the sanitizer flags of a sanitized build), and breaks a copy of it.
+# Label `install`; root and unshare -m are needed (CI runs as root), else the tests fail saying so.
+set(install_test_env "")
+if(TRACKBENCH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # The installed Python module under Debian's python3 needs the ASan runtime first (tests/python).
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(install_test_env "TRACKBENCH_TEST_PYTHON_PRELOAD=${libasan} ${libstdcxx}")
+endif()
+foreach(mode prefix deb)
+  set(name install.relocated_prefix)
+  if(mode STREQUAL "deb")
+    set(name install.deb_package)
+  endif()
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/installed_copy_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${mode})
+  # One at a time: both install from this build (install_manifest.txt), and each builds two projects.
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS install RESOURCE_LOCK trackbench_install
+                       ENVIRONMENT "${install_test_env}")
+endforeach()
 
 # The shipped scenarios and motor file, damaged 300 ways (deterministic from the seed), each run
 # through the CLI: exit 0, 2, 3 (HIL only) or 4 (non-finite, documented), never a signal or a

@@ -12,7 +12,7 @@
 #include <memory>
 #include <sstream>
 
-#include "plugins/plugin.h"
+#include <trackbench/plugins/plugin.h>  // as outside the tree: the installed package's form
 
 namespace {
 
