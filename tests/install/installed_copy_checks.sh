@@ -49,8 +49,11 @@ exp_set=(--set duration_s=2 --set experiment.trials=4 --set plant.model=kinemati
 "$tb" experiment "$data/scenarios/experiments/table1_robustness.yaml" --out "$out/experiment" "${exp_set[@]}" \
   > "$out/experiment.txt"
 cat "$out/experiment.txt"
-has "$out/experiment.txt" "verdict"
-has "$out/experiment/summary.md" "Verdict"
+# The printed verdicts: "polar vs lqr, METRIC over 4 paired trials: <verdict>".
+grep -Eq '^polar vs lqr.* over 4 paired trials: .*(better|equivalent|inconclusive)' "$out/experiment.txt" ||
+  fail "experiment printed no verdict"
+has "$out/experiment/summary.md" "## Paired comparison"
+has "$out/experiment/summary.md" "| verdict |"
 ls "$out"/experiment/plots/*.svg >/dev/null || fail "experiment wrote no plots"
 has "$out/experiment/report.html" '<h2 id="paired">Paired comparison</h2>'
 
@@ -65,6 +68,21 @@ for f in trials.csv summary.csv paired.csv summary.md; do
   cmp "$out/experiment/$f" "$out/slurm/merged/$f" || fail "merged $f differs from the one-machine experiment's"
 done
 "$data/scripts/slurm/submit" --help | grep -q 'Usage: scripts/slurm/submit' || fail "submit --help"
+# submit, with a stand-in sbatch that records what it is given and the program it is told of:
+# installed, the job scripts beside it and the prefix's program, with no trackbench on PATH.
+mkdir -p "$work/fake-slurm"
+cat > "$work/fake-slurm/sbatch" <<'FAKE'
+#!/usr/bin/env bash
+echo "TRACKBENCH=$TRACKBENCH $*" >> "$FAKE_SBATCH_LOG"
+echo 4242
+FAKE
+chmod +x "$work/fake-slurm/sbatch"
+FAKE_SBATCH_LOG="$out/sbatch.log" PATH="$work/fake-slurm:/usr/bin:/bin" \
+  "$data/scripts/slurm/submit" "$data/scenarios/experiments/table1_robustness.yaml" "$out/submitted" 2 > /dev/null
+has "$out/sbatch.log" "TRACKBENCH=$prefix/bin/trackbench --parsable"
+has "$out/sbatch.log" "$data/scripts/slurm/experiment.sbatch $data/scenarios/experiments/table1_robustness.yaml"
+has "$out/sbatch.log" "--dependency=afterok:4242"
+has "$out/sbatch.log" "$data/scripts/slurm/merge.sbatch"
 
 step "identify, with its plot"
 "$tb" run "$data/scenarios/identification/excitation_prbs.yaml" --quiet --set duration_s=4 --out "$out/exc"
@@ -82,7 +100,7 @@ has "$out/keys.md" "k_rho"
 has "$out/bench.txt" "real"
 
 step "the board script with the board emulator"
-"$data/scripts/identify_board" --emulator --skip-table1 --out "$out/board" --set duration_s=2 > /dev/null
+"$data/scripts/identify_board" --emulator --skip-table1 --out "$out/board" --set duration_s=4 > /dev/null
 for f in motor.yaml identification.json identification.png; do
   [ -s "$out/board/identification/$f" ] || fail "identify_board did not write identification/$f"
 done
@@ -122,10 +140,9 @@ cmp "$out/py/trajectory.csv" "$work/from-trees/reference/trajectory.csv" ||
 py() { (cd / && LD_PRELOAD="${TRACKBENCH_TEST_PYTHON_PRELOAD:-}" PYTHONPATH="$prefix/$python_dir" /usr/bin/python3 "$@"); }
 module_file="$(py -c 'import trackbench; print(trackbench.__file__)')"
 case "$module_file" in "$prefix/$python_dir/trackbench/"*) ;; *) fail "trackbench.__file__ is $module_file" ;; esac
-urdf="$(py -c \
-  "import trackbench; print(trackbench.load_scenario('$data/scenarios/paper/circle_polar.yaml').robot.urdf_path)" 2>&1)" ||
-  fail "the module did not load a shipped scenario: $urdf"
-[ "$urdf" = "$data/models/diffbot.urdf" ] || fail "the module resolved the URDF to $urdf"
+py -c "import trackbench; print(trackbench.load_scenario('$data/scenarios/paper/circle_polar.yaml').resolved_yaml)" \
+  > "$out/module_resolved.yaml" || fail "the module did not load a shipped scenario"
+has "$out/module_resolved.yaml" "urdf: $data/models/diffbot.urdf"
 
 step "TRACKBENCH_DATA_DIR names another data folder"
 cp -r "$data" "$work/other-data"

@@ -20,6 +20,7 @@ trackbench_add_test(sim_tests
     ground_test.cpp
     urdf_mesh_test.cpp
     metric_table_test.cpp
+    install_paths_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
