@@ -12,6 +12,8 @@ fail() { echo "installed_copy_checks: FAIL: $*" >&2; exit 1; }
 step() { echo "--- $*"; }
 # has FILE TEXT: FILE holds TEXT (fixed string).
 has() { grep -qF -- "$2" "$1" || fail "$1 does not contain '$2'"; }
+# names_urdf FILE PATH: the resolved scenario FILE names the URDF PATH (YAML may quote it).
+names_urdf() { grep -qxE -- " *urdf: \"?$(sed 's/[.[\*^$/]/\\&/g' <<< "$2")\"?" "$1" || fail "$1 does not name the URDF $2"; }
 mkdir -p "$out"
 cd "$work"
 
@@ -21,24 +23,26 @@ export PATH="$prefix/bin:$PATH"
 
 step "run: a shipped scenario, its files from the moved prefix"
 "$tb" run "$data/scenarios/paper/circle_polar.yaml" --quiet --set duration_s=2 --out "$out/run"
-has "$out/run/scenario.resolved.yaml" "urdf: $data/models/diffbot.urdf"
+names_urdf "$out/run/scenario.resolved.yaml" "$data/models/diffbot.urdf"
 # Names as the README gives them, from any folder: found in the data folder.
 "$tb" run scenarios/default.yaml --quiet --set duration_s=1 --out "$out/run_default"
-has "$out/run_default/scenario.resolved.yaml" "$data/models/diffbot.urdf"
+names_urdf "$out/run_default/scenario.resolved.yaml" "$data/models/diffbot.urdf"
 
 step "compare: tables, plots and report.html"
 "$tb" compare "$data/scenarios/paper/table1.yaml" --quiet --set duration_s=3 --out "$out/compare" 2> "$out/compare.err"
 cat "$out/compare.err" >&2
 ! grep -q failed "$out/compare.err" || fail "compare: $(cat "$out/compare.err")"
-ls "$out"/compare/plots/*.svg >/dev/null || fail "compare wrote no plots"
-for section in '<h2 id="table">Comparison</h2>' '<h2 id="plots">Plots</h2>' '<h2 id="runs">Runs</h2>' '<svg'; do
+ls "$out"/compare/plots/xy.svg >/dev/null || fail "compare wrote no plots"
+# The title, the table of both runs, and the plots inlined (what render.report_browser renders).
+for section in '<h1>table1' '<h2 id="table">Comparison</h2>' '>polar<' '>lqr<' '<h2 id="plots">Plots</h2>' \
+               'id="plot-xy"' '<svg'; do
   has "$out/compare/report.html" "$section"
 done
 
 step "report: again, by itself"
 rm "$out/compare/report.html"
 "$tb" report "$out/compare"
-has "$out/compare/report.html" '<h2 id="runs">Runs</h2>'
+has "$out/compare/report.html" '<h2 id="table">Comparison</h2>'
 
 step "plot"
 "$tb" plot "$out/run" --out "$out/plot"
@@ -49,9 +53,16 @@ exp_set=(--set duration_s=2 --set experiment.trials=4 --set plant.model=kinemati
 "$tb" experiment "$data/scenarios/experiments/table1_robustness.yaml" --out "$out/experiment" "${exp_set[@]}" \
   > "$out/experiment.txt"
 cat "$out/experiment.txt"
-# The printed verdicts: "polar vs lqr, METRIC over 4 paired trials: <verdict>".
-grep -Eq '^polar vs lqr.* over 4 paired trials: .*(better|equivalent|inconclusive)' "$out/experiment.txt" ||
+# The printed verdicts ("polar vs lqr, METRIC over 4 paired trials: WORDS"), and paired.csv's, each
+# one of the kinds docs/experiments.md lists.
+grep -q '^polar vs lqr, max_error_norm_m over 4 paired trials: ' "$out/experiment.txt" ||
   fail "experiment printed no verdict"
+/usr/bin/python3 - "$out/experiment/paired.csv" <<'PY' || fail "paired.csv has no verdicts"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+kinds = {"polar better", "lqr better", "equivalent", "inconclusive", "too few trials"}
+assert rows and all(r["verdict"] in kinds for r in rows), rows
+PY
 has "$out/experiment/summary.md" "## Paired comparison"
 has "$out/experiment/summary.md" "| verdict |"
 ls "$out"/experiment/plots/*.svg >/dev/null || fail "experiment wrote no plots"
@@ -142,12 +153,12 @@ module_file="$(py -c 'import trackbench; print(trackbench.__file__)')"
 case "$module_file" in "$prefix/$python_dir/trackbench/"*) ;; *) fail "trackbench.__file__ is $module_file" ;; esac
 py -c "import trackbench; print(trackbench.load_scenario('$data/scenarios/paper/circle_polar.yaml').resolved_yaml)" \
   > "$out/module_resolved.yaml" || fail "the module did not load a shipped scenario"
-has "$out/module_resolved.yaml" "urdf: $data/models/diffbot.urdf"
+names_urdf "$out/module_resolved.yaml" "$data/models/diffbot.urdf"
 
 step "TRACKBENCH_DATA_DIR names another data folder"
 cp -r "$data" "$work/other-data"
 TRACKBENCH_DATA_DIR="$work/other-data" "$tb" run scenarios/default.yaml --quiet --set duration_s=1 --out "$out/env"
-has "$out/env/scenario.resolved.yaml" "urdf: $work/other-data/models/diffbot.urdf"
+names_urdf "$out/env/scenario.resolved.yaml" "$work/other-data/models/diffbot.urdf"
 
 step "a missing installed file: exit 1, naming the file and where it was looked for"
 # expect_install_fault WHAT EXPECTED_TEXT... -- COMMAND...

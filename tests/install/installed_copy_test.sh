@@ -34,11 +34,14 @@ case "$mode" in
     deb="$(ls "$work"/cpack/trackbench_*.deb)"
     depends="$(dpkg-deb -f "$deb" Depends)"
     echo "Depends: $depends"
+    # The package names in Depends, one a line, without the versions.
+    depends_names="$(sed 's/([^)]*)//g; s/,/\n/g; s/ //g' <<< "$depends")"
+    depends_on() { grep -qxF -- "$1" <<< "$depends_names"; }
     for p in python3 python3-numpy python3-scipy python3-matplotlib python3-jinja2 fonts-dejavu-core; do
-      grep -Eq "(^|, )$p( |,|$)" <<< "$depends" || fail "the package does not depend on $p"
+      depends_on "$p" || fail "the package does not depend on $p"
     done
     # Every dependency is a Debian package this machine has (what dpkg -i would check).
-    for p in $(sed 's/([^)]*)//g; s/,/ /g' <<< "$depends"); do
+    for p in $depends_names; do
       dpkg -s "$p" >/dev/null 2>&1 || fail "Depends names $p, which is not an installed Debian package"
     done
     dpkg-deb -x "$deb" "$work/root"
@@ -51,7 +54,7 @@ case "$mode" in
         pkg="$(dpkg -S "$(readlink -f "$so")" 2>/dev/null || dpkg -S "$so" 2>/dev/null || true)"
         pkg="${pkg%%:*}"
         [ -n "$pkg" ] || fail "${f#"$work/root"} links $lib ($so), which no Debian package holds"
-        grep -Eq "(^|, )$pkg( |,|$)" <<< "$depends" || fail "${f#"$work/root"} links $lib from $pkg, not in Depends"
+        depends_on "$pkg" || fail "${f#"$work/root"} links $lib from $pkg, not in Depends"
       done
     done < <(find "$work/root" -type f -print0)
     [ -x "$work/root/usr/bin/trackbench" ] || fail "the package's prefix is not /usr (no usr/bin/trackbench)"
