@@ -12,9 +12,9 @@
 #include "core/error.h"
 #include "identification/csv_log.h"
 #include "identification/identify.h"
+#include "sim/install_paths.h"
 #include "sim/metrics.h"
 #include "sim/run.h"
-#include "sim/install_paths.h"
 #include "sim/scenario.h"
 
 namespace fs = std::filesystem;

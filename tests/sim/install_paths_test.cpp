@@ -12,12 +12,13 @@
 #include "sim/install_paths.h"
 
 namespace fs = std::filesystem;
-using testing::fresh_dir;
-using testing::read_text;
-using testing::run_cli;
 
 namespace trackbench {
 namespace {
+
+using testing::fresh_dir;
+using testing::read_text;
+using testing::run_cli;
 
 // Sets an environment variable for one test, and puts back what was there.
 class ScopedEnv {
@@ -85,7 +86,7 @@ TEST(InstallPaths, ShippedNamesAreFoundFromAnyFolderAndTheOverrideIsUsed) {
   const auto r = run_cli("run scenarios/default.yaml --quiet --set duration_s=0.1 --out " + (dir / "out").string(),
                          "cd " + dir.string() + " && TRACKBENCH_DATA_DIR=" + copy.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(read_text(dir / "out/scenario.resolved.yaml").find("urdf: " + (copy / "models/diffbot.urdf").string()),
+  EXPECT_NE(read_text(dir / "out/scenario.resolved.yaml").find("urdf: \"" + (copy / "models/diffbot.urdf").string() + "\""),
             std::string::npos);
 }
 

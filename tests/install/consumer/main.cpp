@@ -1,8 +1,10 @@
 // A program outside the project that uses the installed library through find_package(trackbench).
 #include <cstdio>
 
+// Both include forms of the installed headers: the documented one and the tree's own.
+#include <trackbench/sim/scenario.h>
+
 #include "core/kinematics.h"
-#include "sim/scenario.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) return 2;
