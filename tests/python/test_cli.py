@@ -158,7 +158,7 @@ def test_a_python_controller_drives_the_board_in_plant_on_board_and_draws_frames
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     board = subprocess.Popen([emulator, "--mode", "plant_on_board", "--port", str(port)],
-                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=CHILD_ENV)
     try:
         out = tmp_path / "hil"
         # A generous watchdog: this test is about the controller, not the link under load.
