@@ -10,6 +10,7 @@
 #include "cli_helpers.h"
 #include "core/error.h"
 #include "sim/install_paths.h"
+#include "tests/support/test_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -43,10 +44,10 @@ TEST(InstallPaths, TheBuildTreeFindsItsSourceTreeThroughTheMarker) {
   unsetenv("TRACKBENCH_DATA_DIR");
   const auto tree = find_build_tree();
   ASSERT_TRUE(tree.has_value());
-  EXPECT_EQ(fs::path(tree->marker), fs::path(TRACKBENCH_BINARY_DIR) / "trackbench-build-tree.txt");
-  EXPECT_TRUE(fs::equivalent(tree->source_dir, TRACKBENCH_SOURCE_DIR));
-  EXPECT_TRUE(fs::equivalent(data_dir(), TRACKBENCH_SOURCE_DIR));
-  EXPECT_TRUE(fs::equivalent(installed_file("scripts/report.py"), fs::path(TRACKBENCH_SOURCE_DIR) / "scripts/report.py"));
+  EXPECT_EQ(fs::path(tree->marker), fs::path(trackbench::testing::binary_dir()) / "trackbench-build-tree.txt");
+  EXPECT_TRUE(fs::equivalent(tree->source_dir, trackbench::testing::source_dir()));
+  EXPECT_TRUE(fs::equivalent(data_dir(), trackbench::testing::source_dir()));
+  EXPECT_TRUE(fs::equivalent(installed_file("scripts/report.py"), fs::path(trackbench::testing::source_dir()) / "scripts/report.py"));
 }
 
 TEST(InstallPaths, TheVariableNamesTheDataFolder) {
@@ -81,8 +82,8 @@ TEST(InstallPaths, ShippedNamesAreFoundFromAnyFolderAndTheOverrideIsUsed) {
   // A copy of the data folder that the variable names: the run's resolved scenario shows it.
   const auto copy = dir / "data";
   fs::create_directories(copy / "scenarios");
-  fs::copy(fs::path(TRACKBENCH_SOURCE_DIR) / "models", copy / "models", fs::copy_options::recursive);
-  fs::copy_file(fs::path(TRACKBENCH_SOURCE_DIR) / "scenarios/default.yaml", copy / "scenarios/default.yaml");
+  fs::copy(fs::path(trackbench::testing::source_dir()) / "models", copy / "models", fs::copy_options::recursive);
+  fs::copy_file(fs::path(trackbench::testing::source_dir()) / "scenarios/default.yaml", copy / "scenarios/default.yaml");
   const auto r = run_cli("run scenarios/default.yaml --quiet --set duration_s=0.1 --out " + (dir / "out").string(),
                          "cd " + dir.string() + " && TRACKBENCH_DATA_DIR=" + copy.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
