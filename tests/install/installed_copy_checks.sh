@@ -78,7 +78,8 @@ TRACKBENCH="$tb" "$data/scripts/slurm/merge.sbatch" "$out/slurm" > /dev/null
 for f in trials.csv summary.csv paired.csv summary.md; do
   cmp "$out/experiment/$f" "$out/slurm/merged/$f" || fail "merged $f differs from the one-machine experiment's"
 done
-"$data/scripts/slurm/submit" --help | grep -q 'Usage: scripts/slurm/submit' || fail "submit --help"
+"$data/scripts/slurm/submit" --help > "$out/submit_help.txt"
+has "$out/submit_help.txt" 'Usage: scripts/slurm/submit'
 # submit, with a stand-in sbatch that records what it is given and the program it is told of:
 # installed, the job scripts beside it and the prefix's program, with no trackbench on PATH.
 mkdir -p "$work/fake-slurm"
@@ -137,7 +138,8 @@ cmake --build "$work/consumer" > /dev/null
 # A sanitized build exports its flags with its targets: the consumer is compiled with them untold.
 if [ "$sanitized" = 1 ]; then
   for flag in -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer; do
-    grep '"command"' "$work/consumer/compile_commands.json" | grep 'main.cpp' | grep -q -- "$flag" ||
+    command_line="$(grep '"command"' "$work/consumer/compile_commands.json" | grep 'main.cpp')"
+    grep -qF -- "$flag" <<< "$command_line" ||
       fail "the consumer's main.cpp was not compiled with $flag"
   done
 fi

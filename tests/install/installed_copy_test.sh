@@ -47,9 +47,11 @@ case "$mode" in
     dpkg-deb -x "$deb" "$work/root"
     # ... and names the package of each shared library a binary in it links.
     while IFS= read -r -d '' f; do
-      head -c4 "$f" | grep -q 'ELF' || continue
+      [ "$(head -c4 "$f" | tr -d '\177\000')" = ELF ] || continue
       for lib in $(readelf -d "$f" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
-        so="$(ldconfig -p | awk -v l="$lib" '$1 == l { print $NF; exit }')"
+        # awk reads to the end: an early exit would end ldconfig by SIGPIPE, which pipefail and
+        # set -e turn into a silent failure of the whole test when the machine is busy.
+        so="$(ldconfig -p | awk -v l="$lib" '$1 == l && so == "" { so = $NF } END { print so }')"
         [ -n "$so" ] || continue  # the dynamic loader itself
         pkg="$(dpkg -S "$(readlink -f "$so")" 2>/dev/null || dpkg -S "$so" 2>/dev/null || true)"
         pkg="${pkg%%:*}"
@@ -74,7 +76,7 @@ if grep -rlaF -e "$source_dir" -e "$build_dir" "$prefix" > "$work/named"; then
   fail "installed files name the source or build tree: $(tr '\n' ' ' < "$work/named")"
 fi
 while IFS= read -r -d '' f; do
-  if head -c4 "$f" | grep -q 'ELF'; then
+  if [ "$(head -c4 "$f" | tr -d '\177\000')" = ELF ]; then
     rpath="$(readelf -d "$f" | grep -E 'R(UN)?PATH' || true)"
     [ -z "$rpath" ] || case "$rpath" in *"$source_dir"*|*"$build_dir"*) fail "$f: $rpath" ;; esac
   fi

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import CIRCLE_POLAR, FIXTURES, PY_POLAR, SOURCE_DIR, cli
+from conftest import CHILD_ENV, CIRCLE_POLAR, FIXTURES, PY_POLAR, SOURCE_DIR, cli
 
 
 def test_python_polar_gives_the_builtin_polar_trajectory_byte_for_byte(tmp_path):
