@@ -18,7 +18,7 @@ add_dependencies(hil_cli_tests trackbench trackbench-board-emu)
 # whatever ran beside it.
 # LABELS timing: scripts/sanitize leaves them out (their latency bounds do not survive the
 # sanitizers' slow-down).
-gtest_discover_tests(hil_cli_tests TEST_PREFIX "hil.cli." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS timing)
+gtest_discover_tests(hil_cli_tests TEST_PREFIX "hil.cli." DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS timing)
 
 # The "external process" path of docs/writing-a-controller.md: examples/hil_process/kanayama_board.py,
 # a stand-in board in standard-library Python, plays controller_on_board; the run must give the
