@@ -73,7 +73,19 @@ esac
 
 # ---- nothing installed names the trees -------------------------------------------------------------
 if grep -rlaF -e "$source_dir" -e "$build_dir" "$prefix" > "$work/named"; then
-  fail "installed files name the source or build tree: $(tr '\n' ' ' < "$work/named")"
+  # A build with debug information (the sanitizer build, -g1) names its build folder in the DWARF
+  # sections, as a debugger needs it; the rest of each such file must still name neither tree.
+  # A Release build has no debug information: every byte is checked.
+  if grep -q '^CMAKE_CXX_FLAGS_RELWITHDEBINFO:STRING=.*-g' "$build_dir/CMakeCache.txt" &&
+     grep -qx 'CMAKE_BUILD_TYPE:STRING=RelWithDebInfo' "$build_dir/CMakeCache.txt"; then
+    while IFS= read -r f; do
+      objcopy --strip-debug "$f" "$work/stripped" 2>/dev/null || { echo "$f"; continue; }
+      ! grep -qaF -e "$source_dir" -e "$build_dir" "$work/stripped" || echo "$f"
+    done < "$work/named" > "$work/named-outside-debug"
+    mv "$work/named-outside-debug" "$work/named"
+    echo "debug build: the DWARF sections left out of the check"
+  fi
+  [ ! -s "$work/named" ] || fail "installed files name the source or build tree: $(tr '\n' ' ' < "$work/named")"
 fi
 while IFS= read -r -d '' f; do
   if [ "$(head -c4 "$f" | tr -d '\177\000')" = ELF ]; then
@@ -95,6 +107,12 @@ compiler="$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build_dir/CMakeCache.txt
 "$build_dir/apps/trackbench" run "$source_dir/scenarios/paper/circle_polar.yaml" --quiet --set duration_s=5 \
   --out "$work/from-trees/reference"
 
+# The leak suppressions of scripts/sanitize are a file of the source tree, which the checks hide.
+if [[ "${LSAN_OPTIONS:-}" == *suppressions=* ]]; then
+  suppressions="$(sed 's/.*suppressions=\([^:]*\).*/\1/' <<< "$LSAN_OPTIONS")"
+  cp "$suppressions" "$work/lsan.supp"
+  export LSAN_OPTIONS="${LSAN_OPTIONS/"$suppressions"/$work/lsan.supp}"
+fi
 cp "$here/installed_copy_checks.sh" "$work/checks.sh"
 cd "$work"
 unshare -m bash -c '
