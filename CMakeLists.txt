@@ -78,6 +78,9 @@ endforeach()
 function(trackbench_library target export_name)
   add_library(${target} STATIC ${ARGN})
   add_library(trackbench::${export_name} ALIAS ${target})
+  if(TRACKBENCH_FUZZ AND export_name IN_LIST TRACKBENCH_FUZZ_COVERED)
+    target_compile_options(${target} PRIVATE ${TRACKBENCH_FUZZ_COVERAGE_FLAGS})
+  endif()
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${export_name} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
@@ -103,13 +106,19 @@ if(TRACKBENCH_SANITIZE)
   add_compile_options(${TRACKBENCH_SANITIZE_COMPILE_FLAGS})
   add_link_options(${TRACKBENCH_SANITIZE_LINK_FLAGS})
 endif()
-# libFuzzer targets (fuzz/, clang only): every library gets the coverage instrumentation and the
-# sanitizers, so the fuzzers see inside the loaders; only fuzz_* link libFuzzer itself.
+# libFuzzer targets (fuzz/, clang only): every target gets the sanitizers; the libraries the
+# fuzzers run (TRACKBENCH_FUZZ_COVERED) and the fuzz targets get libFuzzer's coverage
+# instrumentation as well, so the fuzzers see inside the loaders; only fuzz_* link libFuzzer
+# itself. The rest (identification, rendering, experiments, the programs, the tests) is left
+# without it: it slows the sanitized suite that shares this build (scripts/build-clang), and
+# identification's fits by a factor the tests' time bounds did not survive.
+set(TRACKBENCH_FUZZ_COVERED core controllers plugins sim hil)
+set(TRACKBENCH_FUZZ_COVERAGE_FLAGS -fsanitize=fuzzer-no-link)
 if(TRACKBENCH_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "TRACKBENCH_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
 endif()

@@ -3,8 +3,9 @@
 # - in every build with tests, linked with replay_main.cpp into fuzz_replay_<target>: ctest
 #   fuzz.<target>.replay runs it over every file of corpus/<target> (the seeds) and
 #   regressions/<target> (every input that ever crashed), so the gcc build checks them too;
-# - with TRACKBENCH_FUZZ=ON (clang; the whole build then carries the coverage instrumentation and
-#   ASan + UBSan), linked with libFuzzer into fuzz_<target>. scripts/fuzz builds and runs them.
+# - with TRACKBENCH_FUZZ=ON (clang; the whole build then carries ASan + UBSan, and the libraries
+#   the fuzzers run libFuzzer's coverage instrumentation: TRACKBENCH_FUZZ_COVERED), linked with
+#   libFuzzer into fuzz_<target>. scripts/fuzz builds and runs them.
 add_library(trackbench_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(trackbench_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trackbench_fuzz_support PUBLIC trackbench_core trackbench_test_paths)
@@ -30,6 +31,7 @@ foreach(t ${fuzz_targets})
   endif()
   if(TRACKBENCH_FUZZ)
     add_executable(fuzz_${t} ${t}.cpp)
+    target_compile_options(fuzz_${t} PRIVATE ${TRACKBENCH_FUZZ_COVERAGE_FLAGS})
     target_link_libraries(fuzz_${t} PRIVATE trackbench_fuzz_support ${${t}_libs})
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     add_dependencies(fuzzers fuzz_${t})

@@ -148,8 +148,9 @@ std::string executable() {
   return other && *other ? other : trackbench::testing::built(TRACKBENCH_EXE);
 }
 testing::CliResult identify(const std::string& log, const fs::path& out, const std::string& flags = "") {
-  // A bound on the time: the code before this change did not return on some of these logs.
-  return testing::run_shell("timeout 60 " + executable() + " identify " + log + " --no-plot --out " + out.string() +
+  // A bound on the time: the code before this change did not return on some of these logs. 300 s:
+  // the longest log here takes about 8 s in Release and over a minute under the sanitizers.
+  return testing::run_shell("timeout 300 " + executable() + " identify " + log + " --no-plot --out " + out.string() +
                             " " + flags);
 }
 

@@ -108,10 +108,10 @@ compiler="$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build_dir/CMakeCache.txt
   --out "$work/from-trees/reference"
 
 # The leak suppressions of scripts/sanitize are a file of the source tree, which the checks hide.
-if [[ "${LSAN_OPTIONS:-}" == *suppressions=* ]]; then
-  suppressions="$(sed 's/.*suppressions=\([^:]*\).*/\1/' <<< "$LSAN_OPTIONS")"
+suppressions="$(tr ':' '\n' <<< "${LSAN_OPTIONS:-}" | sed -n 's/^suppressions=//p')"
+if [ -n "$suppressions" ]; then
   cp "$suppressions" "$work/lsan.supp"
-  export LSAN_OPTIONS="${LSAN_OPTIONS/"$suppressions"/$work/lsan.supp}"
+  export LSAN_OPTIONS="${LSAN_OPTIONS/"suppressions=$suppressions"/suppressions=$work/lsan.supp}"
 fi
 cp "$here/installed_copy_checks.sh" "$work/checks.sh"
 cd "$work"
