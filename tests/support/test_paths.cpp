@@ -10,6 +10,8 @@ namespace trackbench::testing {
 
 namespace {
 
+// Deliberately not sim/install_paths.h's find_build_tree(), which walks up to the marker the
+// programs use: InstallPaths.* check that lookup against this one, so this one must not be it.
 fs::path find_build_root() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
