@@ -18,6 +18,9 @@ trackbench_library(trackbench_render render
   settings.cpp
   text.cpp
 )
+# Each holds a type of its anonymous namespace in a class of its header (Font::Impl,
+# Renderer::Impl, RunRecorder::Impl): fine in a file of its own, gcc's -Wsubobject-linkage in a unity unit.
+set_source_files_properties(recorder.cpp renderer.cpp text.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # GL, libdeflate and FreeType stay private: no public header of render/ includes them.
 target_link_libraries(trackbench_render
   PUBLIC trackbench_core Eigen3::Eigen Threads::Threads

@@ -29,7 +29,6 @@ const char* kSmall =
     "  draws:\n"
     "    initial_pose.y: {dist: normal, mean: 0, std: 0.05}\n";
 
-std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
 // Each way a cell file can be not what it claims: the damage, and the reason the rerun names.
 struct Damage {
@@ -63,7 +62,7 @@ TEST(ExperimentResume, ACellThatFailsItsCheckIsRunAgainAndTrialsCsvEqualsTheUnin
   const std::string path = write_text(dir / "e.yaml", kSmall);
   ASSERT_EQ(run_cli("experiment " + path + " -q --no-stats --out " + (dir / "full").string()).exit_code, 0);
   const std::string trials = read_text(dir / "full" / "trials.csv");
-  ASSERT_EQ(lines(trials), 1u + 24u);
+  ASSERT_EQ(trackbench::testing::count_lines(trials), 1u + 24u);
   // Another experiment (longer runs) with the same cells: its cell 5 looks like ours.
   const std::string other = write_text(dir / "other.yaml", std::string(kSmall).replace(12, 3, "0.3"));
   ASSERT_EQ(run_cli("experiment " + other + " -q --no-stats --out " + (dir / "other").string()).exit_code, 0);
@@ -110,7 +109,7 @@ TEST(ExperimentResume, AShardSharingAFolderLeavesTrialsCsvUnwrittenWhileAnotherS
   for (const char* s : {"0", "1"})
     ASSERT_EQ(run_cli("experiment " + path + " -q --no-stats --shard " + s + "/2 --out " + out).exit_code, 0);
   const std::string trials = read_text(dir / "out" / "trials.csv");
-  ASSERT_EQ(lines(trials), 1u + 24u);
+  ASSERT_EQ(trackbench::testing::count_lines(trials), 1u + 24u);
   fs::remove(dir / "out" / "trials.csv");
   const fs::path cell = dir / "out" / "cells" / "c00000005.csv";  // shard 1's
   write_text(cell, read_text(cell).substr(0, 100));
@@ -149,7 +148,7 @@ TEST(ExperimentResume, MergeRefusesACellThatFailsItsCheckWithOneLineNamingTheFil
     const std::string why = d.name == "moved" ? "holds cell 3, not cell 5" : d.why;
     EXPECT_EQ(r.output.rfind("merge: " + cell.string() + ": ", 0), 0u) << r.output;
     EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
-    EXPECT_EQ(lines(r.output), 1u) << r.output;
+    EXPECT_EQ(trackbench::testing::count_lines(r.output), 1u) << r.output;
     EXPECT_FALSE(fs::exists(out)) << d.name << ": a refused merge leaves no folder behind";
   }
   // Put back, the shards merge into the one-machine result.

@@ -17,7 +17,6 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
 TEST(ControlPeriod, APeriodThatGivesAbsurdlyManyTicksIsRefusedAtLoadWithOneLine) {
   // 60 s / 1e-30 s = 6e31 ticks: int64 cannot count them, and the run took none ("completed",
@@ -31,7 +30,7 @@ TEST(ControlPeriod, APeriodThatGivesAbsurdlyManyTicksIsRefusedAtLoadWithOneLine)
     EXPECT_EQ(r.output.rfind(set + ": control.period_s: duration_s / control.period_s = 60 s / " + p + " s is ", 0), 0u)
         << r.output;
     EXPECT_NE(r.output.find(" control ticks, more than the 1e+09 a run may take"), std::string::npos) << r.output;
-    EXPECT_EQ(lines(r.output), 1u) << r.output;
+    EXPECT_EQ(trackbench::testing::count_lines(r.output), 1u) << r.output;
     EXPECT_FALSE(fs::exists(dir / "run" / "metrics.json"));
   }
   // The same in a file, and through an experiment (nothing written).
@@ -45,7 +44,7 @@ TEST(ControlPeriod, APeriodThatGivesAbsurdlyManyTicksIsRefusedAtLoadWithOneLine)
                      0),
       0u)
       << r.output;
-  EXPECT_EQ(lines(r.output), 1u) << r.output;
+  EXPECT_EQ(trackbench::testing::count_lines(r.output), 1u) << r.output;
   EXPECT_FALSE(fs::exists(dir / "exp"));
 }
 

@@ -16,7 +16,6 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
 TEST(ExperimentStrings, EveryStringOfAGridReachesItsRunAsWrittenAndTrialsCsvRecordsIt) {
   // Each is a valid YAML string that reads as something else when its text is parsed again: a
@@ -30,7 +29,7 @@ TEST(ExperimentStrings, EveryStringOfAGridReachesItsRunAsWrittenAndTrialsCsvReco
   const auto r = run_cli("experiment " + path + " -q --no-stats --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string trials = read_text(dir / "out" / "trials.csv");
-  ASSERT_EQ(lines(trials), 1u + written.size()) << trials;
+  ASSERT_EQ(trackbench::testing::count_lines(trials), 1u + written.size()) << trials;
   // The resolved scenario writes a string double-quoted, '"' escaped.
   const std::vector<std::string> resolved = {"\"a: b\"", "\"[1\"", "\"'q\"",         "\"null\"",
                                              "\"~\"",    "\"{a\"", "\"x #comment\"", "\"\\\"quoted\\\"\""};

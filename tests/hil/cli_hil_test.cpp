@@ -44,7 +44,7 @@ namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::Process;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 const std::string kControllerOnBoard = kSource + "/scenarios/hil/circle_polar_controller_on_board.yaml";
 const std::string kPlantOnBoard = kSource + "/scenarios/hil/circle_plant_on_board.yaml";
 

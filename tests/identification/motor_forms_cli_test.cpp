@@ -15,7 +15,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 TEST(MotorFormsCli, ThePaperModelRunsAt5msByConversion) {
   // The paper's 10 ms model is converted (logm, then the zero-order hold at 5 ms) instead of

@@ -16,7 +16,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 
 // The paper's circle (scenarios/paper/circle_polar.yaml) with `controller_line` and `extra`.
 std::string circle_with(const std::string& plugin, const std::string& controller_line, const std::string& extra = "") {

@@ -14,13 +14,6 @@
 namespace trackbench::render {
 namespace {
 
-std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(trackbench::testing::binary_dir()) / "tests" / "render" / "scratch" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 // Flat bands (what frames are made of), a gradient and noise from a fixed LCG (what makes the
 // filters differ), at an odd size so no row is a multiple of anything.
 Image test_image() {
@@ -52,7 +45,7 @@ std::string bytes_of(const std::filesystem::path& p) {
 
 TEST(PngWriter, EveryFilterAndLevelDecodesToThePixelsItWasGiven) {
   const Image img = test_image();
-  const auto dir = scratch_dir("png_round_trip");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "png_round_trip");
   for (const PngFilter filter :
        {PngFilter::kNone, PngFilter::kSub, PngFilter::kUp, PngFilter::kPaeth, PngFilter::kAdaptive})
     for (const int level : {0, 1, 6, 9}) {
@@ -70,7 +63,7 @@ TEST(PngWriter, GivesTheSameBytesForTheSameImageAgainAndAfterAnotherImage) {
   const Image img = test_image();
   Image other = img;
   for (auto& b : other.rgb) b = static_cast<std::uint8_t>(255 - b);
-  const auto dir = scratch_dir("png_same_bytes");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "png_same_bytes");
   PngWriter writer({1, PngFilter::kAdaptive});
   writer.write(dir / "a.png", img);
   writer.write(dir / "other.png", other);  // buffers reused in between
@@ -82,7 +75,7 @@ TEST(PngWriter, GivesTheSameBytesForTheSameImageAgainAndAfterAnotherImage) {
 }
 
 TEST(PngWriter, AFileThatCannotBeWrittenIsAnErrorNamingItAndLeavesNoTmp) {
-  const auto dir = scratch_dir("png_unwritable");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "png_unwritable");
   const auto missing = dir / "no_such_folder" / "frame.png";
   try {
     write_png(missing, test_image());

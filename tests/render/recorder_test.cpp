@@ -11,13 +11,6 @@
 namespace trackbench::render {
 namespace {
 
-std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(trackbench::testing::binary_dir()) / "tests" / "render" / "scratch" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 RenderSettings small_settings() {
   RenderSettings s;
   s.enabled = true;
@@ -54,7 +47,7 @@ std::vector<std::string> listing(const std::filesystem::path& dir) {
 
 TEST(RunRecorder, WritesOneFramePerIntervalPlusTheFirst) {
   // 1 s at every_s = 0.1 s: frames at t = 0, 0.1, ..., 1.0, so 1 / 0.1 + 1 = 11.
-  const auto dir = scratch_dir("eleven");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "eleven");
   RunRecorder rec(small_settings(), testing::demo_robot(), testing::circle(100), dir);
   const RecorderSummary s = run(rec, 1.0, 0.01);
   EXPECT_EQ(s.frames, 11u);
@@ -79,7 +72,7 @@ TEST(RunRecorder, FrameCountFollowsEveryS) {
   auto s = small_settings();
   s.every_s = 0.25;
   s.encode_threads = 2;
-  const auto dir = scratch_dir("nine");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "nine");
   RunRecorder rec(s, testing::demo_robot(), {}, dir);
   EXPECT_EQ(run(rec, 2.0, 1.0 / 240.0).frames, 9u);
   EXPECT_EQ(listing(dir / "frames").size(), 9u);
@@ -88,7 +81,7 @@ TEST(RunRecorder, FrameCountFollowsEveryS) {
 TEST(RunRecorder, WritesNoFramesWhenDisabledButStillTheTrajectory) {
   auto s = small_settings();
   s.enabled = false;
-  const auto dir = scratch_dir("disabled");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "disabled");
   RunRecorder rec(s, testing::demo_robot(), testing::circle(100), dir);
   const RecorderSummary sum = run(rec, 1.0, 0.01);
   EXPECT_EQ(sum.frames, 0u);
@@ -99,7 +92,7 @@ TEST(RunRecorder, WritesNoFramesWhenDisabledButStillTheTrajectory) {
 TEST(RunRecorder, ReportsMissingFfmpegInOneLineInsteadOfFailing) {
   auto s = small_settings();
   s.video = true;
-  const auto dir = scratch_dir("no_ffmpeg");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "no_ffmpeg");
   const std::string old_path = std::getenv("PATH") ? std::getenv("PATH") : "";
   setenv("PATH", dir.c_str(), 1);  // a directory without ffmpeg
   RecorderSummary sum;
@@ -119,7 +112,7 @@ TEST(RunRecorder, WritesAVideoWhenFfmpegIsInstalled) {
   auto s = small_settings();
   s.video = true;
   s.width = 95;  // odd: the recorder pads to even for yuv420p
-  const auto dir = scratch_dir("video");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "video");
   RunRecorder rec(s, testing::demo_robot(), testing::circle(100), dir);
   const RecorderSummary sum = run(rec, 1.0, 0.01);
   ASSERT_TRUE(sum.video.has_value()) << sum.video_message;
@@ -128,7 +121,7 @@ TEST(RunRecorder, WritesAVideoWhenFfmpegIsInstalled) {
 
 TEST(RunRecorder, ReportsAnUnwritableFolder) {
   auto s = small_settings();
-  const auto dir = scratch_dir("unwritable");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "unwritable");
   RunRecorder rec(s, testing::demo_robot(), {}, dir);
   std::filesystem::remove_all(dir / "frames");  // frames/ vanishes under the recorder
   SceneFrame f = testing::circle_frame(0.0, testing::circle(10));
@@ -145,13 +138,13 @@ namespace {
 TEST(RunRecorder, RejectsAnUnknownPngFilterBeforeRendering) {
   auto s = small_settings();
   s.png_filter = "fast";
-  EXPECT_THROW(RunRecorder(s, testing::demo_robot(), {}, scratch_dir("bad_filter")), std::invalid_argument);
+  EXPECT_THROW(RunRecorder(s, testing::demo_robot(), {}, trackbench::testing::scratch_dir("tests/render", "bad_filter")), std::invalid_argument);
 }
 
 TEST(RunRecorder, StopsCleanlyWithoutFinish) {
   // An exception in the simulation loop destroys the recorder mid-run: no hang, no crash,
   // and every file that exists is complete.
-  const auto dir = scratch_dir("abandoned");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "abandoned");
   {
     RunRecorder rec(small_settings(), testing::demo_robot(), testing::circle(50), dir);
     for (int i = 0; i < 20; ++i) rec.add_frame(testing::circle_frame(i / 20.0, {}));

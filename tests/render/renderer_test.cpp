@@ -16,13 +16,6 @@ namespace {
 using testing::demo_robot;
 using testing::link_poses;
 
-std::filesystem::path scratch_dir(const std::string& name) {
-  const auto dir = std::filesystem::path(trackbench::testing::binary_dir()) / "tests" / "render" / "scratch" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 Renderer& shared_renderer() {
   static Renderer r(demo_robot(), 4, 1);
   return r;
@@ -57,7 +50,7 @@ TEST(Renderer, TopViewShowsTheChassisWhereTheProjectionPutsIt) {
   DrawOptions opts;
   opts.legend = false;
   const Image img = shared_renderer().render(f, cam, 640, 480, opts);
-  const auto dir = scratch_dir("top_view");
+  const auto dir = trackbench::testing::scratch_dir("tests/render", "top_view");
   write_png(dir / "frame.png", img);
   const Image png = testing::read_png(dir / "frame.png");
   ASSERT_EQ(png.width, 640);
@@ -98,7 +91,7 @@ TEST(Renderer, PerspectiveViewShowsTheChassisWhereAPinholeModelPutsIt) {
   f.link_poses = link_poses(0.2, 0.1, -0.5);
   f.reference_path = testing::circle();
   const Image img = shared_renderer().render(f, Camera::look_at(eye, target, 40.0, double(w) / h), w, h);
-  write_png(scratch_dir("perspective") / "frame.png", img);  // for a look by eye
+  write_png(trackbench::testing::scratch_dir("tests/render", "perspective") / "frame.png", img);  // for a look by eye
 
   const Eigen::Vector3d top_of_chassis =
       f.link_poses[0] * (testing::kChassisCentre + Eigen::Vector3d(0, 0, testing::kChassisSize.z() / 2));

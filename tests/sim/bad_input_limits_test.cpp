@@ -24,7 +24,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 // `trackbench ARGS` with `dir` as the working folder (where the default runs/<name> goes), and
 // killed after `limit_s`: the old renderer never returned, and a test must end to fail.

@@ -18,7 +18,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::write_text;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 // `trackbench run s.yaml` in `dir`, its outputs in dir/out.
 CliResult run_in(const fs::path& dir, const std::string& args = "run s.yaml --out out --quiet") {

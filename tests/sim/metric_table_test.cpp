@@ -18,7 +18,7 @@ using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 // The metric names of a metrics.json: every "key": number.
 std::set<std::string> numeric_keys(const std::string& json) {

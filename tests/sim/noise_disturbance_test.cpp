@@ -16,7 +16,7 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 
 TEST(Noise, NormalDeviatesHaveZeroMeanAndUnitSpread) {
   // 200000 draws: the sample mean has a standard error of 1/sqrt(n) = 0.0022 (bound 4.5 of

@@ -19,8 +19,8 @@ using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
-constexpr double kPeriod = 0.01;
+using trackbench::testing::kScenarios;
+constexpr double kControlPeriod = 0.01;
 
 double metric(const MetricList& list, const std::string& name) {
   for (const auto& [k, v] : list)
@@ -34,7 +34,7 @@ double metric(const MetricList& list, const std::string& name) {
 TickRecord tick_at(std::int64_t k, double x, double y, double norm) {
   TickRecord r;
   r.k = k;
-  r.t = static_cast<double>(k) * kPeriod;
+  r.t = static_cast<double>(k) * kControlPeriod;
   r.pose = Pose2{x, y, 0.0};
   r.error.norm = norm;
   return r;
@@ -45,9 +45,9 @@ TEST(PathMetrics, ARobotOnACircleOfRadiusOnePointOneIsATenthOffTheUnitCircleAndN
   // every tick is 0.1 m from the path at the reference's own point, so max = rms = 0.1 m
   // across and 0 along.
   const auto circle = make_circle(CircleParams{});
-  MetricsAccumulator m(1.0, kPeriod, circle.get());
+  MetricsAccumulator m(1.0, kControlPeriod, circle.get());
   for (std::int64_t k = 0; k < 1000; ++k) {
-    const double phi = 2.0 * M_PI * static_cast<double>(k) * kPeriod / 200.0;
+    const double phi = 2.0 * M_PI * static_cast<double>(k) * kControlPeriod / 200.0;
     m.add(tick_at(k, 1.1 * std::cos(phi), 1.1 * std::sin(phi), 0.1));
   }
   const MetricList out = m.tracking();
@@ -61,9 +61,9 @@ TEST(PathMetrics, ARobotOnTheCircleLaggingByAKnownAngleHasNoCrossTrackAndThatArc
   // Unit circle; the robot on it 0.25 rad behind the reference at every tick: cross-track 0,
   // along-track R * 0.25 = 0.25 m, while the error norm is the chord 2 sin(0.125) = 0.2494 m.
   const auto circle = make_circle(CircleParams{});
-  MetricsAccumulator m(1.0, kPeriod, circle.get());
+  MetricsAccumulator m(1.0, kControlPeriod, circle.get());
   for (std::int64_t k = 0; k < 1000; ++k) {
-    const double phi = 2.0 * M_PI * static_cast<double>(k) * kPeriod / 200.0 - 0.25;
+    const double phi = 2.0 * M_PI * static_cast<double>(k) * kControlPeriod / 200.0 - 0.25;
     m.add(tick_at(k, std::cos(phi), std::sin(phi), 2.0 * std::sin(0.125)));
   }
   const MetricList out = m.tracking();
@@ -76,12 +76,12 @@ TEST(PathMetrics, ARobotOnTheCircleLaggingByAKnownAngleHasNoCrossTrackAndThatArc
 // Error norm 0.3 exp(-t / 2) (a robot starting 0.3 m off and converging with a 2 s time constant).
 void add_decay(MetricsAccumulator& m, std::int64_t ticks) {
   for (std::int64_t k = 0; k < ticks; ++k)
-    m.add(tick_at(k, 0, 0, 0.3 * std::exp(-static_cast<double>(k) * kPeriod / 2.0)));
+    m.add(tick_at(k, 0, 0, 0.3 * std::exp(-static_cast<double>(k) * kControlPeriod / 2.0)));
 }
 
 TEST(PathMetrics, SettlingTimeIsWhenTheErrorEntersTheBandForGood) {
   // 0.3 exp(-t / 2) <= 0.05 from t = 2 ln 6 = 3.5835 s: the first tick at or after it is 3.59 s.
-  MetricsAccumulator m(1.0, kPeriod);
+  MetricsAccumulator m(1.0, kControlPeriod);
   add_decay(m, 1000);
   EXPECT_NEAR(metric(m.tracking(), "settling_time_s"), 3.59, 1e-12);
   EXPECT_TRUE(std::isnan(metric(m.tracking(), "recovery_time_s")));  // no push
@@ -89,13 +89,13 @@ TEST(PathMetrics, SettlingTimeIsWhenTheErrorEntersTheBandForGood) {
 
 TEST(PathMetrics, ARunThatEntersTheBandLessThanTheHoldBeforeItsEndHasNotSettled) {
   // The same decay for 4 s: in the band from 3.59 s, 0.41 s before the end, less than the 1 s hold.
-  MetricsAccumulator m(1.0, kPeriod);
+  MetricsAccumulator m(1.0, kControlPeriod);
   add_decay(m, 400);
   EXPECT_TRUE(std::isnan(metric(m.tracking(), "settling_time_s")));
   // With a hold of 0.4 s it has.
   MetricOptions o;
   o.settle_hold_s = 0.4;
-  MetricsAccumulator held(1.0, kPeriod, nullptr, o);
+  MetricsAccumulator held(1.0, kControlPeriod, nullptr, o);
   add_decay(held, 400);
   EXPECT_NEAR(metric(held.tracking(), "settling_time_s"), 3.59, 1e-12);
 }
@@ -105,7 +105,7 @@ TEST(PathMetrics, RecoveryTimeCountsFromThePushsEndAndLeavingTheBandAgainResetsS
   // band at 6.50 s, 6.50 - 5.3 = 1.2 s after the push's end; settled at 6.50 s too (not at 0).
   MetricOptions o;
   o.push_end_s = 5.3;
-  MetricsAccumulator m(1.0, kPeriod, nullptr, o);
+  MetricsAccumulator m(1.0, kControlPeriod, nullptr, o);
   for (std::int64_t k = 0; k < 1000; ++k) m.add(tick_at(k, 0, 0, k >= 500 && k < 650 ? 0.2 : 0.01));
   EXPECT_NEAR(metric(m.tracking(), "recovery_time_s"), 1.2, 1e-12);
   EXPECT_NEAR(metric(m.tracking(), "settling_time_s"), 6.5, 1e-12);
@@ -114,7 +114,7 @@ TEST(PathMetrics, RecoveryTimeCountsFromThePushsEndAndLeavingTheBandAgainResetsS
 TEST(PathMetrics, RecoveryIsZeroWhenThePushNeverLeftTheBand) {
   MetricOptions o;
   o.push_end_s = 5.305;  // between two ticks
-  MetricsAccumulator m(1.0, kPeriod, nullptr, o);
+  MetricsAccumulator m(1.0, kControlPeriod, nullptr, o);
   for (std::int64_t k = 0; k < 1000; ++k) m.add(tick_at(k, 0, 0, 0.01));
   EXPECT_EQ(metric(m.tracking(), "recovery_time_s"), 0.0);
   EXPECT_EQ(metric(m.tracking(), "settling_time_s"), 0.0);
@@ -126,14 +126,14 @@ TEST(PathMetrics, TheTrackingFiguresCountOnlyTheTicksInTheWindowAndTheirRunTwins
   MetricOptions o;
   o.window_start_s = 5.0;
   o.window_end_s = 8.0;
-  MetricsAccumulator m(1.0, kPeriod, nullptr, o);
+  MetricsAccumulator m(1.0, kControlPeriod, nullptr, o);
   add_decay(m, 1000);
   const MetricList out = m.tracking();
   EXPECT_NEAR(metric(out, "max_error_norm_m"), 0.3 * std::exp(-2.5), 1e-15);
   EXPECT_NEAR(metric(out, "run_max_error_norm_m"), 0.3, 1e-15);
   // rms over ticks 500..800 of 0.3 e^{-t/2}: the mean of 0.09 e^{-t} over 301 ticks.
   double sum = 0.0;
-  for (int k = 500; k <= 800; ++k) sum += 0.09 * std::exp(-k * kPeriod);
+  for (int k = 500; k <= 800; ++k) sum += 0.09 * std::exp(-k * kControlPeriod);
   EXPECT_NEAR(metric(out, "rms_error_m"), std::sqrt(sum / 301.0), 1e-15);
   EXPECT_EQ(metric(out, "window_start_s"), 5.0);
   EXPECT_EQ(metric(out, "window_end_s"), 8.0);
@@ -147,7 +147,7 @@ TEST(PathMetrics, TheHeadingMaximumOverTheWindowIsNotTheStartPosesError) {
   // (pi/2) e^{-t/2} over 40 s; a window from 10 s: max (pi/2) e^-5 = 0.010584, the run's pi/2.
   MetricOptions o;
   o.window_start_s = 10.0;
-  MetricsAccumulator m(1.0, kPeriod, nullptr, o);
+  MetricsAccumulator m(1.0, kControlPeriod, nullptr, o);
   for (std::int64_t k = 0; k < 4000; ++k) {
     TickRecord r = tick_at(k, 0, 0, 0.0);
     r.error.heading = M_PI / 2 * std::exp(-r.t / 2);
@@ -162,7 +162,7 @@ TEST(PathMetrics, TheHeadingMaximumOverTheWindowIsNotTheStartPosesError) {
 
 TEST(PathMetrics, ARunWithNoTickHasNullFiguresNeverZeros) {
   const auto circle = make_circle(CircleParams{});
-  MetricsAccumulator m(1.0, kPeriod, circle.get());
+  MetricsAccumulator m(1.0, kControlPeriod, circle.get());
   for (const auto& [k, v] : m.tracking()) {
     if (k == "window_start_s" || k == "route_end_s") continue;  // the options' and the path's, not the ticks'
     EXPECT_TRUE(std::isnan(v)) << k << " = " << v;
@@ -212,7 +212,7 @@ double settling_by_scan(const RunLog& r, double threshold, double hold, double f
     else if (std::isnan(since))
       since = t.t;
   }
-  const double end = r.ticks.back().t + kPeriod;
+  const double end = r.ticks.back().t + kControlPeriod;
   return end - since >= hold ? since : std::nan("");
 }
 
@@ -262,7 +262,7 @@ TEST(PathMetrics, SettlingTimeOfARunStartingThirtyCentimetresOffIsWhenItEntersTh
   EXPECT_EQ(settling, settling_by_scan(r, 0.05, 1.0));
   EXPECT_GT(settling, 0.5);
   EXPECT_LT(settling, 5.0);
-  const auto k = static_cast<std::size_t>(std::llround(settling / kPeriod));
+  const auto k = static_cast<std::size_t>(std::llround(settling / kControlPeriod));
   EXPECT_GT(r.ticks[k - 1].error.norm, 0.05);
   EXPECT_LE(r.ticks[k].error.norm, 0.05);
   // A tighter band takes longer.

@@ -14,7 +14,7 @@
 namespace trackbench {
 namespace {
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 
 std::vector<TickRecord> run_all(const Scenario& sc, Pose2* end = nullptr) {
   Simulation sim(sc);

@@ -21,7 +21,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 constexpr double kR = 0.06, kB = 0.275, kPeriod = 0.01;
 
 // trajectory.csv as columns by name.

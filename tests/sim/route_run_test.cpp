@@ -19,7 +19,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 
 
 TEST(RouteRun, EveryControllerDrivesTheLShapedRouteToItsStopAndTheMetricsSaySo) {

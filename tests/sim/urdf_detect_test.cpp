@@ -22,7 +22,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kScenarios = trackbench::testing::source_dir() + "/scenarios/";
+using trackbench::testing::kScenarios;
 
 std::string wheel_link(const std::string& name) {
   // A 50 g disc of radius 0.033 m, 0.018 m wide: I_axle = m r^2 / 2, the others m (3 r^2 + w^2) / 12.

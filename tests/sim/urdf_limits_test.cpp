@@ -19,7 +19,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 
 // models/diffbot.urdf with its wheel joints' <limit> element replaced by `limit` (empty: none).

@@ -30,7 +30,7 @@ using testing::read_text;
 using testing::run_cli;
 using testing::write_text;
 
-const std::string kSource = trackbench::testing::source_dir();
+using trackbench::testing::kSource;
 
 std::string error_of(const std::function<void()>& f) {
   try {

@@ -1,5 +1,6 @@
 #include "tests/support/test_paths.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -45,5 +46,16 @@ const std::string& source_dir() {
 }
 
 std::string built(const std::string& relative) { return (fs::path(binary_dir()) / relative).string(); }
+
+fs::path scratch_dir(const std::string& area, const std::string& name) {
+  const auto dir = fs::path(binary_dir()) / area / "scratch" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 }  // namespace trackbench::testing

@@ -5,6 +5,8 @@
 // so a compiler cache (scripts/setup installs ccache) could reuse none of them in a fresh clone.
 #pragma once
 
+#include <cstddef>
+#include <filesystem>
 #include <string>
 
 namespace trackbench::testing {
@@ -18,5 +20,17 @@ const std::string& source_dir();
 
 // A file of the build tree, given relative to its root: built("apps/trackbench").
 std::string built(const std::string& relative);
+
+// An empty folder of the build tree for one test's outputs: <build>/<area>/scratch/<name>, removed
+// first if an earlier run left it.
+std::filesystem::path scratch_dir(const std::string& area, const std::string& name);
+
+// The source tree, and its scenarios/ folder with a trailing slash, for tests that name files in
+// them. One definition each (a test file's own copy would collide with another's in a unity unit).
+inline const std::string kSource = source_dir();
+inline const std::string kScenarios = source_dir() + "/scenarios/";
+
+// How many lines a text has (its newline characters).
+std::size_t count_lines(const std::string& text);
 
 }  // namespace trackbench::testing
