@@ -31,16 +31,9 @@ if(TRACKBENCH_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   endif()
 endif()
 
-# Unity ("jumbo") build: each target's sources compiled eight to a translation unit, so the
-# headers every file includes (Eigen, GoogleTest, the project's own) are parsed once per eight
-# files instead of once per file. It halves the CPU time of a cold build (docs/testing.md, "Build
-# time"). A file that cannot share a unit (gcc's -Wsubobject-linkage on a class holding a type of
-# its file's anonymous namespace) sets SKIP_UNITY_BUILD_INCLUSION; OFF builds file by file.
+# Unity build: each target's sources compiled eight to a translation unit (cmake/Unity.cmake).
 option(TRACKBENCH_UNITY_BUILD "Compile each target's sources eight files to a translation unit" ON)
-if(TRACKBENCH_UNITY_BUILD AND NOT DEFINED CMAKE_UNITY_BUILD)
-  set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
-endif()
+include(cmake/Unity.cmake)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -166,6 +159,10 @@ if(TRACKBENCH_PYTHON)
   trackbench_write_build_marker(${PROJECT_BINARY_DIR}/python)
 else()
   trackbench_write_build_marker("")
+endif()
+
+if(TRACKBENCH_UNITY_BUILD)
+  trackbench_unity_build()
 endif()
 
 # ---- install and find_package(trackbench) ---------------------------------------------------------
