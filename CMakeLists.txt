@@ -49,6 +49,9 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED CONFIG)  # no version file: do not ask for a version
 # URDF meshes (STL, OBJ, COLLADA); only sim/mesh_file.cpp includes it. Debian's config finds draco.
 find_package(assimp REQUIRED CONFIG)
+# A streaming XML parser for the COLLADA pre-scan (sim/collada_guard.cpp), which must read a file
+# nested 200 000 deep without recursing: TinyXML (the URDF's) recurses, pugixml is inside assimp.
+find_package(EXPAT REQUIRED)
 find_package(yaml-cpp REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 

@@ -2,6 +2,7 @@ trackbench_library(trackbench_sim sim
   bullet_plant.cpp
   control_period.cpp
   kinematic_plant.cpp
+  collada_guard.cpp
   mesh_file.cpp
   package_path.cpp
   plant_effects.cpp
@@ -25,7 +26,7 @@ trackbench_library(trackbench_sim sim
 )
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil
-  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp ${CMAKE_DL_LIBS})
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp EXPAT::EXPAT ${CMAKE_DL_LIBS})
 # The data folder (models, scenarios, scripts) relative to the installed program's folder and to
 # the Python module's (sim/install_paths.cpp). Relative only (cmake/InstallLayout.cmake). Both
 # Python folders of the Debian rule (python3/, python3.X/) are as deep, so one path serves them.

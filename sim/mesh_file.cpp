@@ -1,19 +1,30 @@
 #include "sim/mesh_file.h"
 
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/IOStream.hpp>
 #include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <utility>
 
 #include "core/error.h"
 #include "core/input_file.h"
+#include "sim/collada_guard.h"
 
 namespace trackbench {
 
@@ -43,6 +54,94 @@ std::optional<Eigen::Vector4f> file_colour(const aiScene& scene, const std::map<
   return rgba.cwiseMax(0.0f).cwiseMin(1.0f);
 }
 
+// What a file that is there but not a regular file is, for the message.
+std::string not_regular(const struct stat& st) {
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISDIR(st.st_mode)) return "a folder";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  return "not a regular file";
+}
+
+// A file assimp reads, opened by GuardedIO below.
+class GuardedStream : public Assimp::IOStream {
+ public:
+  GuardedStream(std::FILE* file, std::size_t size) : file_(file), size_(size) {}
+  ~GuardedStream() override { std::fclose(file_); }
+  GuardedStream(const GuardedStream&) = delete;
+  GuardedStream& operator=(const GuardedStream&) = delete;
+  size_t Read(void* buffer, size_t size, size_t count) override { return std::fread(buffer, size, count, file_); }
+  size_t Write(const void*, size_t, size_t) override { return 0; }
+  aiReturn Seek(size_t offset, aiOrigin origin) override {
+    const int whence = origin == aiOrigin_SET ? SEEK_SET : origin == aiOrigin_CUR ? SEEK_CUR : SEEK_END;
+    return std::fseek(file_, static_cast<long>(offset), whence) == 0 ? aiReturn_SUCCESS : aiReturn_FAILURE;
+  }
+  size_t Tell() const override {
+    const long at = std::ftell(file_);
+    return at < 0 ? 0 : static_cast<size_t>(at);
+  }
+  size_t FileSize() const override { return size_; }
+  void Flush() override {}
+
+ private:
+  std::FILE* file_;
+  std::size_t size_;
+};
+
+// Every file assimp opens (the mesh, and what it names: an OBJ's mtllib) goes through here: a
+// regular file of at most kMaxMeshFileBytes, opened without blocking (a FIFO would wait for a
+// writer forever) and checked on the open descriptor, so that it cannot be swapped in between.
+// A refused file is kept to be said after assimp has given up on it (the OBJ reader goes on
+// without its materials).
+class GuardedIO : public Assimp::DefaultIOSystem {
+ public:
+  explicit GuardedIO(std::string mesh_path) : mesh_path_(std::move(mesh_path)) {}
+  std::string refused;  // the first refusal, for ConfigError
+
+  // By its status alone: DefaultIOSystem opens the file to see whether it is there.
+  bool Exists(const char* path) const override {
+    struct stat st {};
+    return ::stat(path, &st) == 0;
+  }
+
+  Assimp::IOStream* Open(const char* path, const char* mode) override {
+    if (!mode || std::strpbrk(mode, "wa+")) return refuse(path, "is opened to be written");
+    const int fd = ::open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return nullptr;  // not there: assimp says so, or the OBJ reader goes on without it
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+      const int error = errno;
+      ::close(fd);
+      return refuse(path, std::string("cannot be read (") + std::strerror(error) + ")");
+    }
+    if (!S_ISREG(st.st_mode)) {
+      ::close(fd);
+      return refuse(path, "is " + not_regular(st) + ", not a regular file");
+    }
+    if (static_cast<std::uintmax_t>(st.st_size) > kMaxMeshFileBytes) {
+      ::close(fd);
+      return refuse(path, "is " + std::to_string(st.st_size) + " bytes, larger than a mesh file may be (at most " +
+                              bytes_text(kMaxMeshFileBytes) + "; docs/outputs.md, Limits)");
+    }
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    std::FILE* file = ::fdopen(fd, "rb");
+    if (!file) {
+      ::close(fd);
+      return nullptr;
+    }
+    return new GuardedStream(file, static_cast<std::size_t>(st.st_size));
+  }
+
+ private:
+  // "MESH: is a FIFO, ...", or for a file the mesh names "names FILE, which is a FIFO, ...".
+  Assimp::IOStream* refuse(const char* path, const std::string& why) {
+    if (refused.empty())
+      refused = path == mesh_path_ ? mesh_path_ + ": " + why : "names " + std::string(path) + ", which " + why;
+    return nullptr;
+  }
+  std::string mesh_path_;
+};
+
 }  // namespace
 
 std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
@@ -51,11 +150,23 @@ std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (ext != ".stl" && ext != ".obj" && ext != ".dae")
     throw ConfigError("mesh format '" + ext + "' is not supported (STL, OBJ or COLLADA .dae)");
+  // A FIFO, a device or a folder is refused by what it is (read_input_file would call it "no such
+  // file"; a FIFO read would wait for a writer).
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw ConfigError(path + ": is " + not_regular(st) + ", not a regular file");
   // Size and readability first, with the messages every input file of trackbench gives; assimp
   // then reads the file by name, so that an OBJ finds its .mtl beside it.
-  (void)read_input_file(path, kMaxMeshFileBytes, "a mesh file");
+  const std::string text = read_input_file(path, kMaxMeshFileBytes, "a mesh file");
+  if (ext == ".dae") {
+    // assimp reads a zip archive named .dae as a .zae, the COLLADA file inside it unseen here.
+    if (text.rfind("PK\x03\x04", 0) == 0)
+      throw ConfigError("a zip archive (a zipped COLLADA .zae is not supported: unzip it)");
+    check_collada_text(text);
+  }
 
   Assimp::Importer importer;
+  auto* io = new GuardedIO(path);  // the importer owns it
+  importer.SetIOHandler(io);
   // RViz drops the rotation assimp adds for <up_axis> Z_UP (assimp's own convention is Y up) and
   // keeps the <unit> scale, and published meshes are made to look right there: do the same
   // (docs/physics.md, Meshes).
@@ -67,6 +178,7 @@ std::shared_ptr<const TriangleMesh> load_mesh_file(const std::string& path) {
     return ConfigError("not a mesh assimp can read: " + (why.empty() ? std::string("no scene") : why));
   };
   const aiScene* scene = importer.ReadFile(path, 0);
+  if (!io->refused.empty()) throw ConfigError(io->refused);
   if (!scene || !scene->mRootNode) throw unreadable();
   // A file of no faces (an STL of only "solid ... endsolid") is said as such, before the
   // validation step would call it "a mesh that contains no vertices".

@@ -127,6 +127,11 @@ std::string resolve_uri(const std::string& uri, const std::string& urdf_dir, con
     if (name.empty() || slash == std::string::npos || slash + 1 == rest.size())
       throw ConfigError("expected package://NAME/path/in/package");
     if (name == "." || name == "..") throw ConfigError("'" + name + "' is not a package name");
+    // The path stays inside the package: "pkg/../../x" or "pkg//etc/x" would name any file.
+    const fs::path inside = fs::path(rest.substr(slash + 1)).lexically_normal();
+    if (inside.is_absolute() || inside.empty() || *inside.begin() == "..")
+      throw ConfigError("'" + rest.substr(slash + 1) + "' leads out of package '" + name +
+                        "' (a package:// path names a file inside its package)");
     const std::string dir = find_package(name, path);
     if (dir.empty()) {
       if (path.entries.empty())
@@ -139,7 +144,7 @@ std::string resolve_uri(const std::string& uri, const std::string& urdf_dir, con
                         "' or a package.xml named '" + name + "' up to " + std::to_string(kMaxPackageSearchDepth) +
                         " levels below " + looked);
     }
-    return (fs::path(dir) / rest.substr(slash + 1)).lexically_normal().string();
+    return (fs::path(dir) / inside).lexically_normal().string();
   }
   if (uri.rfind(file_scheme, 0) == 0) {
     const std::string rest = percent_decoded(uri.substr(file_scheme.size()));

@@ -39,8 +39,9 @@ PackagePath package_path_from_environment(const std::vector<std::string>& scenar
 std::string find_package(const std::string& name, const PackagePath& path);
 
 // The absolute path a URI or file name of a URDF stands for (not checked to exist). Throws
-// ConfigError with the reason alone (an unknown scheme, a package not found and every folder
-// looked in) for the URDF loader to put after the element.
+// ConfigError with the reason alone (an unknown scheme, a package:// path that leads out of its
+// package, a package not found and every folder looked in) for the URDF loader to put after the
+// element.
 std::string resolve_uri(const std::string& uri, const std::string& urdf_dir, const PackagePath& path);
 
 }  // namespace trackbench

@@ -7,6 +7,7 @@
 #include <console_bridge/console.h>
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -246,6 +247,7 @@ struct MeshReader {
     }
     if (const auto it = by_path.find(out.mesh_path); it != by_path.end()) {
       out.mesh = it->second;
+      check_reach(where, at, shape, out);  // each use has its own scale
       return;
     }
     try {
@@ -255,11 +257,32 @@ struct MeshReader {
       // read_input_file's messages start with the path already.
       fail(where, at + ": " + (why.rfind(out.mesh_path + ": ", 0) == 0 ? why : out.mesh_path + ": " + why));
     }
+    check_reach(where, at, shape, out);
     triangles += out.mesh->triangles.size();
     if (triangles > kMaxRobotMeshTriangles)
       fail(where, at + ": the URDF's meshes hold more than " + std::to_string(kMaxRobotMeshTriangles) +
                       " triangles in all (docs/outputs.md, Limits)");
     by_path.emplace(out.mesh_path, out.mesh);
+  }
+
+  // The scaled vertices finite and within kMaxMeshReachM of the mesh's origin along each axis.
+  static void check_reach(const std::string& where, const std::string& at, const TiXmlElement* shape,
+                          const Geometry& g) {
+    const std::string scale = attribute_text(shape, "scale");
+    const std::string scaled = scale.empty() ? "" : " scaled by '" + scale + "',";
+    double reach = 0.0;
+    for (const auto& v : g.mesh->vertices) {
+      const Eigen::Vector3d p = v.cast<double>().cwiseProduct(g.mesh_scale);
+      if (!p.allFinite()) fail(where, at + ": " + g.mesh_path + ":" + scaled + " a vertex is not a finite number");
+      reach = std::max(reach, p.cwiseAbs().maxCoeff());
+    }
+    if (reach > kMaxMeshReachM) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", reach);
+      fail(where, at + ": " + g.mesh_path + ":" + scaled + " a vertex is " + text +
+                      " m from the mesh's origin along an axis, more than " +
+                      std::to_string(static_cast<int>(kMaxMeshReachM)) + " m (docs/outputs.md, Limits)");
+    }
   }
 };
 

@@ -19,6 +19,7 @@ trackbench_add_test(sim_tests
     urdf_detect_test.cpp
     ground_test.cpp
     urdf_mesh_test.cpp
+    mesh_guard_test.cpp
     metric_table_test.cpp
     install_paths_test.cpp
   LIBS trackbench_sim)

@@ -455,8 +455,9 @@ TEST(MeshRobotBadInput, AnUnresolvedPackageSaysWhereItLooked) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST(MeshRobotBadInput, AGarbageColladaFileIsOneLineWithAssimpsReason) {
-  // The wheels' file: its first use is the left wheel's visual.
+TEST(MeshRobotBadInput, AGarbageColladaFileIsOneLineWithTheLineOfItsXmlError) {
+  // The wheels' file: its first use is the left wheel's visual. The COLLADA pre-scan
+  // (sim/collada_guard.h) reads it before assimp does.
   const MeshRobot robot = make_mesh_robot("mesh_bad_garbage");
   write_text(robot.meshes / "wheel.dae", "this is not COLLADA\n");
   const fs::path out = robot.ws.parent_path() / "out";
@@ -467,7 +468,7 @@ TEST(MeshRobotBadInput, AGarbageColladaFileIsOneLineWithAssimpsReason) {
   EXPECT_EQ(r.output, robot.urdf.string() + ":" + std::to_string(line) +
                           ": link 'left_wheel' collision 0: mesh 'package://meshbot_description/meshes/wheel.dae': " +
                           (robot.meshes / "wheel.dae").string() +
-                          ": not a mesh assimp can read: Unable to read file, malformed XML\n");
+                          ": line 1: not well-formed XML (syntax error)\n");
   EXPECT_FALSE(fs::exists(out));
 }
 
