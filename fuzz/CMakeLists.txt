@@ -11,11 +11,12 @@ target_include_directories(trackbench_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trackbench_fuzz_support PUBLIC trackbench_core trackbench_test_paths)
 trackbench_warnings(trackbench_fuzz_support)
 
-set(fuzz_targets hil_decode scenario_yaml scenario_set urdf)
+set(fuzz_targets hil_decode scenario_yaml scenario_set urdf mesh)
 set(hil_decode_libs trackbench_hil)
 set(scenario_yaml_libs trackbench_sim)
 set(scenario_set_libs trackbench_sim)
 set(urdf_libs trackbench_sim)
+set(mesh_libs trackbench_sim)
 
 if(TRACKBENCH_FUZZ)
   add_custom_target(fuzzers)
