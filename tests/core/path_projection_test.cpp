@@ -22,6 +22,13 @@ double chord_sum(const Trajectory& path, double t0, double t1, int n = 200000) {
   return t1 >= t0 ? sum : -sum;
 }
 
+// The chord sum's error falls as 1/n^2 on a smooth path; Richardson's step (4 S(2n) - S(n)) / 3
+// removes that term, leaving one of order 1/n^4: at n = 20000 on a 200 s lap, far below the
+// 1e-7 m the test asks, from 60000 samples (the plain sum needed 2000000).
+double chord_sum_extrapolated(const Trajectory& path, double t0, double t1, int n) {
+  return (4.0 * chord_sum(path, t0, t1, 2 * n) - chord_sum(path, t0, t1, n)) / 3.0;
+}
+
 // A point `offset` to the left of the path at time t (along the normal).
 std::pair<double, double> left_of(const Trajectory& path, double t, double offset) {
   const ReferenceSample s = path.sample(t);
@@ -113,7 +120,7 @@ TEST(PathProjection, WaypointSplineOffsetPointProjectsToItsFoot) {
   EXPECT_NEAR(tau, 70.0, 1e-7);
   EXPECT_NEAR(distance_to(*spline, tau, x, y), 0.05, 1e-12);
   EXPECT_NEAR(spline->arc_length(tau, 72.5), chord_sum(*spline, 70.0, 72.5), 1e-9);
-  EXPECT_NEAR(spline->arc_length(0.0, 200.0), chord_sum(*spline, 0.0, 200.0, 2000000), 1e-7);
+  EXPECT_NEAR(spline->arc_length(0.0, 200.0), chord_sum_extrapolated(*spline, 0.0, 200.0, 20000), 1e-7);
 }
 
 TEST(PathProjection, LocalSearchFollowsARobotFarFromItsHint) {
