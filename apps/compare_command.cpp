@@ -129,6 +129,9 @@ int run_compare(const std::vector<std::string>& scenario_paths, const std::vecto
     // A warning is said once, however many runs (a sweep) it applies to.
     std::set<std::string> said;
     for (const auto& r : runs)
+      for (const auto& n : r.notes)
+        if (said.insert(n).second) std::cerr << "trackbench compare: " << n << "\n";
+    for (const auto& r : runs)
       for (const auto& w : r.warnings)
         if (said.insert(w).second) std::cerr << "trackbench compare: warning: " << w << "\n";
   }

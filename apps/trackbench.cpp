@@ -83,6 +83,7 @@ std::vector<Override> overrides_with_flags(const std::vector<std::string>& sets,
 int run_command(const std::string& scenario_path, const std::string& entry, std::string out_dir,
                 const std::vector<Override>& overrides, bool quiet) {
   const Scenario scenario = load_scenario(scenario_path, overrides, entry);
+  for (const auto& n : scenario.notes) std::cerr << "trackbench: " << n << "\n";
   for (const auto& w : scenario.warnings) std::cerr << "trackbench: warning: " << w << "\n";
   if (out_dir.empty()) out_dir = (fs::path("runs") / scenario.name).string();
   if (const std::string bad = output_folder_problem(out_dir); !bad.empty())

@@ -9,10 +9,12 @@ trackbench_library(trackbench_sim sim
   install_paths.cpp
   metrics.cpp
   robot_model.cpp
+  urdf_lumping.cpp
   run.cpp
   run_render.cpp
   scenario.cpp
   scenario_source.cpp
+  robot_section.cpp
   metrics_section.cpp
   paper_reference.cpp
   scenario_schema.cpp

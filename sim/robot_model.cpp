@@ -20,6 +20,7 @@
 #include "core/input_file.h"
 #include "sim/mesh_file.h"
 #include "sim/metrics.h"
+#include "sim/urdf_lumping.h"
 
 namespace trackbench {
 
@@ -304,10 +305,6 @@ Geometry to_geometry(const std::string& where, const std::string& what, const ur
   return out;
 }
 
-bool is_rotary(const JointModel& j) {
-  return j.kind == JointModel::Kind::kContinuous || j.kind == JointModel::Kind::kRevolute;
-}
-
 // The shape element (<box>, <cylinder>, ...) of a link's i-th <collision> or <visual>.
 const TiXmlElement* shape_of(const TiXmlElement* link, const char* tag, std::size_t i) {
   const TiXmlElement* e = nth_child(link, tag, i);
@@ -319,6 +316,11 @@ const TiXmlElement* shape_of(const TiXmlElement* link, const char* tag, std::siz
 
 RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   const std::string xml = read_input_file(path, kMaxUrdfFileBytes, "a URDF file");
+  // A xacro file is a macro source, not a URDF: say what to do instead of failing on its macros.
+  // (xacro's output keeps the xmlns:xacro attribute: that alone is not a macro.)
+  if (std::filesystem::path(path).extension() == ".xacro" || xml.find("<xacro:") != std::string::npos)
+    fail(path, "a xacro file, not a URDF: expand it first (`xacro " + std::filesystem::path(path).filename().string() +
+                   " > robot.urdf`, ROS's xacro; trackbench does not expand macros) and give robot.urdf the result");
 
   // TinyXML first: it knows the line of an XML syntax error, which urdfdom does not pass on, and
   // the line of every element, for the messages below.
@@ -366,20 +368,23 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
     lm.parent_joint = parent_joint;
     lm.source_line = line_of(element);
     const std::string where = "link '" + link->name + "'";
-    if (!link->inertial) fail(at, where + ": no <inertial>; every link needs a mass > 0 and an inertia");
-    const auto& in = *link->inertial;
-    // Read from the file's text above; this holds for a model urdfdom filled in some other way.
-    if (!(in.mass > 0.0) || !std::isfinite(in.mass)) fail(at, where + ": mass must be > 0, got " + std::to_string(in.mass));
-    lm.mass_kg = in.mass;
-    lm.inertial_origin = to_eigen(in.origin);
-    lm.inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    const TiXmlElement* inertial = element ? element->FirstChildElement("inertial") : nullptr;
-    const TiXmlElement* inertia = inertial ? inertial->FirstChildElement("inertia") : nullptr;
-    if (!lm.inertia.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(lm.inertia).eigenvalues().minCoeff() <= 0.0) {
-      const auto value = [&](const char* k) { return std::string(k) + "=\"" + attribute_text(inertia, k) + "\""; };
-      fail(inertia ? at_line(path, inertia) : at, where + ": inertia must be positive definite, got " + value("ixx") +
-                                                      " " + value("ixy") + " " + value("ixz") + " " + value("iyy") + " " +
-                                                      value("iyz") + " " + value("izz"));
+    // No <inertial>: a massless link, as the ROS tools read it; on a fixed joint it is lumped into
+    // its parent below (sim/urdf_lumping.h), on a moving one it is refused there.
+    if (link->inertial) {
+      const auto& in = *link->inertial;
+      // Read from the file's text above; this holds for a model urdfdom filled in some other way.
+      if (!(in.mass > 0.0) || !std::isfinite(in.mass)) fail(at, where + ": mass must be > 0, got " + std::to_string(in.mass));
+      lm.mass_kg = in.mass;
+      lm.inertial_origin = to_eigen(in.origin);
+      lm.inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      const TiXmlElement* inertial = element ? element->FirstChildElement("inertial") : nullptr;
+      const TiXmlElement* inertia = inertial ? inertial->FirstChildElement("inertia") : nullptr;
+      if (!lm.inertia.allFinite() || Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(lm.inertia).eigenvalues().minCoeff() <= 0.0) {
+        const auto value = [&](const char* k) { return std::string(k) + "=\"" + attribute_text(inertia, k) + "\""; };
+        fail(inertia ? at_line(path, inertia) : at, where + ": inertia must be positive definite, got " + value("ixx") +
+                                                        " " + value("ixy") + " " + value("ixz") + " " + value("iyy") + " " +
+                                                        value("iyz") + " " + value("izz"));
+      }
     }
     for (size_t i = 0; i < link->collision_array.size(); ++i) {
       const auto& c = link->collision_array[i];
@@ -446,6 +451,9 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   // Child indices are known only once each child has been visited.
   for (size_t li = 0; li < model.links.size(); ++li)
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);
+  // Fixed joints and massless links lumped as Gazebo does: wheels on base_link under a massless
+  // base_footprint then hang from the root.
+  model = lump_fixed_links(model);
   // What can be a wheel (find_wheels' rule) gets a round collision from its mesh.
   for (const JointModel& j : model.joints) {
     if (!is_rotary(j) || j.parent_link != 0) continue;
@@ -494,7 +502,10 @@ WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, 
     const std::string at = at_line(path, jm.source_line);
     if (!is_rotary(jm))
       fail(at, "joint '" + jm.name + "': a wheel joint must be continuous or revolute");
-    if (jm.parent_link != 0) fail(at, "joint '" + jm.name + "': a wheel must hang directly from the root link");
+    if (jm.parent_link != 0)
+      fail(at, "joint '" + jm.name + "': a wheel must hang from the root link, directly or through fixed joints; "
+                   "its parent '" + model.links[jm.parent_link].name + "' moves on joint '" +
+                   model.joints[model.links[jm.parent_link].parent_joint].name + "'");
     const Eigen::Vector3d axis_in_root = jm.origin.linear() * jm.axis;
     if (std::abs(std::abs(axis_in_root.y()) - 1.0) > 1e-6)
       fail(at, "joint '" + jm.name + "': a wheel axis must be the root's lateral (y) axis");
@@ -528,6 +539,25 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
     if (jm.parent_link != 0 || !(round_collision_radius(model.links[jm.child_link]) > 0.0)) continue;
     if (std::abs(std::abs((jm.origin.linear() * jm.axis).y()) - 1.0) > 1e-6) continue;
     found.push_back(j);
+  }
+  if (found.size() > 2) {
+    // The driven wheels share an axle: the one pair on a common axis (same x and z, opposite
+    // sides). A caster wheel on a welded fork is elsewhere.
+    std::vector<std::pair<int, int>> pairs;
+    for (std::size_t a = 0; a < found.size(); ++a)
+      for (std::size_t b = a + 1; b < found.size(); ++b) {
+        const Eigen::Vector3d pa = model.joints[found[a]].origin.translation(), pb = model.joints[found[b]].origin.translation();
+        if (std::abs(pa.x() - pb.x()) < 1e-6 && std::abs(pa.z() - pb.z()) < 1e-6 && pa.y() * pb.y() < 0.0)
+          pairs.emplace_back(found[a], found[b]);
+      }
+    // Only when no other candidate is on that axle too (a third wheel there is a question).
+    bool alone = pairs.size() == 1;
+    for (int j : found)
+      if (alone && j != pairs[0].first && j != pairs[0].second) {
+        const Eigen::Vector3d pj = model.joints[j].origin.translation(), pa = model.joints[pairs[0].first].origin.translation();
+        alone = !(std::abs(pj.x() - pa.x()) < 1e-6 && std::abs(pj.z() - pa.z()) < 1e-6);
+      }
+    if (alone) found = {pairs[0].first, pairs[0].second};
   }
   std::string names;
   for (int j : found) names += (names.empty() ? "" : ", ") + ("'" + model.joints[j].name + "'");
@@ -580,6 +610,12 @@ int swivel_joint_of(const RobotModel& model, int link) {
   return swivel;
 }
 
+// A round link on a rotary joint rolls (a caster wheel on a welded fork): a wheel's friction.
+bool rolls(const RobotModel& model, int link) {
+  const int j = model.links[link].parent_joint;
+  return j >= 0 && is_rotary(model.joints[j]) && round_collision_radius(model.links[link]) > 0.0;
+}
+
 bool is_wheel_link(const WheelJoints& wheels, const RobotModel& model, int link) {
   return link == model.joints[wheels.left_joint].child_link || link == model.joints[wheels.right_joint].child_link;
 }
@@ -594,6 +630,15 @@ std::vector<Caster> detect_casters(const RobotModel& model, const WheelJoints& w
   for (int i = 1; i < static_cast<int>(model.links.size()); ++i)
     if (!is_wheel_link(wheels, model, i) && swivel_joint_of(model, i) < 0 && has_sphere(model.links[i]))
       found.push_back({Caster::Kind::kBall, i, -1});
+  const double ground = ground_height_at_rest(model);
+  for (int i = 1; i < static_cast<int>(model.links.size()); ++i) {
+    if (is_wheel_link(wheels, model, i) || swivel_joint_of(model, i) >= 0 || has_sphere(model.links[i])) continue;
+    for (const auto& c : model.links[i].collisions)
+      if (lowest_point_z(model, i, c) <= ground + kTouchesGround_m) {
+        found.push_back({rolls(model, i) ? Caster::Kind::kSwivel : Caster::Kind::kSlide, i, -1});
+        break;
+      }
+  }
   if (found.size() > 2) {
     std::string names;
     for (const auto& c : found) names += (names.empty() ? "'" : ", '") + model.links[c.link].name + "'";
@@ -606,13 +651,22 @@ std::vector<Caster> detect_casters(const RobotModel& model, const WheelJoints& w
 
 Caster caster_named(const RobotModel& model, const WheelJoints& wheels, const std::string& link_name) {
   const int link = model.find_link(link_name);
-  if (link < 0) fail(model.source_path, "no link named '" + link_name + "'");
+  if (link < 0) {
+    for (const LumpedLink& l : model.lumped)
+      if (l.link == link_name)
+        fail(model.source_path, "link '" + link_name + "' is part of '" + l.into + "' (lumped by its fixed joint '" +
+                                    l.joint + "'" + (l.massless ? ", it has no <inertial>" : "") +
+                                    "): a caster must be a link of its own, with a mass, a collision, and a parent with a mass");
+    fail(model.source_path, "no link named '" + link_name + "'");
+  }
   const std::string at = at_line(model.source_path, model.links[link].source_line);
   if (link == 0) fail(at, "link '" + link_name + "' is the root, not a caster");
   if (is_wheel_link(wheels, model, link)) fail(at, "link '" + link_name + "' is a driven wheel, not a caster");
   if (model.links[link].collisions.empty()) fail(at, "link '" + link_name + "' has no collision to touch the ground");
   const int swivel = swivel_joint_of(model, link);
-  return swivel >= 0 ? Caster{Caster::Kind::kSwivel, link, swivel} : Caster{Caster::Kind::kBall, link, -1};
+  if (swivel >= 0) return Caster{Caster::Kind::kSwivel, link, swivel};
+  if (has_sphere(model.links[link])) return Caster{Caster::Kind::kBall, link, -1};
+  return Caster{rolls(model, link) ? Caster::Kind::kSwivel : Caster::Kind::kSlide, link, -1};
 }
 
 double round_collision_radius(const LinkModel& link) {

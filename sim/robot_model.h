@@ -49,7 +49,7 @@ struct VisualElement {
 
 struct LinkModel {
   std::string name;
-  double mass_kg = 0.0;
+  double mass_kg = 0.0;  // 0 for a link with no <inertial> (massless), as the ROS tools read it
   Eigen::Isometry3d inertial_origin = Eigen::Isometry3d::Identity();  // COM frame in link frame
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // [kg m^2] about the COM, inertial axes
   std::vector<CollisionElement> collisions;
@@ -72,12 +72,25 @@ struct JointModel {
   int source_line = 0;  // line of its <joint> in the URDF, for messages (0: not from a file)
 };
 
+// A URDF link that is part of another in the model (sim/urdf_lumping.h).
+struct LumpedLink {
+  std::string link;   // the URDF link lumped
+  std::string into;   // the link it became part of
+  std::string joint;  // the fixed joint to its parent
+  bool massless = false;  // it had no <inertial>
+};
+
+inline bool is_rotary(const JointModel& j) {
+  return j.kind == JointModel::Kind::kRevolute || j.kind == JointModel::Kind::kContinuous;
+}
+
 // Links in tree order: the root first, every parent before its children.
 struct RobotModel {
   std::string name;
   std::string source_path;
   std::vector<LinkModel> links;
   std::vector<JointModel> joints;
+  std::vector<LumpedLink> lumped;  // what load_urdf merged, in the file's tree order
 
   int find_link(const std::string& name) const;
   int find_joint(const std::string& name) const;
@@ -88,15 +101,17 @@ struct RobotModel {
 // package:// URIs found through `packages`, sim/package_path.h). Throws ConfigError with a
 // one-line message "FILE:LINE: link 'NAME': what" (the line of the element at fault, from
 // TinyXML; urdfdom keeps none) for: a missing, unreadable or too large file (kMaxUrdfFileBytes),
-// malformed XML, a URDF urdfdom refuses, a link with no inertial, a mass or inertia that is not a
-// finite number (the text found is quoted) or a mass <= 0, a non-positive-definite inertia, a
-// floating or planar joint, a tree deeper than kMaxUrdfDepth links or with more than
+// a xacro file, malformed XML, a URDF urdfdom refuses, a mass or inertia that is not a finite
+// number (the text found is quoted) or a mass <= 0, a non-positive-definite inertia, a
+// floating or planar joint, a massless link on a moving joint, a tree deeper than kMaxUrdfDepth links or with more than
 // kMaxUrdfLinks links; and for a mesh ("FILE:LINE: link 'NAME' visual 0: mesh 'URI': what") whose
 // URI does not resolve, whose file is missing, unreadable, too large, not a mesh assimp reads,
 // without triangles or with too many (kMaxMeshTriangles, kMaxRobotMeshTriangles), or whose scale
 // has a zero factor.
-// A mesh collision of a link that can be a wheel (its joint continuous or revolute, from the
-// root, about the root's y axis) is replaced by a cylinder fitted to it (fitted_from_mesh).
+// Links on fixed joints and links without <inertial> are then lumped into their parents as
+// Gazebo does (sim/urdf_lumping.h; RobotModel::lumped lists them). A mesh collision of a link
+// that can be a wheel (its joint continuous or revolute, from the root, about the root's y axis)
+// is replaced by a cylinder fitted to it (fitted_from_mesh).
 inline constexpr int kMaxUrdfDepth = 64;
 inline constexpr int kMaxUrdfLinks = 1000;
 inline constexpr std::uintmax_t kMaxUrdfFileBytes = 4 * 1024 * 1024;
@@ -134,19 +149,27 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
 // - kBall: a link with a sphere collision (a ball or a low-friction skid), any joint;
 // - kSwivel: a wheel with a round collision on a continuous or revolute joint about a horizontal
 //   axis, whose link hangs from a continuous or revolute joint about the root's vertical axis (the
-//   swivel, with the wheel's axle off it so the wheel trails).
+//   swivel, with the wheel's axle off it so the wheel trails);
+// - kSlide: any other link whose collision (box, cylinder or mesh) reaches the ground under the
+//   wheels at rest: a low-friction sliding contact, as the real part (a nylon skid, a ball in a
+//   box-shaped housing) is. Ball and sliding casters both take the caster friction. A round link
+//   on a rotary joint that reaches the ground that way is a rolling wheel without a swivel (a
+//   welded fork): kSwivel with swivel_joint -1, a wheel's friction.
 struct Caster {
-  enum class Kind { kBall, kSwivel };
+  enum class Kind { kBall, kSwivel, kSlide };
   Kind kind = Kind::kBall;
   int link = -1;          // the link that touches the ground
   int swivel_joint = -1;  // kSwivel: the vertical joint
 };
 // The casters of a URDF whose scenario does not name them: swivel casters first found by their
-// joints, then ball casters (the other links with a sphere collision). None, one or two; throws
-// ConfigError naming them when there are more (name them with robot.caster_links).
+// joints, then ball casters (the other links with a sphere collision), then sliding ones (the
+// other links whose collision reaches the ground at rest, sim/urdf_lumping.h). None, one or two;
+// throws ConfigError naming them when there are more (name them with robot.caster_links).
 std::vector<Caster> detect_casters(const RobotModel& model, const WheelJoints& wheels);
-// The caster named `link_name`: a swivel caster when its joints say so (as above), else a ball.
-// Throws ConfigError when there is no such link, it is the root or a wheel, or it has no collision.
+// The caster named `link_name`: a swivel caster when its joints say so (as above), a ball when
+// it has a sphere collision, else a sliding contact. Throws ConfigError when there is no such link
+// (or it was lumped into another: the message says which), it is the root or a wheel, or it has no
+// collision.
 Caster caster_named(const RobotModel& model, const WheelJoints& wheels, const std::string& link_name);
 
 // The robot as it really is when it differs from its URDF (scenario `plant:`). Returns a copy of

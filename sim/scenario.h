@@ -62,6 +62,10 @@ struct Scenario {
   // Things the loader found suspicious but runnable, one line each ("FILE:LINE: key: message");
   // the commands print them and scenario.resolved.yaml keeps them.
   std::vector<std::string> warnings;
+  // What the loader took from the robot description that a user should know of (links lumped,
+  // casters found or none), one line each; the commands print them, scenario.resolved.yaml says
+  // the same in its comments.
+  std::vector<std::string> notes;
   std::vector<std::string> plugins;  // absolute paths of the plugin files it loaded (`plugins:`)
 
   std::string urdf_path;  // absolute

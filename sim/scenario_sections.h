@@ -33,4 +33,11 @@ std::vector<std::string> setup_differences(const std::string& resolved, const st
 // scenario.resolved.yaml holds the waypoints themselves. `node` is the reference section's node.
 void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set);
 
+// `robot:`: loads the URDF (sc.robot, sc.urdf_path), finds or checks the wheels and casters
+// (sc.wheels, sc.physics.casters) and the nominal geometry the controllers get, filling in the keys
+// found in `robot` and saying where each came from in `resolved_notes` (scenario.resolved.yaml) and
+// sc.notes (stderr). `root` is the run's top-level node, for the line of a message.
+void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& src, Scenario& sc,
+                        std::map<std::string, std::string>& resolved_notes);
+
 }  // namespace trackbench

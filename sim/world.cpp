@@ -256,7 +256,8 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
     const bool is_wheel = li == left_wheel_link || li == right_wheel_link;
     const auto caster = std::find_if(settings.casters.begin(), settings.casters.end(),
                                      [li](const Caster& c) { return c.link == li; });
-    const bool is_ball_caster = caster != settings.casters.end() && caster->kind == Caster::Kind::kBall;
+    const bool is_ball_caster = caster != settings.casters.end() &&
+                                (caster->kind == Caster::Kind::kBall || caster->kind == Caster::Kind::kSlide);
     const bool is_swivel_wheel = caster != settings.casters.end() && caster->kind == Caster::Kind::kSwivel;
     std::vector<CollisionElement> elements = link.collisions;
     if ((is_wheel || is_swivel_wheel) && settings.wheel_sphere_collision) {

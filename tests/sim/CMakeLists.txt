@@ -21,6 +21,7 @@ trackbench_add_test(sim_tests
     urdf_mesh_test.cpp
     metric_table_test.cpp
     install_paths_test.cpp
+    published_robots_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)

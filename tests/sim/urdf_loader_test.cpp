@@ -80,9 +80,12 @@ TEST(UrdfLoader, RejectsALinkWithZeroMass) {
   EXPECT_EQ(load_error(path), path + ":3: link 'base_link': mass must be > 0, got '0'");
 }
 
-TEST(UrdfLoader, RejectsALinkWithNoInertial) {
+TEST(UrdfLoader, RejectsAMasslessRootThatNothingWithAMassIsFixedTo) {
+  // A link without <inertial> is massless (and lumped into its parent when on a fixed joint,
+  // tests/sim/published_robots_test.cpp); a massless root with only a wheel is no body.
   const auto path = temp_urdf("no_inertial.urdf", robot_xml("", R"(<sphere radius="0.05"/>)"));
-  EXPECT_EQ(load_error(path), path + ":3: link 'base_link': no <inertial>; every link needs a mass > 0 and an inertia");
+  EXPECT_EQ(load_error(path), path + ":3: link 'base_link': no <inertial>, and no link with one is joined to it by a "
+                                     "fixed joint: the robot's body needs a mass");
 }
 
 TEST(UrdfLoader, RejectsAnInertiaThatIsNotPositiveDefinite) {
