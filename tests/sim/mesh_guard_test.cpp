@@ -30,14 +30,7 @@ using testing::kSource;
 using testing::run_cli;
 using testing::write_text;
 
-std::string refusal(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
 
 // The 1-based line of `text` at byte `at`.
 int line_at(const std::string& text, std::size_t at) {
@@ -131,16 +124,16 @@ TEST(ColladaGuard, AnOrdinaryFilePassesWhateverEncodingItDeclaresAndWithABom) {
 }
 
 TEST(ColladaGuard, BrokenXmlADoctypeAndAHugeCountAreRefusedWithTheirLine) {
-  EXPECT_EQ(refusal([] { check_collada_text("<COLLADA>\n<node>\n</COLLADA>\n"); }),
+  EXPECT_EQ(error_of([] { check_collada_text("<COLLADA>\n<node>\n</COLLADA>\n"); }),
             "line 3: not well-formed XML (mismatched tag)");
-  EXPECT_EQ(refusal([] {
+  EXPECT_EQ(error_of([] {
               check_collada_text("<?xml version=\"1.0\"?>\n<!DOCTYPE lol [<!ENTITY a \"aaaa\">]>\n<COLLADA/>\n");
             }),
             "line 2: a DOCTYPE (COLLADA files have none, and trackbench reads no XML entities)");
   // No array of a file can have more items than the file has bytes; assimp reserves by count.
   std::string big = collada("", "");
   big.replace(big.find("count=\"9\""), 9, "count=\"0xFFFFFFFF\"");
-  EXPECT_EQ(refusal([&] { check_collada_text(big); }),
+  EXPECT_EQ(error_of([&] { check_collada_text(big); }),
             "line 5: <float_array count=\"0xFFFFFFFF\"> counts more items than the file's " +
                 std::to_string(big.size()) + " bytes could hold");
 }
@@ -148,7 +141,7 @@ TEST(ColladaGuard, BrokenXmlADoctypeAndAHugeCountAreRefusedWithTheirLine) {
 TEST(ColladaGuard, ElementsNestedMoreThan512DeepAreRefused) {
   std::string deep = "<COLLADA>";
   for (int i = 0; i < 600; ++i) deep += "\n<extra>";
-  EXPECT_EQ(refusal([&] { check_collada_text(deep); }),
+  EXPECT_EQ(error_of([&] { check_collada_text(deep); }),
             "line 513: XML elements nested more than 512 deep (docs/outputs.md, Limits)");
 }
 
@@ -162,7 +155,7 @@ TEST(ColladaGuard, AChainOfInstancesMoreThan256DeepIsRefusedAtTheFirstNodeThatIs
         (k < 299 ? "<instance_node url=\"#c" + std::to_string(k + 1) + "\"/>" : "<instance_geometry url=\"#g\"/>") +
         "</node>\n";
   const std::string text = collada(nodes, "<node id=\"n\"><instance_node url=\"#c0\"/></node>\n");
-  EXPECT_EQ(refusal([&] { check_collada_text(text); }),
+  EXPECT_EQ(error_of([&] { check_collada_text(text); }),
             "line " + std::to_string(line_at(text, text.find("<node id=\"c42\""))) +
                 ": node 'c42' has nodes more than 256 levels below it once its <instance_node>s are expanded "
                 "(docs/outputs.md, Limits)");
@@ -171,7 +164,7 @@ TEST(ColladaGuard, AChainOfInstancesMoreThan256DeepIsRefusedAtTheFirstNodeThatIs
 TEST(ColladaGuard, AReferenceByNameIsFollowedAsAssimpFollowsIt) {
   // "#b" is no library id, so assimp finds the scene's node named b: a's instance of it is a cycle.
   const std::string text = collada("", "<node id=\"a\" name=\"b\">\n<instance_node url=\"#b\"/></node>\n");
-  EXPECT_EQ(refusal([&] { check_collada_text(text); }),
+  EXPECT_EQ(error_of([&] { check_collada_text(text); }),
             "line " + std::to_string(line_at(text, text.find("<instance_node url=\"#b\""))) +
                 ": <instance_node url=\"#b\"> puts node 'a' inside itself");
   // A library node of that id is taken first, and is no cycle (a scene node may share its name).
@@ -197,7 +190,7 @@ TEST(ColladaGuard, AZipArchiveNamedDaeIsRefused) {
   // assimp would read the COLLADA file inside it, which the pre-scan never saw.
   const fs::path dir = fresh_dir("mesh_guard_zip");
   const std::string file = write_text(dir / "m.dae", std::string("PK\x03\x04", 4) + "rest of an archive");
-  EXPECT_EQ(refusal([&] { load_mesh_file(file); }), "a zip archive (a zipped COLLADA .zae is not supported: unzip it)");
+  EXPECT_EQ(error_of([&] { load_mesh_file(file); }), "a zip archive (a zipped COLLADA .zae is not supported: unzip it)");
 }
 
 // ---- hostile files through the program -------------------------------------------------------
@@ -327,7 +320,7 @@ TEST(HostileMesh, APackagePathCannotLeadOutOfThePackage) {
                                                  "inside its package)"));
   }
   // Refused before the package is looked for: no package path is needed to say so.
-  EXPECT_EQ(refusal([] { resolve_uri("package://p/a/../../b.stl", "/u", PackagePath{}); }),
+  EXPECT_EQ(error_of([] { resolve_uri("package://p/a/../../b.stl", "/u", PackagePath{}); }),
             "'a/../../b.stl' leads out of package 'p' (a package:// path names a file inside its package)");
 }
 

@@ -32,14 +32,7 @@ using testing::write_text;
 
 using trackbench::testing::kSource;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing::error_of;
 
 // ---- URI resolution --------------------------------------------------------------------------
 
