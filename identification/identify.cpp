@@ -73,25 +73,39 @@ ArxSolution arx(const std::vector<Channel>& chans, const std::vector<std::size_t
 }
 
 // Simulated output and its sensitivities to theta = [a; b], from rest.
+//
+// This is most of `identify`'s time (and under the sanitizers most of its tests'), so the loops
+// read the samples through pointers, and only the first n + d ticks, which reach back before the
+// record, test each index (`value_at`).
 void simulate_with_gradient(const TransferModel& m, const std::vector<double>& u, std::size_t samples,
                             std::vector<double>& yhat, Eigen::MatrixXd* psi) {
-  const int n = m.order;
+  const std::ptrdiff_t n = m.order;
+  const std::ptrdiff_t d = m.delay;
+  const auto count = static_cast<std::ptrdiff_t>(samples);
+  const double* a = m.a.data();
+  const double* b = m.b.data();
+  const double* in = u.data();
   yhat.assign(samples, 0.0);
-  if (psi) psi->setZero(static_cast<Eigen::Index>(samples), 2 * n);
-  for (std::size_t k = 0; k < samples; ++k) {
-    const auto kk = static_cast<std::ptrdiff_t>(k);
+  double* out = yhat.data();
+  if (psi) psi->resize(count, 2 * n);  // every element is written below
+  double* sens = psi ? psi->data() : nullptr;  // column-major: sens[p * count + k] = psi(k, p)
+  for (std::ptrdiff_t k = 0; k < count; ++k) {
     double y = 0.0;
-    for (int i = 1; i <= n; ++i)
-      y += -m.a[static_cast<size_t>(i - 1)] * value_at(yhat, kk - i) +
-           m.b[static_cast<size_t>(i - 1)] * value_at(u, kk - i - m.delay);
-    yhat[k] = y;
-    if (!psi) continue;
+    if (k >= n + d) {
+      for (std::ptrdiff_t i = 1; i <= n; ++i) y += -a[i - 1] * out[k - i] + b[i - 1] * in[k - i - d];
+    } else {
+      for (std::ptrdiff_t i = 1; i <= n; ++i)
+        y += -a[i - 1] * value_at(yhat, k - i) + b[i - 1] * value_at(u, k - i - d);
+    }
+    out[k] = y;
+    if (!sens) continue;
     // A(q) psi = the regressor of the parameter: -yhat(k-i) for a_i, u(k-i-d) for b_i.
-    for (int p = 0; p < 2 * n; ++p) {
-      double v = p < n ? -value_at(yhat, kk - (p + 1)) : value_at(u, kk - (p - n + 1) - m.delay);
-      for (int j = 1; j <= n; ++j)
-        if (kk - j >= 0) v -= m.a[static_cast<size_t>(j - 1)] * (*psi)(kk - j, p);
-      (*psi)(kk, p) = v;
+    const std::ptrdiff_t back = std::min(n, k);  // psi(k - j) exists for j <= k
+    for (std::ptrdiff_t p = 0; p < 2 * n; ++p) {
+      double v = p < n ? -value_at(yhat, k - (p + 1)) : value_at(u, k - (p - n + 1) - d);
+      double* column = sens + p * count;
+      for (std::ptrdiff_t j = 1; j <= back; ++j) v -= a[j - 1] * column[k - j];
+      column[k] = v;
     }
   }
 }
@@ -237,17 +251,23 @@ FreeFit fit_free(const ArxSolution& start, const std::vector<Channel>& chans, co
   }
   double lambda = 1e-3;
   std::vector<double> yhat;
+  Eigen::MatrixXd psi;  // kept from call to call: a long record's are megabytes
+  Eigen::VectorXd e;
   const auto gradient = [&](const TransferModel& at, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jte) {
     JtJ = Eigen::MatrixXd::Zero(2 * n, 2 * n);
     Jte = Eigen::VectorXd::Zero(2 * n);
     for (size_t c = 0; c < chans.size(); ++c) {
-      Eigen::MatrixXd psi;
       simulate_with_gradient(at, chans[c].u, n_est[c], yhat, &psi);
-      Eigen::VectorXd e(static_cast<Eigen::Index>(n_est[c]));
+      e.resize(static_cast<Eigen::Index>(n_est[c]));
       for (std::size_t k = 0; k < n_est[c]; ++k) e(static_cast<Eigen::Index>(k)) = chans[c].y[k] - yhat[k];
-      JtJ += psi.transpose() * psi;
-      Jte += psi.transpose() * e;
+      // Column by column: psi has 2n columns and up to a million rows, where a general matrix
+      // product spends its time packing the operands.
+      for (Eigen::Index p = 0; p < 2 * n; ++p) {
+        for (Eigen::Index q = p; q < 2 * n; ++q) JtJ(p, q) += psi.col(p).dot(psi.col(q));
+        Jte(p) += psi.col(p).dot(e);
+      }
     }
+    JtJ.triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
   };
   Eigen::MatrixXd JtJ;
   Eigen::VectorXd Jte;
