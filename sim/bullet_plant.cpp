@@ -40,8 +40,7 @@ PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds&) {
     world_.set_base_force(pushed ? push_.fx_N : 0.0, pushed ? push_.fy_N : 0.0);
     world_.set_wheel_targets({left_from + blend * (left_to - left_from), right_from + blend * (right_to - right_from)});
     world_.step();
-    const WheelTorques tq = world_.wheel_torques();
-    max_torque = std::max({max_torque, std::abs(tq.left), std::abs(tq.right)});
+    max_torque = std::max(max_torque, world_.largest_joint_torque());
   }
   physics_steps_ += substeps_;
   PlantReport report;

@@ -126,13 +126,13 @@ std::vector<std::pair<std::string, double>> ChassisExcursion::metrics() const {
 }
 
 Eigen::AlignedBox2d robot_footprint(const RobotModel& robot, const WheelJoints& wheels, bool wheel_spheres) {
-  const int left = robot.joints[static_cast<std::size_t>(wheels.left_joint)].child_link;
-  const int right = robot.joints[static_cast<std::size_t>(wheels.right_joint)].child_link;
+  std::vector<int> wheel_links;
+  for (int j : wheels.driven_joints()) wheel_links.push_back(robot.joints[static_cast<std::size_t>(j)].child_link);
   Eigen::AlignedBox2d out;
   for (std::size_t li = 0; li < robot.links.size(); ++li) {
     const LinkModel& link = robot.links[li];
     const Eigen::Isometry3d frame = link_at_rest(robot, static_cast<int>(li));
-    const bool wheel = static_cast<int>(li) == left || static_cast<int>(li) == right;
+    const bool wheel = std::find(wheel_links.begin(), wheel_links.end(), static_cast<int>(li)) != wheel_links.end();
     if (wheel && wheel_spheres) {
       const double r = round_collision_radius(link);
       const Eigen::Vector2d c = frame.translation().head<2>();

@@ -152,6 +152,30 @@ MetricList MetricsAccumulator::tracking() const {
   return out;
 }
 
+void TrackMeter::add(const TickRecord& r) {
+  const bool in_window =
+      r.t >= options_.window_start_s - kTimeTolerance_s && r.t <= options_.window_end_s + kTimeTolerance_s;
+  if (!r.has_pose || !in_window) {
+    has_last_ = false;
+    return;
+  }
+  const double difference = r.wheels.right - r.wheels.left;
+  if (has_last_) {
+    const double a = radius_m_ * period_s_ * (difference + last_difference_) / 2.0;
+    const double b = std::remainder(r.pose.theta - last_theta_, 2.0 * M_PI);
+    sum_aa_ += a * a;
+    sum_ab_ += a * b;
+    turned_ += std::abs(b);
+  }
+  has_last_ = true;
+  last_theta_ = r.pose.theta;
+  last_difference_ = difference;
+}
+
+MetricList TrackMeter::metrics() const {
+  return {{"effective_track_m", turned_ >= 1.0 && sum_ab_ > 0.0 ? sum_aa_ / sum_ab_ : nan()}};
+}
+
 namespace {
 
 // The tracking figures, over the window (prefix "") or the whole run (prefix "run_").
@@ -236,6 +260,11 @@ std::vector<MetricInfo> build_metric_table() {
                "the same runs: the largest tilt of the base frame's x (nose) axis out of the ground's plane"});
   t.push_back({"chassis_roll_max_rad", "rad", "run", K::kDescribed, nan(),
                "the same runs: the largest tilt of the base frame's y (left side) axis out of the ground's plane"});
+  t.push_back({"effective_track_m", "m", "tracking", K::kDescribed, nan(),
+               "only for a skid steer: the track B that makes the kinematics' turn rate, r (wr - wl) / B, fit the "
+               "robot's best (least squares over the ticks of the tracking window, r the nominal wheel radius); "
+               "null unless the robot turned at least 1 rad in the window. Measured on an open-loop spin, it is "
+               "robot.effective_track_m (scenarios/skid_steer/measure_track.yaml, docs/physics.md)"});
   t.push_back({"frames_written", "", "", K::kDescribed, nan(), "PNG frames written (runs with render.enabled)"});
   t.push_back({"hil_*", "", "run", K::kDescribed, nan(),
                "link statistics of a hardware-in-the-loop run: packets, loss, malformed datagrams, sequence "

@@ -106,6 +106,28 @@ class MetricsAccumulator {
   double last_speed_ = std::numeric_limits<double>::quiet_NaN();
 };
 
+// A skid steer's effective track, measured from a run (metric effective_track_m): the track B
+// that makes the kinematics' turn, r (wr - wl) / B, best fit the robot's in least squares over
+// the ticks of the tracking window. Over each tick, a = r times the trapezoid of the measured
+// wr - wl (r: the wheel radius the controllers are given) and b = the heading's change (the true
+// pose's, unwrapped); the fit of b = a / B is B = sum(a^2) / sum(a b). NaN unless the robot
+// turned at least 1 rad in the window, all told, and sum(a b) > 0.
+class TrackMeter {
+ public:
+  TrackMeter(double wheel_radius_m, double period_s, MetricOptions options)
+      : radius_m_(wheel_radius_m), period_s_(period_s), options_(options) {}
+  void add(const TickRecord& r);
+  // {"effective_track_m", B}.
+  MetricList metrics() const;
+
+ private:
+  double radius_m_, period_s_;
+  MetricOptions options_;
+  bool has_last_ = false;
+  double last_theta_ = 0.0, last_difference_ = 0.0;
+  double sum_aa_ = 0.0, sum_ab_ = 0.0, turned_ = 0.0;
+};
+
 // Writes {"key": value, ...} with shortest round-trip numbers (null for NaN); strings first.
 std::string metrics_json(const std::vector<std::pair<std::string, std::string>>& strings, const MetricList& numbers);
 

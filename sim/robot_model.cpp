@@ -511,50 +511,105 @@ CollisionElement fitted_cylinder(const CollisionElement& mesh_collision, const E
   return out;
 }
 
-WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, const std::string& right_joint) {
-  WheelJoints w;
+std::vector<int> WheelJoints::driven_joints() const {
+  std::vector<int> out{left_joint, right_joint};
+  for (const Coupled& c : left_coupled) out.push_back(c.joint);
+  for (const Coupled& c : right_coupled) out.push_back(c.joint);
+  return out;
+}
+
+namespace {
+
+// A driven wheel's joint: its index, the sign of its axis along the root's y, its radius and its
+// origin in the root frame. Throws ConfigError for a joint that cannot drive (WheelJoints).
+struct WheelJoint {
+  int joint = -1;
+  double sign = 1.0, radius_m = 0.0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+};
+// `key`: "" for a side's first wheel (its messages name the joint alone), else the coupled key.
+WheelJoint wheel_joint(const RobotModel& model, const std::string& name, const char* keys, const std::string& key = "") {
   const std::string& path = model.source_path;
-  double wheel_radius[2] = {0.0, 0.0};
-  Eigen::Vector3d centre[2];
-  const std::string names[2] = {left_joint, right_joint};
-  double signs[2] = {1.0, 1.0};
-  for (int side = 0; side < 2; ++side) {
-    const int j = model.find_joint(names[side]);
-    if (j < 0) fail(path, "no joint named '" + names[side] + "' (robot.left_wheel_joint / robot.right_wheel_joint)");
-    const JointModel& jm = model.joints[j];
-    const std::string at = at_line(path, jm.source_line);
-    if (!is_rotary(jm))
-      fail(at, "joint '" + jm.name + "': a wheel joint must be continuous or revolute");
-    if (jm.parent_link != 0)
-      fail(at, "joint '" + jm.name + "': a wheel must hang from the root link, directly or through fixed joints; "
-                   "its parent '" + model.links[jm.parent_link].name + "' moves on joint '" +
-                   model.joints[model.links[jm.parent_link].parent_joint].name + "'");
-    const Eigen::Vector3d axis_in_root = jm.origin.linear() * jm.axis;
-    if (std::abs(std::abs(axis_in_root.y()) - 1.0) > 1e-6)
-      fail(at, "joint '" + jm.name + "': a wheel axis must be the root's lateral (y) axis");
-    signs[side] = axis_in_root.y() > 0 ? 1.0 : -1.0;
-    const LinkModel& wheel = model.links[jm.child_link];
-    wheel_radius[side] = round_collision_radius(wheel);
-    if (!(wheel_radius[side] > 0.0))
-      fail(at_line(path, wheel.source_line), "link '" + wheel.name + "': a wheel needs a cylinder or sphere collision");
-    centre[side] = jm.origin.translation();
-    (side == 0 ? w.left_joint : w.right_joint) = j;
-  }
-  if (std::abs(wheel_radius[0] - wheel_radius[1]) > 1e-9)
-    fail(at_line(path, model.joints[w.right_joint].source_line),
-         "joint '" + right_joint + "': its wheel's radius " + number_to_text(wheel_radius[1]) + " m differs from '" +
-             left_joint + "''s " + number_to_text(wheel_radius[0]) + " m");
-  if (!(centre[0].y() > centre[1].y()))
-    fail(at_line(path, model.joints[w.left_joint].source_line), "joint '" + left_joint + "' is not on the left (+y) of '" + right_joint + "'");
-  w.left_sign = signs[0];
-  w.right_sign = signs[1];
-  w.geometry.wheel_radius_m = wheel_radius[0];
-  w.geometry.half_track_m = (centre[0] - centre[1]).norm() / 2.0;
-  w.axle_midpoint = ((centre[0] + centre[1]) / 2.0).head<2>();
+  const int j = model.find_joint(name);
+  if (j < 0) fail(path, "no joint named '" + name + "' (" + keys + ")");
+  const JointModel& jm = model.joints[j];
+  const std::string at = at_line(path, jm.source_line);
+  const std::string joint = "joint '" + jm.name + "'" + (key.empty() ? "" : " (" + key + ")");
+  if (!is_rotary(jm)) fail(at, joint + ": a wheel joint must be continuous or revolute");
+  if (jm.parent_link != 0)
+    fail(at, joint + ": a wheel must hang from the root link, directly or through fixed joints; "
+                 "its parent '" + model.links[jm.parent_link].name + "' moves on joint '" +
+                 model.joints[model.links[jm.parent_link].parent_joint].name + "'");
+  const Eigen::Vector3d axis_in_root = jm.origin.linear() * jm.axis;
+  if (std::abs(std::abs(axis_in_root.y()) - 1.0) > 1e-6)
+    fail(at, joint + ": a wheel axis must be the root's lateral (y) axis");
+  const LinkModel& wheel = model.links[jm.child_link];
+  WheelJoint w{j, axis_in_root.y() > 0 ? 1.0 : -1.0, round_collision_radius(wheel), jm.origin.translation()};
+  if (!(w.radius_m > 0.0))
+    fail(at_line(path, wheel.source_line), "link '" + wheel.name + "'" + (key.empty() ? "" : " (" + key + ")") +
+                                               ": a wheel needs a cylinder or sphere collision");
   return w;
 }
 
-std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model) {
+}  // namespace
+
+WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, const std::string& right_joint,
+                        const std::vector<std::string>& left_coupled, const std::vector<std::string>& right_coupled) {
+  WheelJoints w;
+  const std::string& path = model.source_path;
+  const char* keys = "robot.left_wheel_joint / robot.right_wheel_joint";
+  const WheelJoint left = wheel_joint(model, left_joint, keys), right = wheel_joint(model, right_joint, keys);
+  w.left_joint = left.joint;
+  w.right_joint = right.joint;
+  if (std::abs(left.radius_m - right.radius_m) > 1e-9)
+    fail(at_line(path, model.joints[w.right_joint].source_line),
+         "joint '" + right_joint + "': its wheel's radius " + number_to_text(right.radius_m) + " m differs from '" +
+             left_joint + "''s " + number_to_text(left.radius_m) + " m");
+  if (!(left.centre.y() > right.centre.y()))
+    fail(at_line(path, model.joints[w.left_joint].source_line), "joint '" + left_joint + "' is not on the left (+y) of '" + right_joint + "'");
+  w.left_sign = left.sign;
+  w.right_sign = right.sign;
+  w.geometry.wheel_radius_m = left.radius_m;
+  w.geometry.half_track_m = (left.centre - right.centre).norm() / 2.0;
+  w.axle_midpoint = ((left.centre + right.centre) / 2.0).head<2>();
+  if (left_coupled.empty() && right_coupled.empty()) return w;
+
+  // A skid steer: every coupled wheel like its side's first, on its side of the midline.
+  const double midline = (left.centre.y() + right.centre.y()) / 2.0;
+  std::vector<int> seen{w.left_joint, w.right_joint};
+  if (w.left_joint == w.right_joint) fail(path, "joint '" + left_joint + "' is named for both sides");
+  Eigen::Vector3d sum = left.centre + right.centre;
+  double side_y[2] = {left.centre.y(), right.centre.y()};
+  const std::vector<std::string>* lists[2] = {&left_coupled, &right_coupled};
+  for (int side = 0; side < 2; ++side) {
+    const WheelJoint& first = side == 0 ? left : right;
+    const std::string key = side == 0 ? "robot.left_coupled_joints" : "robot.right_coupled_joints";
+    for (const std::string& name : *lists[side]) {
+      const WheelJoint c = wheel_joint(model, name, key.c_str(), key);
+      const std::string at = at_line(path, model.joints[c.joint].source_line);
+      if (std::find(seen.begin(), seen.end(), c.joint) != seen.end())
+        fail(at, "joint '" + name + "' (" + key + ") is named twice among the driven wheels");
+      seen.push_back(c.joint);
+      if (std::abs(c.radius_m - first.radius_m) > 1e-9)
+        fail(at, "joint '" + name + "' (" + key + "): its wheel's radius " + number_to_text(c.radius_m) +
+                     " m differs from '" + model.joints[first.joint].name + "''s " + number_to_text(first.radius_m) +
+                     " m: wheels of one side driven together must be alike");
+      if (side == 0 ? !(c.centre.y() > midline) : !(c.centre.y() < midline))
+        fail(at, "joint '" + name + "' (" + key + ") is not on the " + (side == 0 ? "left (+y)" : "right (-y)") +
+                     " side of the robot's midline");
+      (side == 0 ? w.left_coupled : w.right_coupled).push_back({c.joint, c.sign});
+      sum += c.centre;
+      side_y[side] += c.centre.y();
+    }
+  }
+  const double n_left = 1.0 + static_cast<double>(left_coupled.size());
+  const double n_right = 1.0 + static_cast<double>(right_coupled.size());
+  w.geometry.half_track_m = (side_y[0] / n_left - side_y[1] / n_right) / 2.0;
+  w.axle_midpoint = (sum / (n_left + n_right)).head<2>();
+  return w;
+}
+
+DetectedWheels detect_wheel_joints(const RobotModel& model) {
   std::vector<int> found;
   for (int j = 0; j < static_cast<int>(model.joints.size()); ++j) {
     const JointModel& jm = model.joints[j];
@@ -563,13 +618,14 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
     if (std::abs(std::abs((jm.origin.linear() * jm.axis).y()) - 1.0) > 1e-6) continue;
     found.push_back(j);
   }
+  const auto origin = [&](int j) -> Eigen::Vector3d { return model.joints[j].origin.translation(); };
   if (found.size() > 2) {
     // The driven wheels share an axle: the one pair on a common axis (same x and z, opposite
     // sides). A caster wheel on a welded fork is elsewhere.
     std::vector<std::pair<int, int>> pairs;
     for (std::size_t a = 0; a < found.size(); ++a)
       for (std::size_t b = a + 1; b < found.size(); ++b) {
-        const Eigen::Vector3d pa = model.joints[found[a]].origin.translation(), pb = model.joints[found[b]].origin.translation();
+        const Eigen::Vector3d pa = origin(found[a]), pb = origin(found[b]);
         if (std::abs(pa.x() - pb.x()) < 1e-6 && std::abs(pa.z() - pb.z()) < 1e-6 && pa.y() * pb.y() < 0.0)
           pairs.emplace_back(found[a], found[b]);
       }
@@ -577,16 +633,42 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
     bool alone = pairs.size() == 1;
     for (int j : found)
       if (alone && j != pairs[0].first && j != pairs[0].second) {
-        const Eigen::Vector3d pj = model.joints[j].origin.translation(), pa = model.joints[pairs[0].first].origin.translation();
+        const Eigen::Vector3d pj = origin(j), pa = origin(pairs[0].first);
         alone = !(std::abs(pj.x() - pa.x()) < 1e-6 && std::abs(pj.z() - pa.z()) < 1e-6);
       }
-    if (alone) found = {pairs[0].first, pairs[0].second};
+    if (alone) {
+      found = {pairs[0].first, pairs[0].second};
+    } else if (found.size() == 4 || found.size() == 6) {
+      // A skid steer: as many wheels on each side of the wheels' mean y, all of one radius.
+      double mean_y = 0.0;
+      for (int j : found) mean_y += origin(j).y() / static_cast<double>(found.size());
+      std::vector<int> sides[2];
+      bool alike = true;
+      const double r0 = round_collision_radius(model.links[model.joints[found[0]].child_link]);
+      for (int j : found) {
+        sides[origin(j).y() > mean_y ? 0 : 1].push_back(j);
+        alike = alike && std::abs(round_collision_radius(model.links[model.joints[j].child_link]) - r0) <= 1e-9;
+      }
+      if (alike && sides[0].size() == sides[1].size()) {
+        DetectedWheels d;
+        for (auto& side : sides)  // front to back; the front wheel is the side's own
+          std::stable_sort(side.begin(), side.end(), [&](int a, int b) { return origin(a).x() > origin(b).x(); });
+        d.left = model.joints[sides[0][0]].name;
+        d.right = model.joints[sides[1][0]].name;
+        for (std::size_t i = 1; i < sides[0].size(); ++i) {
+          d.left_coupled.push_back(model.joints[sides[0][i]].name);
+          d.right_coupled.push_back(model.joints[sides[1][i]].name);
+        }
+        return d;
+      }
+    }
   }
   std::string names;
   for (int j : found) names += (names.empty() ? "" : ", ") + ("'" + model.joints[j].name + "'");
   const std::string what = " (a wheel: a continuous or revolute joint from the root link about its y axis, to a link "
                            "with a cylinder or sphere collision); name them with robot.left_wheel_joint and "
-                           "robot.right_wheel_joint";
+                           "robot.right_wheel_joint (and a skid steer's others with robot.left_coupled_joints and "
+                           "robot.right_coupled_joints)";
   if (found.size() != 2)
     fail(model.source_path, "cannot tell the wheels: " +
                                 (found.empty() ? std::string("no joint looks like one")
@@ -597,7 +679,7 @@ std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model)
   const double ya = a.origin.translation().y(), yb = b.origin.translation().y();
   if (!(std::abs(ya - yb) > 1e-9))
     fail(model.source_path, "cannot tell the wheels: " + names + " are not on opposite sides" + what);
-  return ya > yb ? std::make_pair(a.name, b.name) : std::make_pair(b.name, a.name);
+  return ya > yb ? DetectedWheels{a.name, b.name, {}, {}} : DetectedWheels{b.name, a.name, {}, {}};
 }
 
 Eigen::Isometry3d link_at_rest(const RobotModel& model, int link) {
@@ -640,7 +722,9 @@ bool rolls(const RobotModel& model, int link) {
 }
 
 bool is_wheel_link(const WheelJoints& wheels, const RobotModel& model, int link) {
-  return link == model.joints[wheels.left_joint].child_link || link == model.joints[wheels.right_joint].child_link;
+  for (int j : wheels.driven_joints())
+    if (link == model.joints[j].child_link) return true;
+  return false;
 }
 
 }  // namespace
@@ -718,12 +802,16 @@ RobotModel changed_robot(const RobotModel& model, const WheelJoints& wheels, con
   };
   scale_wheel(wheels.left_joint, change.left_radius_scale);
   scale_wheel(wheels.right_joint, change.right_radius_scale);
+  for (const auto& c : wheels.left_coupled) scale_wheel(c.joint, change.left_radius_scale);
+  for (const auto& c : wheels.right_coupled) scale_wheel(c.joint, change.right_radius_scale);
   if (change.track_scale != 1.0) {
-    auto left = out.joints[wheels.left_joint].origin.translation();
-    auto right = out.joints[wheels.right_joint].origin.translation();
-    const double mid = (left.y() + right.y()) / 2.0;
-    left.y() = mid + change.track_scale * (left.y() - mid);
-    right.y() = mid + change.track_scale * (right.y() - mid);
+    // About the midline of the first pair, every driven wheel (a skid steer's coupled ones too).
+    const double mid = (out.joints[wheels.left_joint].origin.translation().y() +
+                        out.joints[wheels.right_joint].origin.translation().y()) / 2.0;
+    for (int j : wheels.driven_joints()) {
+      double& y = out.joints[j].origin.translation().y();
+      y = mid + change.track_scale * (y - mid);
+    }
   }
   if (change.payload_kg > 0.0) {
     LinkModel& base = out.links[0];

@@ -125,8 +125,14 @@ CollisionElement fitted_cylinder(const CollisionElement& mesh_collision, const E
 
 // The wheel geometry the kinematics need, from the two wheel joints: the radius of the wheel
 // link's collision cylinder or sphere, and half the distance between the joint origins.
-// Throws ConfigError naming the joint when a joint is missing, is not revolute or continuous, has
-// an axis that is not the lateral (y) axis of the root, or its wheel has no round collision.
+// A skid steer (two or three wheels a side: Jackal, Husky, lab builds) names its other driven
+// wheels too, the coupled joints of each side: they take their side's command. Its geometry is
+// then the wheels' centre (axle_midpoint: the mean of every driven wheel's joint origin, the
+// point a symmetric skid steer turns about) and half the distance between the sides' mean y.
+// Throws ConfigError naming the joint when a joint is missing or named twice, is not revolute or
+// continuous, does not hang from the root, has an axis that is not the lateral (y) axis of the
+// root, its wheel has no round collision or a radius other than the side's first wheel's, or it
+// is on the wrong side.
 struct WheelJoints {
   int left_joint = -1, right_joint = -1;
   // +1 when the joint axis is +y of the root (positive joint speed drives forward), -1 for -y.
@@ -135,15 +141,32 @@ struct WheelJoints {
   // The point the kinematics describe, in the root frame's x-y: the midpoint of the two wheel
   // joints' origins. The robot's pose is this point's (a URDF's root frame need not be on the axle).
   Eigen::Vector2d axle_midpoint = Eigen::Vector2d::Zero();
+  // A skid steer's other driven wheels, each with its sign as above; empty for a differential drive.
+  struct Coupled {
+    int joint = -1;
+    double sign = 1.0;
+  };
+  std::vector<Coupled> left_coupled, right_coupled;
+  bool skid_steer() const { return !left_coupled.empty() || !right_coupled.empty(); }
+  // Every driven wheel joint: left, right, then the coupled ones of each side.
+  std::vector<int> driven_joints() const;
 };
-WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint,
-                        const std::string& right_joint);
+WheelJoints find_wheels(const RobotModel& model, const std::string& left_joint, const std::string& right_joint,
+                        const std::vector<std::string>& left_coupled = {},
+                        const std::vector<std::string>& right_coupled = {});
 
 // The wheel joints of a URDF whose scenario does not name them: the continuous or revolute joints
 // from the root link about the root's lateral (y) axis whose child link has a round (cylinder or
-// sphere) collision. Exactly two, on opposite sides, are the wheels: {left (+y), right}. Throws
-// ConfigError saying what was found (none, one, or which three or more) otherwise.
-std::pair<std::string, std::string> detect_wheel_joints(const RobotModel& model);
+// sphere) collision. Two on opposite sides are a differential drive's wheels: {left (+y), right}
+// (of three or more, the one pair on a common axle with no third wheel on it). Four or six of the
+// same radius, half on each side, are a skid steer: each side's front wheel is its wheel, the
+// others (front to back) its coupled ones. Throws ConfigError saying what was found (none, one,
+// or which others) otherwise.
+struct DetectedWheels {
+  std::string left, right;
+  std::vector<std::string> left_coupled, right_coupled;
+};
+DetectedWheels detect_wheel_joints(const RobotModel& model);
 
 // A caster: a link besides the root and the wheels that carries the chassis on the ground.
 // - kBall: a link with a sphere collision (a ball or a low-friction skid), any joint;

@@ -87,21 +87,66 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
   if (robot.has("left_wheel_joint") != robot.has("right_wheel_joint"))
     src.fail(robot_node.IsDefined() ? robot_node : root, robot.has("left_wheel_joint") ? "robot.right_wheel_joint" : "robot.left_wheel_joint",
              "name both wheel joints or neither (then they are found in the URDF)");
+  bool skid_steer_found = false;
   if (!robot.has("left_wheel_joint")) {
     try {
-      const auto [left, right] = detect_wheel_joints(sc.robot);
-      robot.set("left_wheel_joint", left);
-      robot.set("right_wheel_joint", right);
+      const DetectedWheels found = detect_wheel_joints(sc.robot);
+      robot.set("left_wheel_joint", found.left);
+      robot.set("right_wheel_joint", found.right);
       resolved_notes["robot.left_wheel_joint"] = resolved_notes["robot.right_wheel_joint"] = "found in the URDF";
+      // Written only for a skid steer: a differential drive's resolved scenario stays as it was.
+      if (!found.left_coupled.empty() && !robot.has("left_coupled_joints") && !robot.has("right_coupled_joints")) {
+        robot.set("left_coupled_joints", StringList(found.left_coupled));
+        robot.set("right_coupled_joints", StringList(found.right_coupled));
+        resolved_notes["robot.left_coupled_joints"] = resolved_notes["robot.right_coupled_joints"] =
+            "found in the URDF: a skid steer";
+        skid_steer_found = true;
+      }
     } catch (const ConfigError& e) {
       src.fail(robot_node.IsDefined() ? robot_node : root, "robot.left_wheel_joint", e.what());
     }
   }
+  const auto coupled = [&](const char* key) { return robot.has(key) ? robot.string_list(key) : StringList{}; };
   try {
-    sc.wheels = find_wheels(sc.robot, robot.string("left_wheel_joint"), robot.string("right_wheel_joint"));
+    sc.wheels = find_wheels(sc.robot, robot.string("left_wheel_joint"), robot.string("right_wheel_joint"),
+                            coupled("left_coupled_joints"), coupled("right_coupled_joints"));
   } catch (const ConfigError& e) {
-    src.fail(robot_key("left_wheel_joint").IsDefined() ? robot_key("left_wheel_joint") : robot_node,
-             "robot.left_wheel_joint", e.what());
+    const char* key = std::string(e.what()).find("coupled_joints") != std::string::npos
+                          ? (std::string(e.what()).find("robot.right_coupled") != std::string::npos ? "robot.right_coupled_joints"
+                                                                                                   : "robot.left_coupled_joints")
+                          : "robot.left_wheel_joint";
+    const YAML::Node at = robot_key(key + 6);
+    src.fail(at.IsDefined() ? at : (robot_key("left_wheel_joint").IsDefined() ? robot_key("left_wheel_joint") : robot_node),
+             key, e.what());
+  }
+  if (sc.wheels.skid_steer()) {
+    const double sides_m = 2.0 * sc.wheels.geometry.half_track_m;
+    sc.effective_track_m = robot.has("effective_track_m") ? robot.number("effective_track_m") : sides_m;
+    std::string wheels_said;
+    if (skid_steer_found) {
+      const auto names = [&](int first, const std::vector<WheelJoints::Coupled>& rest) {
+        std::string out = "'" + sc.robot.joints[first].name + "'";
+        for (const auto& c : rest) out += ", '" + sc.robot.joints[c.joint].name + "'";
+        return out;
+      };
+      wheels_said = "a skid steer found in the URDF: left " + names(sc.wheels.left_joint, sc.wheels.left_coupled) +
+                    ", right " + names(sc.wheels.right_joint, sc.wheels.right_coupled) +
+                    " (each side's wheels take its command)";
+    }
+    if (!robot.has("effective_track_m")) {
+      resolved_notes["robot.effective_track_m"] = "not given: the distance between the sides";
+      sc.notes.push_back("robot: " + (wheels_said.empty() ? std::string("a skid steer") : wheels_said) +
+                         "; robot.effective_track_m is not given, so the controllers and the kinematic plant use the "
+                         "distance between its sides, " + short_number(sides_m) +
+                         " m, but a skid steer turns slower than that says: measure it with "
+                         "scenarios/skid_steer/measure_track.yaml and set robot.effective_track_m");
+    } else if (!wheels_said.empty()) {
+      sc.notes.push_back("robot: " + wheels_said + ", effective track " + short_number(sc.effective_track_m) + " m");
+    }
+  } else if (robot.has("effective_track_m")) {
+    src.fail(robot_key("effective_track_m"), "robot.effective_track_m",
+             "the robot is a differential drive (two driven wheels), whose track is the URDF's; the key is for a skid "
+             "steer (robot.left_coupled_joints, robot.right_coupled_joints)");
   }
   if (robot.has("axle_midpoint")) {
     const NumberList& at = robot.number_list("axle_midpoint");
@@ -116,7 +161,7 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
       for (const Caster& c : detect_casters(sc.robot, sc.wheels)) found.push_back(sc.robot.links[c.link].name);
       robot.set("caster_links", found);
       resolved_notes["robot.caster_links"] = found.empty() ? "no caster found in the URDF" : "found in the URDF";
-      if (found.empty())
+      if (found.empty() && !sc.wheels.skid_steer())  // a skid steer stands on its wheels
         sc.notes.push_back("robot: no caster found in " + sc.urdf_path +
                            " (no other link's collision reaches the ground under the wheels): if the body rests on a "
                            "part, name its link in robot.caster_links");
@@ -154,26 +199,45 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
   // own, which is warned about when it differs by more than 1 % and the scenario does not say so.
   {
     const DiffDriveGeometry urdf = sc.wheels.geometry;
-    const auto nominal = [&](const char* key, double urdf_value, double scale) {
+    // A skid steer's track is its effective one, not the URDF's.
+    const bool effective = sc.wheels.skid_steer();
+    const auto nominal = [&](const char* key, double urdf_value, double scale, bool from_effective) {
+      const std::string whose = from_effective ? "robot.effective_track_m" : "the URDF's";
       if (!robot.has(key)) {
         robot.set(key, urdf_value * scale);
-        resolved_notes[std::string("robot.") + key] = "from the URDF";
+        resolved_notes[std::string("robot.") + key] =
+            !from_effective ? "from the URDF"
+            : robot.has("effective_track_m") ? "from robot.effective_track_m"
+                                             : "the distance between the sides: robot.effective_track_m is not given";
         return urdf_value;
       }
       const double given = robot.number(key) / scale;
-      resolved_notes[std::string("robot.") + key] = "from the scenario; the URDF's is " + format_value(urdf_value * scale) + " m";
+      resolved_notes[std::string("robot.") + key] = "from the scenario; " + whose + " is " + format_value(urdf_value * scale) + " m";
       if (std::abs(given - urdf_value) > 0.01 * urdf_value && !robot.boolean("nominal_mismatch_intended"))
         sc.warnings.push_back(src.where(robot_key(key), std::string("robot.") + key) + ": robot." + key + ": " + format_value(given * scale) +
-                              " m differs from the URDF's " + format_value(urdf_value * scale) + " m by " +
+                              " m differs from " + whose + " " + format_value(urdf_value * scale) + " m by " +
                               format_value(std::round(1000.0 * std::abs(given / urdf_value - 1.0)) / 10.0) +
-                              " %: the controllers are given the scenario's, the physics uses the URDF's "
-                              "(set robot.nominal_mismatch_intended: true if that is meant)");
+                              " %: the controllers are given the scenario's, the physics uses " +
+                              (from_effective ? "its contacts" : "the URDF's") +
+                              " (set robot.nominal_mismatch_intended: true if that is meant)");
       return given;
     };
-    sc.wheels.geometry.wheel_radius_m = nominal("nominal_wheel_radius_m", urdf.wheel_radius_m, 1.0);
-    sc.wheels.geometry.half_track_m = nominal("nominal_track_m", urdf.half_track_m, 2.0);
+    sc.wheels.geometry.wheel_radius_m = nominal("nominal_wheel_radius_m", urdf.wheel_radius_m, 1.0, false);
+    sc.wheels.geometry.half_track_m =
+        nominal("nominal_track_m", effective ? sc.effective_track_m / 2.0 : urdf.half_track_m, 2.0, effective);
   }
 
+}
+
+PhysicsSettings::Friction resolve_friction_model(ParamSet& physics, const WheelJoints& wheels,
+                                                 std::map<std::string, std::string>& resolved_notes) {
+  std::string model = physics.string("friction_model");
+  if (model == "auto") {
+    model = wheels.skid_steer() ? "pyramid" : "cone";
+    physics.set("friction_model", model);
+    resolved_notes["physics.friction_model"] = wheels.skid_steer() ? "auto: a skid steer's" : "auto: a differential drive's";
+  }
+  return model == "pyramid" ? PhysicsSettings::Friction::kPyramid : PhysicsSettings::Friction::kCone;
 }
 
 }  // namespace trackbench

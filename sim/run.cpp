@@ -209,6 +209,9 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   MetricsAccumulator metrics(sim.trajectory().size_m(), scenario.period_s, &sim.trajectory(), metric_options(scenario));
   // On a slope or among boxes: how far the chassis left the surface (the flat floor's metrics.json
   // stays as it was).
+  std::optional<TrackMeter> track_meter;  // a skid steer's effective track
+  if (scenario.wheels.skid_steer())
+    track_meter.emplace(scenario.wheels.geometry.wheel_radius_m, scenario.period_s, metric_options(scenario));
   std::optional<ChassisExcursion> excursion;
   if (sim.bullet() && !scenario.physics.ground.flat())
     excursion.emplace(scenario.physics.ground, sim.bullet()->world().root_transform());
@@ -242,6 +245,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     }
     hil.annotate(rec);
     metrics.add(rec);
+    if (track_meter) track_meter->add(rec);
     if (excursion) excursion->add(sim.bullet()->world().root_transform());
     if (csv) {
       append_row(line, rec);
@@ -279,6 +283,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   if (excursion) {
     const MetricList chassis = excursion->metrics();
     result.metrics.insert(result.metrics.end(), chassis.begin(), chassis.end());
+  }
+  if (track_meter) {
+    const MetricList track = track_meter->metrics();
+    result.metrics.insert(result.metrics.end(), track.begin(), track.end());
   }
   const MetricList link = hil.metrics();  // empty unless hil.mode is not off
   result.metrics.insert(result.metrics.end(), link.begin(), link.end());

@@ -918,6 +918,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.physics.wheel_sphere_collision = physics.string("wheel_collision") == "sphere";
   sc.physics.mesh_collision = physics.string("mesh_collision") == "box" ? PhysicsSettings::MeshCollision::kBox
                                                                       : PhysicsSettings::MeshCollision::kHull;
+  sc.physics.friction = resolve_friction_model(fixed["physics"], sc.wheels, resolved_notes);
   // The wheels' limits: the scenario's, else the URDF's <limit> on the wheel joints (the smaller
   // of the two), else the built-in default; scenario.resolved.yaml notes which.
   const auto wheel_limit = [&](ParamSet& section, const std::string& key, double JointModel::*urdf_field,
@@ -1021,10 +1022,10 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     p.wheels = sc.wheels;
     p.left_wheel_radius_m = round_collision_radius(p.robot.links[p.robot.joints[sc.wheels.left_joint].child_link]);
     p.right_wheel_radius_m = round_collision_radius(p.robot.links[p.robot.joints[sc.wheels.right_joint].child_link]);
-    p.half_track_m = (p.robot.joints[sc.wheels.left_joint].origin.translation() -
-                      p.robot.joints[sc.wheels.right_joint].origin.translation())
-                         .norm() /
-                     2.0;
+    // A skid steer turns on its effective track (the kinematic plant's), scaled as its sides are.
+    p.half_track_m = sc.wheels.skid_steer() ? p.track_scale * sc.effective_track_m / 2.0
+                                            : (p.robot.joints[sc.wheels.left_joint].origin.translation() -
+                                               p.robot.joints[sc.wheels.right_joint].origin.translation()).norm() / 2.0;
     p.wheels.geometry = DiffDriveGeometry{p.left_wheel_radius_m, p.half_track_m};
     const auto motor_for = [&](const char* side, double gain, double bandwidth) {
       try {

@@ -71,6 +71,9 @@ struct Scenario {
   std::string urdf_path;  // absolute
   RobotModel robot;
   WheelJoints wheels;
+  // A skid steer's track as it turns (robot.effective_track_m, else the distance between its
+  // sides); 0 for a differential drive, whose track is its geometry's.
+  double effective_track_m = 0.0;
   std::string motor_model_path;  // absolute
   MotorModelParams motor;
   PhysicsSettings physics;

@@ -76,6 +76,29 @@ std::vector<SectionSpec> build_schema() {
                                      "continuous joint of the right wheel; found in the URDF with the left one "
                                      "when not given")
                        .optional_key(),
+                   ParamSpec::string_list("left_coupled_joints", std::nullopt,
+                                          "a skid steer's other driven wheels on the left (Jackal, Husky: the "
+                                          "rear one): each takes the left command, as left_wheel_joint does, "
+                                          "whose speed is the side's measured one. When the wheel joints are not "
+                                          "given, found in the URDF: four or six wheel joints of one radius, half "
+                                          "on each side, are a skid steer whose front wheels are the wheel joints "
+                                          "(docs/physics.md)")
+                       .optional_key(),
+                   ParamSpec::string_list("right_coupled_joints", std::nullopt,
+                                          "the same for the right side")
+                       .optional_key(),
+                   ParamSpec::number("effective_track_m", std::nullopt, "m",
+                                     "a skid steer's effective track: the one that makes the kinematics' turn rate, "
+                                     "r (wr - wl) / track, true of the robot; larger than the distance between its "
+                                     "sides, because its wheels skid sideways when it turns. The controllers are "
+                                     "given it (unless nominal_track_m says otherwise) and the kinematic plant turns "
+                                     "with it; on the Bullet plant the turning comes from the contacts. Measure it "
+                                     "with scenarios/skid_steer/measure_track.yaml (metric effective_track_m). When "
+                                     "not given, the distance between the sides, with a note on stderr. Only for a "
+                                     "skid steer")
+                       .greater_than(0)
+                       .at_most(20)
+                       .optional_key(),
                    ParamSpec::string_list("caster_links", std::nullopt,
                                           "links besides the wheels that carry the chassis ([] for none): a "
                                           "ball caster (any link with a sphere collision) gets "
@@ -88,7 +111,8 @@ std::vector<SectionSpec> build_schema() {
                    ParamSpec::number_list("axle_midpoint", std::nullopt, "m",
                                           "[x, y] in the root link's frame: the point whose pose the "
                                           "controllers observe, the metrics measure and initial_pose places; "
-                                          "when not given, the midpoint of the wheel joints' origins")
+                                          "when not given, the midpoint of the wheel joints' origins (a skid "
+                                          "steer's: the mean of every driven wheel joint's)")
                        .with_length(2)
                        .at_least(-10)
                        .at_most(10)
@@ -102,7 +126,7 @@ std::vector<SectionSpec> build_schema() {
                        .optional_key(),
                    ParamSpec::number("nominal_track_m", std::nullopt, "m",
                                      "the distance between the wheels the controllers and the odometry are "
-                                     "given; when not given, the URDF's")
+                                     "given; when not given, the URDF's (a skid steer's: robot.effective_track_m)")
                        .greater_than(0)
                        .at_most(20)
                        .optional_key(),
@@ -183,6 +207,14 @@ std::vector<SectionSpec> build_schema() {
                                      "its axle): hull: its convex hull (reduced to about 42 points above 100); "
                                      "box: the box of its axis-aligned bounds, cheaper and cruder")
                        .one_of({"hull", "box"}),
+                   ParamSpec::string("friction_model", std::string("auto"),
+                                     "how the solver bounds a contact's friction in its two tangent directions: "
+                                     "cone: the force within the disc |f| <= mu N (Bullet's default); pyramid: each "
+                                     "direction within mu N; auto: cone for a differential drive (every result of "
+                                     "this project was measured with it), pyramid for a skid steer, which with the "
+                                     "cone turns 2.2 times slower than Coulomb friction says and with the pyramid "
+                                     "14 % faster (docs/physics.md, \"Skid steer\")")
+                       .one_of({"auto", "cone", "pyramid"}),
                },
                "", "", {}, {}, {}, {}});
 

@@ -40,4 +40,9 @@ void read_route_file(const Source& src, const YAML::Node& node, ParamSet& set);
 void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& src, Scenario& sc,
                         std::map<std::string, std::string>& resolved_notes);
 
+// physics.friction_model: `auto` resolved for the robot's wheels (cone for a differential drive,
+// pyramid for a skid steer), written back into `physics` with a note saying why.
+PhysicsSettings::Friction resolve_friction_model(ParamSet& physics, const WheelJoints& wheels,
+                                                 std::map<std::string, std::string>& resolved_notes);
+
 }  // namespace trackbench

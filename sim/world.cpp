@@ -122,6 +122,8 @@ struct World::Impl {
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::unique_ptr<btMultiBodyJointMotor> left_motor, right_motor;
+  // A skid steer's coupled wheels (WheelJoints): each side's take that side's target.
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> left_coupled_motors, right_coupled_motors;
 
   std::vector<Eigen::Isometry3d> com_to_link;  // inverse of each link's principal frame
   WheelJoints wheels;
@@ -157,6 +159,8 @@ struct World::Impl {
 
   ~Impl() {
     if (!world) return;
+    for (auto& c : right_coupled_motors) world->removeMultiBodyConstraint(c.get());
+    for (auto& c : left_coupled_motors) world->removeMultiBodyConstraint(c.get());
     world->removeMultiBodyConstraint(left_motor.get());
     world->removeMultiBodyConstraint(right_motor.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
@@ -177,6 +181,8 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   // 50 iterations: with 10 the two wheels run 0.1-0.2 % fast and unevenly, a slow heading drift
   // (toolchain-notes); 50 removes it at half the speed (docs/physics.md).
   m.world->getSolverInfo().m_numIterations = settings.solver_iterations;
+  if (settings.friction == PhysicsSettings::Friction::kPyramid)
+    m.world->getSolverInfo().m_solverMode |= SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
 
   m.add_ground();
 
@@ -248,12 +254,14 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   // Collision shapes, one compound per link in its COM frame.
   const int left_wheel_link = model.joints[wheels.left_joint].child_link;
   const int right_wheel_link = model.joints[wheels.right_joint].child_link;
+  std::vector<int> wheel_links;
+  for (int j : wheels.driven_joints()) wheel_links.push_back(model.joints[j].child_link);
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_v;
   m.body->forwardKinematics(scratch_q, scratch_v);
   for (int li = 0; li <= n_links; ++li) {
     const LinkModel& link = model.links[li];
-    const bool is_wheel = li == left_wheel_link || li == right_wheel_link;
+    const bool is_wheel = std::find(wheel_links.begin(), wheel_links.end(), li) != wheel_links.end();
     const auto caster = std::find_if(settings.casters.begin(), settings.casters.end(),
                                      [li](const Caster& c) { return c.link == li; });
     const bool is_ball_caster = caster != settings.casters.end() &&
@@ -306,13 +314,28 @@ World::World(const RobotModel& model, const WheelJoints& wheels, const PhysicsSe
   m.right_motor = std::make_unique<btMultiBodyJointMotor>(m.body.get(), right_wheel_link - 1, 0.0, max_impulse);
   m.world->addMultiBodyConstraint(m.left_motor.get());
   m.world->addMultiBodyConstraint(m.right_motor.get());
+  for (const auto& c : wheels.left_coupled) {
+    m.left_coupled_motors.push_back(
+        std::make_unique<btMultiBodyJointMotor>(m.body.get(), model.joints[c.joint].child_link - 1, 0.0, max_impulse));
+    m.world->addMultiBodyConstraint(m.left_coupled_motors.back().get());
+  }
+  for (const auto& c : wheels.right_coupled) {
+    m.right_coupled_motors.push_back(
+        std::make_unique<btMultiBodyJointMotor>(m.body.get(), model.joints[c.joint].child_link - 1, 0.0, max_impulse));
+    m.world->addMultiBodyConstraint(m.right_coupled_motors.back().get());
+  }
 }
 
 World::~World() = default;
 
 void World::set_wheel_targets(const WheelSpeeds& target) {
-  impl_->left_motor->setVelocityTarget(impl_->wheels.left_sign * target.left);
-  impl_->right_motor->setVelocityTarget(impl_->wheels.right_sign * target.right);
+  Impl& m = *impl_;
+  m.left_motor->setVelocityTarget(m.wheels.left_sign * target.left);
+  m.right_motor->setVelocityTarget(m.wheels.right_sign * target.right);
+  for (std::size_t i = 0; i < m.left_coupled_motors.size(); ++i)
+    m.left_coupled_motors[i]->setVelocityTarget(m.wheels.left_coupled[i].sign * target.left);
+  for (std::size_t i = 0; i < m.right_coupled_motors.size(); ++i)
+    m.right_coupled_motors[i]->setVelocityTarget(m.wheels.right_coupled[i].sign * target.right);
 }
 
 void World::set_base_force(double fx_N, double fy_N) {
@@ -350,8 +373,21 @@ WheelSpeeds World::wheel_speeds() const {
 
 WheelTorques World::wheel_torques() const {
   const Impl& m = *impl_;
-  return WheelTorques{m.wheels.left_sign * m.left_motor->getAppliedImpulse(0) / m.settings.dt_s,
-                      m.wheels.right_sign * m.right_motor->getAppliedImpulse(0) / m.settings.dt_s};
+  WheelTorques t{m.wheels.left_sign * m.left_motor->getAppliedImpulse(0) / m.settings.dt_s,
+                 m.wheels.right_sign * m.right_motor->getAppliedImpulse(0) / m.settings.dt_s};
+  for (std::size_t i = 0; i < m.left_coupled_motors.size(); ++i)
+    t.left += m.wheels.left_coupled[i].sign * m.left_coupled_motors[i]->getAppliedImpulse(0) / m.settings.dt_s;
+  for (std::size_t i = 0; i < m.right_coupled_motors.size(); ++i)
+    t.right += m.wheels.right_coupled[i].sign * m.right_coupled_motors[i]->getAppliedImpulse(0) / m.settings.dt_s;
+  return t;
+}
+
+double World::largest_joint_torque() const {
+  const Impl& m = *impl_;
+  double largest = std::max(std::abs(m.left_motor->getAppliedImpulse(0)), std::abs(m.right_motor->getAppliedImpulse(0)));
+  for (const auto& c : m.left_coupled_motors) largest = std::max(largest, std::abs(c->getAppliedImpulse(0)));
+  for (const auto& c : m.right_coupled_motors) largest = std::max(largest, std::abs(c->getAppliedImpulse(0)));
+  return largest / m.settings.dt_s;
 }
 
 std::vector<Eigen::Isometry3d> World::link_poses() const {

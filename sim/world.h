@@ -28,6 +28,12 @@ struct PhysicsSettings {
   // the box of its axis-aligned bounds in the mesh's frame.
   enum class MeshCollision { kHull, kBox };
   MeshCollision mesh_collision = MeshCollision::kHull;
+  // How the solver bounds a contact's friction force in its two tangent directions: kCone, Bullet's
+  // multibody default, projects it onto the disc |f| <= mu N; kPyramid bounds each direction by
+  // mu N (physics.friction_model, docs/physics.md "Skid steer": a skid steer turns about as
+  // Coulomb's law says with the pyramid, 2.2 times too slowly with the cone).
+  enum class Friction { kCone, kPyramid };
+  Friction friction = Friction::kCone;
   double max_wheel_torque_Nm = 2.0;    // the joint velocity motor's torque limit
   // Ball casters get caster_friction (a free ball barely drags); a swivel caster's wheel rolls, so
   // it gets wheel_friction and, with wheel_sphere_collision, a sphere of its radius.
@@ -61,7 +67,12 @@ class World {
   Eigen::Isometry3d root_transform() const;
   // Wheel speeds read back from the joints, positive forward [rad/s].
   WheelSpeeds wheel_speeds() const;
+  // The torque each side's wheel motors applied in the last step [N m], positive forward: a
+  // skid steer's side is the sum of its wheels'.
   WheelTorques wheel_torques() const;
+  // The largest torque one wheel motor applied in the last step [N m] (each is limited to
+  // max_wheel_torque_Nm).
+  double largest_joint_torque() const;
   // World pose of every link frame (URDF frames, not centres of mass), in model link order.
   std::vector<Eigen::Isometry3d> link_poses() const;
 

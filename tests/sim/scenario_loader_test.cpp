@@ -34,7 +34,7 @@ TEST(ScenarioLoader, RejectsAnUnknownKeyNamingFileLineAndKey) {
   expect_refused("unknown_key", "duration_s: 5\nphysics:\n  substep: 4\n",
                  (dir / "bad.yaml").string() +
                      ":3: physics.substep: unknown key (known: substeps, solver_iterations, gravity_mps2, "
-                     "ground_friction, wheel_friction, caster_friction, body_friction, wheel_collision, mesh_collision)");
+                     "ground_friction, wheel_friction, caster_friction, body_friction, wheel_collision, mesh_collision, friction_model)");
 }
 
 TEST(ScenarioLoader, RejectsAWrongTypeNamingFileLineAndKey) {

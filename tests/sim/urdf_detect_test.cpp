@@ -99,7 +99,7 @@ TEST(UrdfDetect, NoneOrThreeWheelCandidatesOrThreeCastersAreOneLineErrorsThatSay
   };
   const std::string hint =
       " (a wheel: a continuous or revolute joint from the root link about its y axis, to a link with a cylinder or "
-      "sphere collision); name them with robot.left_wheel_joint and robot.right_wheel_joint\n";
+      "sphere collision); name them with robot.left_wheel_joint and robot.right_wheel_joint (and a skid steer's others with robot.left_coupled_joints and robot.right_coupled_joints)\n";
   // The line of the robot: section's mapping (there is no key to point at).
   const std::string prefix = scenario + ":3: robot.left_wheel_joint: " + fs::canonical(dir / "robot.urdf").string() + ": ";
 
