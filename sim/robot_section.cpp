@@ -2,6 +2,7 @@
 // what the controllers are told of the wheels.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.h"
@@ -111,11 +112,12 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
     sc.wheels = find_wheels(sc.robot, robot.string("left_wheel_joint"), robot.string("right_wheel_joint"),
                             coupled("left_coupled_joints"), coupled("right_coupled_joints"));
   } catch (const ConfigError& e) {
-    const char* key = std::string(e.what()).find("coupled_joints") != std::string::npos
-                          ? (std::string(e.what()).find("robot.right_coupled") != std::string::npos ? "robot.right_coupled_joints"
-                                                                                                   : "robot.left_coupled_joints")
-                          : "robot.left_wheel_joint";
-    const YAML::Node at = robot_key(key + 6);
+    // find_wheels names a coupled list in the messages about its joints.
+    const std::string what = e.what();
+    const char* key = what.find("(robot.right_coupled_joints)") != std::string::npos ? "robot.right_coupled_joints"
+                      : what.find("(robot.left_coupled_joints)") != std::string::npos ? "robot.left_coupled_joints"
+                                                                                       : "robot.left_wheel_joint";
+    const YAML::Node at = robot_key(key + std::strlen("robot."));
     src.fail(at.IsDefined() ? at : (robot_key("left_wheel_joint").IsDefined() ? robot_key("left_wheel_joint") : robot_node),
              key, e.what());
   }
