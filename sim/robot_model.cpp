@@ -21,6 +21,7 @@
 #include "core/input_file.h"
 #include "sim/mesh_file.h"
 #include "sim/metrics.h"
+#include "sim/robot_model_finish.h"
 #include "sim/urdf_lumping.h"
 
 namespace trackbench {
@@ -223,32 +224,28 @@ const TiXmlElement* element_named_in(const std::vector<std::string>& messages, c
   return elements.robot;
 }
 
-// Reads the mesh files of one URDF: each file once (a chassis's visual and collision are often
+// Reads the mesh files of one model: each file once (a chassis's visual and collision are often
 // the same file), and the robot's triangles bounded in all.
 struct MeshReader {
-  std::string urdf_dir;
-  const PackagePath& packages;
+  const MeshSource& source;
   std::map<std::string, std::shared_ptr<const TriangleMesh>> by_path;
   std::size_t triangles = 0;
 
   // "FILE:LINE: link 'NAME' visual 0: mesh 'URI': [RESOLVED: ]what"
-  void read(const std::string& where, const std::string& what, const urdf::Mesh& m, const TiXmlElement* shape,
-            Geometry& out) {
-    const std::string uri = m.filename;
-    const std::string at = what + ": mesh '" + uri + "'";
-    out.kind = Geometry::Kind::kMesh;
-    out.mesh_uri = uri;
-    out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+  void read(const MeshElement& m, Geometry& out) {
+    const std::string& where = m.where;
+    const std::string uri = out.mesh_uri;
+    const std::string at = m.what + ": mesh '" + uri + "'";
     if (!out.mesh_scale.allFinite() || out.mesh_scale.cwiseAbs().minCoeff() == 0.0)
-      fail(where, at + ": scale must be 3 finite non-zero numbers, got '" + attribute_text(shape, "scale") + "'");
+      fail(where, at + ": scale must be 3 finite non-zero numbers, got '" + m.scale_text + "'");
     try {
-      out.mesh_path = resolve_uri(uri, urdf_dir, packages);
+      out.mesh_path = source.resolve(uri);
     } catch (const ConfigError& e) {
       fail(where, at + ": " + e.what());
     }
     if (const auto it = by_path.find(out.mesh_path); it != by_path.end()) {
       out.mesh = it->second;
-      check_reach(where, at, shape, out);  // each use has its own scale
+      check_reach(where, at, m.scale_text, out);  // each use has its own scale
       return;
     }
     try {
@@ -258,18 +255,17 @@ struct MeshReader {
       // read_input_file's messages start with the path already.
       fail(where, at + ": " + (why.rfind(out.mesh_path + ": ", 0) == 0 ? why : out.mesh_path + ": " + why));
     }
-    check_reach(where, at, shape, out);
+    check_reach(where, at, m.scale_text, out);
     triangles += out.mesh->triangles.size();
     if (triangles > kMaxRobotMeshTriangles)
-      fail(where, at + ": the URDF's meshes hold more than " + std::to_string(kMaxRobotMeshTriangles) +
-                      " triangles in all (docs/outputs.md, Limits)");
+      fail(where, at + ": the " + source.described_as + "'s meshes hold more than " +
+                      std::to_string(kMaxRobotMeshTriangles) + " triangles in all (docs/outputs.md, Limits)");
     by_path.emplace(out.mesh_path, out.mesh);
   }
 
   // The scaled vertices finite and within kMaxMeshReachM of the mesh's origin along each axis.
-  static void check_reach(const std::string& where, const std::string& at, const TiXmlElement* shape,
+  static void check_reach(const std::string& where, const std::string& at, const std::string& scale,
                           const Geometry& g) {
-    const std::string scale = attribute_text(shape, "scale");
     const std::string scaled = scale.empty() ? "" : " scaled by '" + scale + "',";
     double reach = 0.0;
     for (const auto& v : g.mesh->vertices) {
@@ -288,8 +284,9 @@ struct MeshReader {
 };
 
 // `shape` is the <box>, <cylinder>, <sphere> or <mesh> element, for the text of its attributes.
+// A mesh's file is read by finish_robot_model; `mesh` gets what it needs to.
 Geometry to_geometry(const std::string& where, const std::string& what, const urdf::GeometrySharedPtr& g,
-                     const TiXmlElement* shape, MeshReader& meshes) {
+                     const TiXmlElement* shape, MeshElement& mesh) {
   if (!g) fail(where, what + ": no geometry");
   Geometry out;
   const auto got = [shape](const char* attribute) { return "'" + attribute_text(shape, attribute) + "'"; };
@@ -321,7 +318,13 @@ Geometry to_geometry(const std::string& where, const std::string& what, const ur
       break;
     }
     case urdf::Geometry::MESH: {
-      meshes.read(where, what, static_cast<const urdf::Mesh&>(*g), shape, out);
+      const auto& m = static_cast<const urdf::Mesh&>(*g);
+      out.kind = Geometry::Kind::kMesh;
+      out.mesh_uri = m.filename;
+      out.mesh_scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+      mesh.where = where;
+      mesh.what = what;
+      mesh.scale_text = attribute_text(shape, "scale");
       break;
     }
   }
@@ -372,7 +375,7 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   RobotModel model;
   model.name = urdf->getName();
   model.source_path = path;
-  MeshReader meshes{std::filesystem::absolute(path).parent_path().string(), packages, {}, 0};
+  std::vector<MeshElement> meshes;  // read once the tree is known, by finish_robot_model
 
   // Depth-first from the root so that every parent precedes its children (btMultiBody needs it).
   // The recursion is bounded: a wheeled robot is two or three links deep, and a chain of thousands
@@ -409,12 +412,15 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
                                                         value("iyz") + " " + value("izz"));
       }
     }
+    const int link_index = static_cast<int>(model.links.size());
     for (size_t i = 0; i < link->collision_array.size(); ++i) {
       const auto& c = link->collision_array[i];
       const TiXmlElement* shape = shape_of(element, "collision", i);
+      MeshElement mesh{link_index, false, i, {}, {}, {}, false};
       lm.collisions.push_back({to_eigen(c->origin), to_geometry(shape ? at_line(path, shape) : at,
-                                                                where + " collision " + std::to_string(i), c->geometry, shape, meshes),
+                                                                where + " collision " + std::to_string(i), c->geometry, shape, mesh),
                                {}});
+      if (lm.collisions.back().geometry.kind == Geometry::Kind::kMesh) meshes.push_back(mesh);
     }
     for (size_t i = 0; i < link->visual_array.size(); ++i) {
       const auto& v = link->visual_array[i];
@@ -423,17 +429,17 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
       // (a visual without a material got whatever the stack held instead of the default grey).
       VisualElement ve;
       ve.origin = to_eigen(v->origin);
+      // Without a <material>, a mesh's own diffuse colour (finish_robot_model).
+      MeshElement mesh{link_index, true, i, {}, {}, {}, !v->material};
       ve.geometry =
-          to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape, meshes);
+          to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape, mesh);
       if (v->material) {
         const auto& c = v->material->color;
         ve.rgba = Eigen::Vector4f(c.r, c.g, c.b, c.a);
-      } else if (ve.geometry.mesh && ve.geometry.mesh->diffuse_rgba) {
-        ve.rgba = *ve.geometry.mesh->diffuse_rgba;
       }
       lm.visuals.push_back(ve);
+      if (ve.geometry.kind == Geometry::Kind::kMesh) meshes.push_back(mesh);
     }
-    const int link_index = static_cast<int>(model.links.size());
     model.links.push_back(std::move(lm));
 
     for (const auto& child : link->child_links) {
@@ -474,6 +480,23 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   // Child indices are known only once each child has been visited.
   for (size_t li = 0; li < model.links.size(); ++li)
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);
+  const std::string urdf_dir = std::filesystem::absolute(path).parent_path().string();
+  return finish_robot_model(std::move(model), meshes,
+                            {[&](const std::string& uri) { return resolve_uri(uri, urdf_dir, packages); }, "URDF"});
+}
+
+RobotModel finish_robot_model(RobotModel model, const std::vector<MeshElement>& meshes, const MeshSource& source) {
+  MeshReader reader{source, {}, 0};
+  for (const MeshElement& m : meshes) {
+    LinkModel& link = model.links[static_cast<std::size_t>(m.link)];
+    if (m.visual) {
+      VisualElement& v = link.visuals[m.index];
+      reader.read(m, v.geometry);
+      if (m.colour_from_file && v.geometry.mesh->diffuse_rgba) v.rgba = *v.geometry.mesh->diffuse_rgba;
+    } else {
+      reader.read(m, link.collisions[m.index].geometry);
+    }
+  }
   // Fixed joints and massless links lumped as Gazebo does: wheels on base_link under a massless
   // base_footprint then hang from the root.
   model = lump_fixed_links(model);
