@@ -52,6 +52,8 @@ find_package(assimp REQUIRED CONFIG)
 # A streaming XML parser for the COLLADA pre-scan (sim/collada_guard.cpp), which must read a file
 # nested 200 000 deep without recursing: TinyXML (the URDF's) recurses, pugixml is inside assimp.
 find_package(EXPAT REQUIRED)
+# SDF models (Gazebo's model.sdf); only sim/sdf_model.cpp includes it. Debian 12: sdformat 12.3.
+find_package(sdformat12 REQUIRED)
 find_package(yaml-cpp REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 

@@ -24,6 +24,7 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "${PROJECT_DESCRIPTION}
 set(trackbench_deb_depends
   libc6 libgcc-s1 libstdc++6 zlib1g libssl3
   libbullet3.24 liburdfdom-model3.0 libconsole-bridge1.0 libtinyxml2.6.2v5 libyaml-cpp0.7 libassimp5 libexpat1
+  libsdformat12-12 libignition-math6-6
   libosmesa6 libfreetype6 libdeflate0 fonts-dejavu-core
   python3-numpy python3-scipy python3-matplotlib python3-jinja2)
 if(TRACKBENCH_PYTHON)
@@ -38,5 +39,5 @@ list(JOIN trackbench_deb_depends ", " CPACK_DEBIAN_PACKAGE_DEPENDS)
 # Building against the package (find_package, plugins) needs the libraries' development files; the
 # Slurm scripts need a Slurm client.
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "cmake, g++, pkg-config, libbullet-dev, libeigen3-dev, liburdfdom-dev, \
-libassimp-dev, libexpat1-dev, libyaml-cpp-dev, libosmesa6-dev, libfreetype-dev, libdeflate-dev, zlib1g-dev, libssl-dev, slurm-client")
+libassimp-dev, libexpat1-dev, libsdformat-dev, libyaml-cpp-dev, libosmesa6-dev, libfreetype-dev, libdeflate-dev, zlib1g-dev, libssl-dev, slurm-client")
 include(CPack)

@@ -10,6 +10,7 @@ trackbench_library(trackbench_sim sim
   install_paths.cpp
   metrics.cpp
   robot_model.cpp
+  sdf_model.cpp
   urdf_lumping.cpp
   run.cpp
   run_render.cpp
@@ -28,7 +29,8 @@ trackbench_library(trackbench_sim sim
 )
 target_link_libraries(trackbench_sim
   PUBLIC trackbench_controllers trackbench_plugins trackbench_render trackbench_hil
-  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp EXPAT::EXPAT ${CMAKE_DL_LIBS})
+  PRIVATE PkgConfig::BULLET urdfdom::urdfdom_model yaml-cpp assimp::assimp EXPAT::EXPAT
+          sdformat12::sdformat12 ${CMAKE_DL_LIBS})
 # The data folder (models, scenarios, scripts) relative to the installed program's folder and to
 # the Python module's (sim/install_paths.cpp). Relative only (cmake/InstallLayout.cmake). Both
 # Python folders of the Debian rule (python3/, python3.X/) are as deep, so one path serves them.
