@@ -8,6 +8,7 @@
 #include "sim/package_path.h"
 #include "sim/robot_model.h"
 #include "sim/scenario_sections.h"
+#include "sim/sdf_model.h"
 
 namespace trackbench {
 
@@ -50,7 +51,10 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
     }
   }
   const PackagePath packages = package_path_from_environment(package_dirs);
-  sc.robot = load_urdf(sc.urdf_path, packages);
+  // An SDF model (its root element <sdf>) through sdformat, into the same RobotModel.
+  const bool sdf = is_sdf_file(sc.urdf_path);
+  const PackagePath models = sdf ? model_path_from_environment() : PackagePath{};
+  sc.robot = sdf ? load_sdf(sc.urdf_path, packages, models) : load_urdf(sc.urdf_path, packages);
   if (!sc.robot.lumped.empty()) {
     // Said in one line on stderr, and link by link in scenario.resolved.yaml.
     std::string names, each;
@@ -67,16 +71,25 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
   // Written only when it matters (a package:// mesh, or the key given): a ROS_PACKAGE_PATH in
   // the environment does not belong in the resolved scenario of a robot without meshes.
   bool uses_packages = robot.has("package_path");
+  const auto searched = [](const Geometry& g) {
+    return g.mesh_uri.rfind("package://", 0) == 0 || g.mesh_uri.rfind("model://", 0) == 0;
+  };
   for (const auto& link : sc.robot.links) {
-    for (const auto& c : link.collisions) uses_packages = uses_packages || c.geometry.mesh_uri.rfind("package://", 0) == 0;
-    for (const auto& v : link.visuals) uses_packages = uses_packages || v.geometry.mesh_uri.rfind("package://", 0) == 0;
+    for (const auto& c : link.collisions) uses_packages = uses_packages || searched(c.geometry);
+    for (const auto& v : link.visuals) uses_packages = uses_packages || searched(v.geometry);
   }
-  if (uses_packages && !packages.entries.empty()) {
+  if (uses_packages && !(packages.entries.empty() && models.entries.empty())) {
+    // An SDF's model path (GZ_SIM_RESOURCE_PATH ...) after the package path: model://NAME is the
+    // folder NAME in one of them, which robot.package_path finds as well.
     StringList all;
     for (const auto& e : packages.entries) all.push_back(e.dir);
+    for (const auto& e : models.entries) all.push_back(e.dir);
     robot.set("package_path", all);
-    if (packages.entries.size() > package_dirs.size())
-      resolved_notes["robot.package_path"] = "with TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH after the scenario's";
+    if (packages.entries.size() > package_dirs.size() || !models.entries.empty())
+      resolved_notes["robot.package_path"] =
+          models.entries.empty() ? "with TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH after the scenario's"
+                                 : "with TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH after the scenario's, then "
+                                   "GZ_SIM_RESOURCE_PATH, IGN_GAZEBO_RESOURCE_PATH and GAZEBO_MODEL_PATH";
   }
   for (const auto& link : sc.robot.links)
     for (const auto& c : link.collisions)

@@ -58,10 +58,15 @@ std::vector<SectionSpec> build_schema() {
   s.push_back({"robot", "The robot model.",
                {
                    ParamSpec::string("urdf", std::string("models/diffbot.urdf"),
-                                     "URDF file; relative paths are tried against the scenario's folder, "
-                                     "then the trackbench data folder"),
+                                     "URDF file, or an SDF model (a Gazebo model's model.sdf: a file whose root "
+                                     "element is <sdf>, read with sdformat; its model://NAME meshes are found "
+                                     "through the package path, then GZ_SIM_RESOURCE_PATH, "
+                                     "IGN_GAZEBO_RESOURCE_PATH and GAZEBO_MODEL_PATH; docs/physics.md, \"SDF "
+                                     "models\"); relative paths are tried against the scenario's folder, then the "
+                                     "trackbench data folder"),
                    ParamSpec::string_list("package_path", std::nullopt,
-                                     "folders where the URDF's package://NAME/... meshes are looked for, "
+                                     "folders where the URDF's package://NAME/... (an SDF's model://NAME/...) "
+                                     "meshes are looked for, "
                                      "in order, before TRACKBENCH_PACKAGE_PATH and ROS_PACKAGE_PATH; "
                                      "relative ones are relative to the scenario's folder (to the working "
                                      "folder in --set). NAME is a folder NAME in one of them, or a folder up to 3 "
