@@ -23,6 +23,7 @@ trackbench_add_test(sim_tests
     metric_table_test.cpp
     install_paths_test.cpp
     published_robots_test.cpp
+    sdf_model_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
