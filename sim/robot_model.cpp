@@ -239,7 +239,7 @@ struct MeshReader {
     if (!out.mesh_scale.allFinite() || out.mesh_scale.cwiseAbs().minCoeff() == 0.0)
       fail(where, at + ": scale must be 3 finite non-zero numbers, got '" + m.scale_text + "'");
     try {
-      out.mesh_path = source.resolve(uri);
+      out.mesh_path = source.resolve(uri, m.dir);
     } catch (const ConfigError& e) {
       fail(where, at + ": " + e.what());
     }
@@ -376,6 +376,7 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   model.name = urdf->getName();
   model.source_path = path;
   std::vector<MeshElement> meshes;  // read once the tree is known, by finish_robot_model
+  const std::string urdf_dir = std::filesystem::absolute(path).parent_path().string();
 
   // Depth-first from the root so that every parent precedes its children (btMultiBody needs it).
   // The recursion is bounded: a wheeled robot is two or three links deep, and a chain of thousands
@@ -416,7 +417,7 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
     for (size_t i = 0; i < link->collision_array.size(); ++i) {
       const auto& c = link->collision_array[i];
       const TiXmlElement* shape = shape_of(element, "collision", i);
-      MeshElement mesh{link_index, false, i, {}, {}, {}, false};
+      MeshElement mesh{link_index, false, i, {}, {}, {}, false, urdf_dir};
       lm.collisions.push_back({to_eigen(c->origin), to_geometry(shape ? at_line(path, shape) : at,
                                                                 where + " collision " + std::to_string(i), c->geometry, shape, mesh),
                                {}});
@@ -430,7 +431,7 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
       VisualElement ve;
       ve.origin = to_eigen(v->origin);
       // Without a <material>, a mesh's own diffuse colour (finish_robot_model).
-      MeshElement mesh{link_index, true, i, {}, {}, {}, !v->material};
+      MeshElement mesh{link_index, true, i, {}, {}, {}, !v->material, urdf_dir};
       ve.geometry =
           to_geometry(shape ? at_line(path, shape) : at, where + " visual " + std::to_string(i), v->geometry, shape, mesh);
       if (v->material) {
@@ -480,9 +481,9 @@ RobotModel load_urdf(const std::string& path, const PackagePath& packages) {
   // Child indices are known only once each child has been visited.
   for (size_t li = 0; li < model.links.size(); ++li)
     if (model.links[li].parent_joint >= 0) model.joints[model.links[li].parent_joint].child_link = static_cast<int>(li);
-  const std::string urdf_dir = std::filesystem::absolute(path).parent_path().string();
   return finish_robot_model(std::move(model), meshes,
-                            {[&](const std::string& uri) { return resolve_uri(uri, urdf_dir, packages); }, "URDF"});
+                            {[&](const std::string& uri, const std::string& dir) { return resolve_uri(uri, dir, packages); },
+                             "URDF"});
 }
 
 RobotModel finish_robot_model(RobotModel model, const std::vector<MeshElement>& meshes, const MeshSource& source) {

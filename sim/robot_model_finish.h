@@ -23,13 +23,14 @@ struct MeshElement {
   std::string what;        // "link 'NAME' visual 0": what the element is, after `where`
   std::string scale_text;  // its scale as written, "" when not given
   bool colour_from_file = false;  // a visual with no colour of its own: the file's diffuse colour
+  std::string dir;  // the folder a relative URI is relative to: that of the file the element is in
 };
 
 // Where a model's mesh URIs lead.
 struct MeshSource {
-  // The absolute path a URI stands for; throws ConfigError with the reason alone (put after
-  // "WHERE: WHAT: mesh 'URI': ").
-  std::function<std::string(const std::string& uri)> resolve;
+  // The absolute path a URI of an element in a file of folder `dir` stands for; throws
+  // ConfigError with the reason alone (put after "WHERE: WHAT: mesh 'URI': ").
+  std::function<std::string(const std::string& uri, const std::string& dir)> resolve;
   std::string described_as;  // "URDF", "model": "the URDF's meshes hold more than N triangles"
 };
 

@@ -43,10 +43,19 @@ namespace {
   throw ConfigError(where + ": " + what);
 }
 
-// "FILE:LINE" of an element (sdformat keeps the line of every element it read), or "FILE".
+// The file an element was read from: `path` as the user gave it, or the file an <include> brought
+// it from.
+std::string sdf_file(const std::string& path, const sdf::ElementPtr& e) {
+  if (!e || e->FilePath().empty()) return path;
+  const auto normal = [](const std::string& p) { return fs::absolute(p).lexically_normal(); };
+  return normal(e->FilePath()) == normal(path) ? path : e->FilePath();
+}
+
+// "FILE:LINE" of an element (sdformat keeps the file and line of every element it read), or "FILE".
 std::string sdf_at(const std::string& path, const sdf::ElementPtr& e) {
   const int line = e ? e->LineNumber().value_or(0) : 0;
-  return line > 0 ? path + ":" + std::to_string(line) : path;
+  const std::string file = sdf_file(path, e);
+  return line > 0 ? file + ":" + std::to_string(line) : file;
 }
 
 int sdf_line(const sdf::ElementPtr& e) { return e ? e->LineNumber().value_or(0) : 0; }
@@ -181,7 +190,9 @@ class SdfReader {
       refuse(model_.Element(), ": a static model (<static>true</static>) stands still: a robot must be able to move");
     if (model_.ModelCount() > 0) {
       const sdf::Model* nested = model_.ModelByIndex(0);
-      refuse(nested->Element(), ": nested model '" + nested->Name() +
+      // Said at the <include> that brought it, when one did: that is where to add merge="true".
+      const sdf::ElementPtr include = nested->Element() ? nested->Element()->GetIncludeElement() : nullptr;
+      refuse(include ? include : nested->Element(), ": nested model '" + nested->Name() +
                                     "': trackbench reads one model of links and joints (give robot.urdf the "
                                     "nested model's own model.sdf, or merge it with <include merge=\"true\">)");
     }
@@ -337,6 +348,8 @@ class SdfReader {
         mesh.where = sdf_at(path_, m.Element());
         mesh.what = name_ + what;
         mesh.scale_text = value_text(m.Element(), "scale");
+        // A relative URI of a model brought in by <include> is relative to that model's file.
+        mesh.dir = fs::absolute(sdf_file(path_, m.Element())).parent_path().lexically_normal().string();
         break;
       }
       default:
@@ -373,7 +386,7 @@ class SdfReader {
     for (std::uint64_t i = 0; i < link.CollisionCount(); ++i) {
       const sdf::Collision& c = *link.CollisionByIndex(i);
       const std::string what = where + " collision '" + c.Name() + "'";
-      MeshElement mesh{link_index, false, static_cast<std::size_t>(i), {}, {}, {}, false};
+      MeshElement mesh{link_index, false, static_cast<std::size_t>(i), {}, {}, {}, false, {}};
       CollisionElement ce;
       ce.origin = part_in_body(c, link, joint, what);
       ce.geometry = read_geometry(c.Geom(), what, mesh);
@@ -386,7 +399,7 @@ class SdfReader {
       // A <material> with a <diffuse> colour gives it; Gazebo classic's <script> materials are
       // names trackbench cannot look up: then the mesh file's colour, else the default grey.
       const bool diffuse = v.Material() && v.Material()->Element() && v.Material()->Element()->HasElement("diffuse");
-      MeshElement mesh{link_index, true, static_cast<std::size_t>(i), {}, {}, {}, !diffuse};
+      MeshElement mesh{link_index, true, static_cast<std::size_t>(i), {}, {}, {}, !diffuse, {}};
       VisualElement ve;
       ve.origin = part_in_body(v, link, joint, what);
       ve.geometry = read_geometry(v.Geom(), what, mesh);
@@ -637,7 +650,8 @@ RobotModel load_sdf(const std::string& path, const PackagePath& packages, const 
     sdf_fail(path, "no <model> in it" + (said.empty() ? std::string() : " (sdformat: " + first_line(said) + ")") +
                    ": give robot.urdf a model.sdf");
   SdfReader reader(path, *model);
-  return reader.read({[&](const std::string& uri) { return resolve_sdf_uri(uri, sdf_dir, packages, models); }, "model"});
+  return reader.read(
+      {[&](const std::string& uri, const std::string& dir) { return resolve_sdf_uri(uri, dir, packages, models); }, "model"});
 }
 
 }  // namespace trackbench

@@ -450,6 +450,81 @@ TEST(SdfModel, AModelUriThatLeavesItsModelOrNamesAnUnknownModelIsOneLineNamingTh
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(SdfModel, AMergedIncludeIsFoundThroughTheModelPathWithItsMeshesBesideItsOwnFile) {
+  // The caster as a model of its own, brought in by <include merge="true"> (its links become the
+  // robot's); its visual a mesh relative to its own model.sdf, as Gazebo resolves it. Without
+  // merge="true" it is a nested model: refused.
+  const auto dir = scratch_dir("sim", "sdf_include");
+  const fs::path ball = dir / "models" / "caster_ball";
+  stl_box(ball / "meshes" / "ball.stl", {-0.02f, -0.02f, -0.02f}, {0.02f, 0.02f, 0.02f});
+  write_text(ball / "model.config", "<?xml version=\"1.0\"?>\n<model>\n  <name>caster_ball</name>\n  <sdf version=\"1.9\">"
+                                    "model.sdf</sdf>\n</model>\n");
+  write_text(ball / "model.sdf",
+             "<?xml version=\"1.0\"?>\n<sdf version=\"1.9\">\n  <model name=\"caster_ball\">\n    <link name=\"ball\">\n"
+             "      <inertial><mass>0.05</mass><inertia><ixx>8e-6</ixx><iyy>8e-6</iyy><izz>8e-6</izz></inertia></inertial>\n"
+             "      <collision name=\"ball\"><geometry><sphere><radius>0.02</radius></sphere></geometry></collision>\n"
+             "      <visual name=\"ball\"><geometry><mesh><uri>meshes/ball.stl</uri></mesh></geometry></visual>\n"
+             "    </link>\n  </model>\n</sdf>\n");
+  const std::size_t from = kTwinSdf.find("    <link name=\"caster\">");
+  const std::size_t to = kTwinSdf.find("</link>\n", from) + 8;
+  std::string with_include = kTwinSdf.substr(0, from) +
+                             "    <include merge=\"true\">\n      <uri>model://caster_ball</uri>\n"
+                             "      <pose relative_to=\"axle\">-0.28 0 -0.04 0 0 0</pose>\n    </include>\n" +
+                             kTwinSdf.substr(to);
+  with_include = replaced(with_include, "<child>caster</child>", "<child>ball</child>");
+  const PackagePath models = model_path_from((dir / "models").string().c_str(), nullptr, nullptr);
+  const RobotModel m = load_sdf(write_text(dir / "merged.sdf", with_include), {}, models);
+  const int link = m.find_link("ball");
+  ASSERT_GT(link, 0);
+  const LinkModel& b = m.links[static_cast<std::size_t>(link)];
+  EXPECT_EQ(b.mass_kg, 0.05);
+  ASSERT_EQ(b.visuals.size(), 1u);
+  EXPECT_EQ(b.visuals[0].geometry.mesh_path, (ball / "meshes" / "ball.stl").string());
+  const JointModel& j = m.joints[static_cast<std::size_t>(b.parent_joint)];
+  EXPECT_LT((j.origin.translation() - Eigen::Vector3d(-0.28, 0.0, -0.04)).norm(), kSame);
+
+  const std::string nested = write_text(dir / "nested.sdf", replaced(replaced(with_include, "<include merge=\"true\">", "<include>"),
+                                                                    "<child>ball</child>", "<child>caster_ball::ball</child>"));
+  const std::string error = error_of([&] { load_sdf(nested, {}, models); });
+  EXPECT_EQ(error.rfind(nested + ":", 0), 0u) << error;
+  EXPECT_NE(error.find("model 'diffbot': nested model 'caster_ball': trackbench reads one model of links and joints (give "
+                       "robot.urdf the nested model's own model.sdf, or merge it with <include merge=\"true\">)"),
+            std::string::npos)
+      << error;
+}
+
+TEST(SdfModel, JointKindsAndLimitsAreReadAsAUrdfsWouldBe) {
+  // The caster joint made a revolute with limits (+-0.5 rad, stays revolute, SDF's effort -1 is
+  // "not given": 0), then a prismatic one (0 to 0.01 m), then a revolute with infinite limits
+  // (continuous).
+  const auto dir = scratch_dir("sim", "sdf_joints");
+  const auto caster_joint = [&](const std::string& type, const std::string& axis) {
+    const std::string s = replaced(kTwinSdf, "<joint name=\"caster_joint\" type=\"fixed\">\n      <parent>base_link</parent>\n"
+                                             "      <child>caster</child>\n",
+                                   "<joint name=\"caster_joint\" type=\"" + type + "\">\n      <parent>base_link</parent>\n"
+                                   "      <child>caster</child>\n      <axis>" + axis + "</axis>\n");
+    const RobotModel m = load_sdf(write_text(dir / (type + ".sdf"), s));
+    return m.joints[static_cast<std::size_t>(m.find_joint("caster_joint"))];
+  };
+  const JointModel revolute = caster_joint("revolute", "<xyz>0 0 1</xyz><limit><lower>-0.5</lower><upper>0.5</upper></limit>");
+  EXPECT_EQ(revolute.kind, JointModel::Kind::kRevolute);
+  EXPECT_EQ(revolute.lower, -0.5);
+  EXPECT_EQ(revolute.upper, 0.5);
+  EXPECT_EQ(revolute.effort_limit, 0.0);
+  EXPECT_EQ(revolute.velocity_limit, 0.0);
+  EXPECT_EQ(revolute.axis, Eigen::Vector3d(0.0, 0.0, 1.0));
+  const JointModel prismatic = caster_joint("prismatic", "<xyz>0 0 2</xyz><limit><lower>0</lower><upper>0.01</upper>"
+                                                         "<effort>5</effort></limit>");
+  EXPECT_EQ(prismatic.kind, JointModel::Kind::kPrismatic);
+  EXPECT_EQ(prismatic.upper, 0.01);
+  EXPECT_EQ(prismatic.effort_limit, 5.0);
+  EXPECT_EQ(prismatic.axis, Eigen::Vector3d(0.0, 0.0, 1.0));  // normalised
+  const JointModel endless = caster_joint("revolute", "<xyz>0 0 1</xyz><limit><lower>-inf</lower><upper>inf</upper></limit>");
+  EXPECT_EQ(endless.kind, JointModel::Kind::kContinuous);
+  EXPECT_EQ(endless.lower, 0.0);
+  EXPECT_EQ(endless.upper, 0.0);
+}
+
 // ---- refusals, through `trackbench run` ---------------------------------------------------------
 
 struct Refusal {
