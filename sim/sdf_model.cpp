@@ -291,7 +291,6 @@ class SdfReader {
     return out;
   }
 
-
   // The link frame in its body frame: identity for the root, the inverse of the joint's pose in the
   // link for the others.
   Eigen::Isometry3d link_in_body(const sdf::Link& link, const sdf::Joint* joint) const {
