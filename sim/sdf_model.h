@@ -54,9 +54,11 @@ std::string resolve_sdf_uri(const std::string& uri, const std::string& sdf_dir, 
 //   unenforced (negative, infinite) is 0, not given;
 // - a link without <inertial> is massless (SDF would give it 1 kg), as a URDF's is;
 // - visuals take <material><diffuse>, else a mesh file's own colour, else grey.
-// Mesh URIs are resolved by resolve_sdf_uri, `<include><uri>`s by find_model_folder.
-// Throws ConfigError with one line "FILE[:LINE]: model 'NAME' ...: what" for: a missing,
-// unreadable or too large file (kMaxUrdfFileBytes); a file sdformat refuses (its first error); a
+// Mesh URIs are resolved by resolve_sdf_uri (relative ones against the folder of the file they are
+// written in: an <include merge="true">d model's own), `<include><uri>`s by find_model_folder.
+// Throws ConfigError with one line "FILE[:LINE]: model 'NAME' ...: what" (FILE the one an element
+// came from) for: a missing, unreadable or too large file (kMaxUrdfFileBytes); XML that does not
+// parse ("FILE:LINE: malformed XML: ..."); a file sdformat refuses (its first error); a
 // world file or one with several models; a static model; a nested model; a ball, universal,
 // revolute2, screw or gearbox joint, or one to the world; links that are not one tree; a mass that
 // is not a finite number > 0 or an inertia that is not positive definite; a geometry other than
