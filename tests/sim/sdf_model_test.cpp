@@ -281,7 +281,11 @@ TEST(SdfModel, AJointFrameOffItsChildLinkBecomesTheLinksFrameAsInAUrdf) {
   EXPECT_LT((wheel.inertial_origin.translation() - Eigen::Vector3d(0.0, 0.01, 0.0)).norm(), kSame);
   // In the root frame the collision is where the file puts it: (0, -0.275, 0) from base_link.
   EXPECT_LT(((j.origin * wheel.collisions[0].origin).translation() - Eigen::Vector3d(0.0, -0.275, 0.0)).norm(), kSame);
-  EXPECT_EQ(detect_wheel_joints(m), std::make_pair(std::string("left_wheel_joint"), std::string("right_wheel_joint")));
+  // The wheels as the kinematics see them: the right one's axis +y of the root (its joint frame's
+  // z), so a positive speed drives forward; the track between the joints' origins.
+  const WheelJoints wheels = find_wheels(m, "left_wheel_joint", "right_wheel_joint");
+  EXPECT_EQ(wheels.right_sign, 1.0);
+  EXPECT_NEAR(wheels.geometry.half_track_m, std::hypot(0.55, 0.01) / 2.0, kSame);
 }
 
 TEST(SdfModel, AFileIsTakenForSdfByItsRootElementNotOnlyByItsName) {
