@@ -70,7 +70,7 @@ function(trackbench_warnings target)
 endfunction()
 
 # The folders of installed headers (include/trackbench/<folder>/*.h).
-set(TRACKBENCH_HEADER_DIRS core controllers plugins sim hil render experiments identification)
+set(TRACKBENCH_HEADER_DIRS core controllers plugins sim hil render experiments identification solvers)
 # The same layout in the build tree, so that code outside the project includes the headers as it
 # would from an installed package, <trackbench/plugins/plugin.h> (examples/plugin): one link per
 # folder (a link to the whole tree would loop through the build folder inside it).
@@ -132,6 +132,7 @@ endif()
 
 # ---- the testbed ----------------------------------------------------------------------------------
 add_subdirectory(core)
+add_subdirectory(solvers)  # the dense QP solver (Eigen only; docs/solver.md)
 add_subdirectory(controllers)
 add_subdirectory(plugins)
 add_subdirectory(sim)

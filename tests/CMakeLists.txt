@@ -52,7 +52,7 @@ if(TRACKBENCH_SANITIZE)
   set(TRACKBENCH_TEST_ASAN_PRELOAD "${libasan} ${libstdcxx}")
 endif()
 
-set(areas core controllers plugins sim render hil experiments identification)
+set(areas core controllers plugins sim render hil experiments identification solvers)
 foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
