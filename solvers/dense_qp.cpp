@@ -27,7 +27,9 @@ struct QpData {
   int p = 0;
   MatrixXd H;  // symmetrised
   VectorXd g;
-  const MatrixXd* A = nullptr;
+  MatrixXd A;             // the rows of the problem's A, each divided by its largest entry
+  VectorXd row_scale;     // m: A here = diag(row_scale) * A of the problem
+  double cost_scale = 1;  // H, g here = those of the problem / cost_scale
   VectorXd lo;  // p, -inf where absent
   VectorXd hi;  // p, +inf where absent
   std::vector<RowKind> kind;
@@ -38,16 +40,16 @@ struct QpData {
   bool has_hi(int i) const { return hi[i] < kInf; }
   VectorXd times_c(const VectorXd& x) const {  // C x
     VectorXd out(p);
-    if (m > 0) out.head(m).noalias() = (*A) * x;
+    if (m > 0) out.head(m).noalias() = A * x;
     out.tail(n) = x;
     return out;
   }
   VectorXd times_ct(const VectorXd& v) const {  // C' v
     VectorXd out = v.tail(n);
-    if (m > 0) out.noalias() += A->transpose() * v.head(m);
+    if (m > 0) out.noalias() += A.transpose() * v.head(m);
     return out;
   }
-  double c_row_dot(int i, const VectorXd& x) const { return i < m ? A->row(i).dot(x) : x[i - m]; }
+  double c_row_dot(int i, const VectorXd& x) const { return i < m ? A.row(i).dot(x) : x[i - m]; }
 };
 
 bool finite_matrix(const MatrixXd& a) { return a.size() == 0 || a.allFinite(); }
@@ -79,9 +81,20 @@ std::string prepare(const QpProblem& q, const QpSettings& s, QpData& d) {
   d.n = static_cast<int>(n);
   d.m = static_cast<int>(m);
   d.p = d.n + d.m;
-  d.H = 0.5 * (q.H + q.H.transpose());
-  d.g = q.g;
-  d.A = &q.A;
+  // Scaling: the objective by the size of its data, each row of A by its largest entry, so that
+  // the interior point's start (slacks and duals of 1) is of the right size whatever the units.
+  // The duals are scaled back: y = cost_scale * row_scale .* y_here, z = cost_scale * z_here.
+  d.cost_scale = std::max(hmax, inf_norm(q.g));
+  if (!(d.cost_scale > 0)) d.cost_scale = 1.0;
+  d.H = (0.5 / d.cost_scale) * (q.H + q.H.transpose());
+  d.g = q.g / d.cost_scale;
+  d.A = q.A;
+  d.row_scale = VectorXd::Ones(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double rmax = q.A.row(i).cwiseAbs().maxCoeff();
+    if (rmax > 0) d.row_scale[i] = 1.0 / rmax;
+    d.A.row(i) *= d.row_scale[i];
+  }
   d.lo.resize(d.p);
   d.hi.resize(d.p);
   for (int i = 0; i < d.p; ++i) {
@@ -100,8 +113,9 @@ std::string prepare(const QpProblem& q, const QpSettings& s, QpData& d) {
       out << what << " row " << k << ": lower bound " << lo << " > upper bound " << hi;
       return out.str();
     }
-    d.lo[i] = lo;
-    d.hi[i] = hi;
+    const double r = bound ? 1.0 : d.row_scale[k];
+    d.lo[i] = lo * r;  // +-inf stays infinite
+    d.hi[i] = hi * r;
   }
   d.kind.assign(d.p, RowKind::free_row);
   d.equalities.clear();
@@ -139,8 +153,8 @@ std::string check_convex(QpData& d, const QpSettings& s) {
 
 // Splits the stacked duals w (p) into y (m) and z (n).
 void split_duals(const QpData& d, const VectorXd& w, VectorXd& y, VectorXd& z) {
-  y = w.head(d.m);
-  z = w.tail(d.n);
+  y = d.cost_scale * d.row_scale.cwiseProduct(w.head(d.m));
+  z = d.cost_scale * w.tail(d.n);
 }
 
 // ---- the exact active-set solve -------------------------------------------------------------------
@@ -200,11 +214,11 @@ ActiveSetOutcome active_set_solve(const QpData& d, std::vector<signed char>& sta
       for (int r = 0; r < na; ++r) {
         const int i = rows[r];
         for (int a = 0; a < nf; ++a) {
-          K(nf + r, a) = (*d.A)(i, free_vars[a]);
-          K(a, nf + r) = (*d.A)(i, free_vars[a]);
+          K(nf + r, a) = d.A(i, free_vars[a]);
+          K(a, nf + r) = d.A(i, free_vars[a]);
         }
         const double b = d.kind[i] == RowKind::equality ? d.lo[i] : (state[i] < 0 ? d.lo[i] : d.hi[i]);
-        rhs[nf + r] = b - d.A->row(i).dot(x_fixed);
+        rhs[nf + r] = b - d.A.row(i).dot(x_fixed);
       }
       const double scale = 1.0 + K.cwiseAbs().maxCoeff();
       const double delta = 1e-13 * scale;
@@ -222,7 +236,7 @@ ActiveSetOutcome active_set_solve(const QpData& d, std::vector<signed char>& sta
     VectorXd wn = VectorXd::Zero(d.p);
     for (int r = 0; r < na; ++r) wn[rows[r]] = ya[r];
     VectorXd grad = d.H * xs + d.g;
-    if (d.m > 0) grad.noalias() += d.A->transpose() * wn.head(d.m);
+    if (d.m > 0) grad.noalias() += d.A.transpose() * wn.head(d.m);
     for (int j = 0; j < n; ++j)
       if (fixed[j]) wn[d.m + j] = -grad[j];
     const VectorXd cx = d.times_c(xs);
@@ -296,7 +310,7 @@ class InteriorPoint {
     for (int e = 0; e < me; ++e) {
       const int i = d.equalities[e];
       if (i < d.m) {
-        Ae_.row(e) = d.A->row(i);
+        Ae_.row(e) = d.A.row(i);
       } else {
         Ae_.row(e).setZero();
         Ae_(e, i - d.m) = 1.0;
@@ -307,12 +321,12 @@ class InteriorPoint {
 
   // Iterates until the scaled residuals are below `tol`, a certificate is found, or the
   // iteration budget is spent. Returns solved / infeasible / unbounded / iteration_limit.
-  QpStatus run(double tol) {
+  QpStatus run(double tol, int budget) {
     for (;;) {
       residuals();
       if (primal_ <= tol && dual_ <= tol && gap_ <= tol) return QpStatus::solved;
       if (infeasibility_certificate()) return QpStatus::infeasible;
-      if (iterations_ >= s_.max_iterations) return QpStatus::iteration_limit;
+      if (iterations_ >= budget) return QpStatus::iteration_limit;
       ++iterations_;
       if (!step()) return QpStatus::iteration_limit;
       if (unbounded_) return QpStatus::unbounded;
@@ -386,7 +400,7 @@ class InteriorPoint {
       if (wn[i] < 0) support += d_.lo[i] * wn[i];
     }
     if (!std::isfinite(support)) return false;
-    const double scale = 1.0 + (d_.m > 0 ? d_.A->cwiseAbs().maxCoeff() : 0.0);
+    const double scale = 1.0 + (d_.m > 0 ? d_.A.cwiseAbs().maxCoeff() : 0.0);
     // The support of a true certificate is of the size of the contradiction (w is normalised):
     // sqrt(tolerance) keeps a degenerate feasible problem, whose duals may grow too, from passing.
     return inf_norm(ctw) <= s_.infeasibility_tolerance * scale && support < -std::sqrt(s_.infeasibility_tolerance);
@@ -401,8 +415,8 @@ class InteriorPoint {
     }
     M_ = d_.H;
     if (d_.m > 0) {
-      const MatrixXd DA = D_.head(d_.m).asDiagonal() * (*d_.A);
-      M_.noalias() += d_.A->transpose() * DA;
+      const MatrixXd DA = D_.head(d_.m).asDiagonal() * d_.A;
+      M_.noalias() += d_.A.transpose() * DA;
     }
     M_.diagonal() += D_.tail(d_.n);
     const double scale = 1.0 + M_.diagonal().cwiseAbs().maxCoeff();
@@ -493,7 +507,7 @@ class InteriorPoint {
     if (inf_norm(d_.H * dn) > eps * hscale) return false;
     if (!(d_.g.dot(dn) < -eps * (1.0 + inf_norm(d_.g)))) return false;
     const VectorXd cd = d_.times_c(dn);
-    const double cscale = eps * (1.0 + (d_.m > 0 ? d_.A->cwiseAbs().maxCoeff() : 0.0));
+    const double cscale = eps * (1.0 + (d_.m > 0 ? d_.A.cwiseAbs().maxCoeff() : 0.0));
     for (int i = 0; i < d_.p; ++i) {
       if (d_.has_lo(i) && cd[i] < -cscale) return false;
       if (d_.has_hi(i) && cd[i] > cscale) return false;
@@ -653,21 +667,35 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
         }
       }
     }
-    // 2. The interior point, polished once near the solution and once at the end.
+    // 2. The interior point, polished once near the solution (1e-6) and once at the tolerance; if
+    // neither polish holds, up to ten more iterations towards tolerance / 100 (the objective of an
+    // unpolished point is off by its duality gap), falling back on the point at the tolerance.
     InteriorPoint ipm(d, s, warm_ok ? &warm->x : nullptr);
     const double loose = std::max(s.tolerance, 1e-6);
-    bool loose_polish_tried = false;
     QpStatus st = QpStatus::iteration_limit;
-    for (int pass = 0; pass < 2; ++pass) {
-      const bool early = pass == 0 && s.polish && loose > s.tolerance;
-      st = ipm.run(early ? loose : s.tolerance);
+    QpResult at_tolerance;
+    bool have_at_tolerance = false;
+    for (int pass = 0; pass < 3; ++pass) {
+      if (pass == 0 && !(s.polish && loose > s.tolerance)) continue;
+      if (pass == 2 && !s.polish) break;
+      const double target = pass == 0 ? loose : (pass == 1 ? s.tolerance : 1e-2 * s.tolerance);
+      const int budget = pass == 2 ? std::min(s.max_iterations, ipm.iterations() + 10) : s.max_iterations;
+      st = ipm.run(target, budget);
       r.ipm_iterations = ipm.iterations();
-      if (st != QpStatus::solved) break;
-      if (s.polish && !(early && loose_polish_tried)) {
-        loose_polish_tried = loose_polish_tried || early;
+      if (st != QpStatus::solved) {
+        if (have_at_tolerance) {
+          at_tolerance.ipm_iterations = r.ipm_iterations;
+          at_tolerance.active_set_iterations = r.active_set_iterations;
+          at_tolerance.iterations = r.ipm_iterations + r.active_set_iterations;
+          return at_tolerance;
+        }
+        break;
+      }
+      if (pass == 2) break;
+      if (s.polish) {
         std::vector<signed char> state = ipm.active_set();
-        const ActiveSetOutcome as =
-            active_set_solve(d, state, s, early ? std::min(3, s.max_active_set_iterations) : s.max_active_set_iterations, x, w);
+        const int cap = pass == 0 ? std::min(3, s.max_active_set_iterations) : std::min(10, s.max_active_set_iterations);
+        const ActiveSetOutcome as = active_set_solve(d, state, s, cap, x, w);
         r.active_set_iterations += as.solves;
         if (as.converged) {
           QpResult candidate = finish(q, d, r, x, w);
@@ -679,7 +707,12 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
           }
         }
       }
-      if (!early) break;
+      if (pass == 1) {
+        at_tolerance = finish(q, d, r, ipm.x(), ipm.duals());
+        at_tolerance.status = QpStatus::solved;
+        at_tolerance.message = "solved (interior point)";
+        have_at_tolerance = true;
+      }
     }
     QpResult out = finish(q, d, r, ipm.x(), ipm.duals());
     out.status = st;
