@@ -34,7 +34,6 @@ struct QpData {
   VectorXd hi;  // p, +inf where absent
   std::vector<RowKind> kind;
   std::vector<int> equalities;  // row indices
-  bool h_positive_definite = false;
 
   bool has_lo(int i) const { return lo[i] > -kInf; }
   bool has_hi(int i) const { return hi[i] < kInf; }
@@ -130,24 +129,19 @@ std::string prepare(const QpProblem& q, const QpSettings& s, QpData& d) {
   return "";
 }
 
-// Convexity: a Cholesky factorisation of H + delta I; if it fails, the smallest eigenvalue decides.
-// Returns an empty string, or why H is not PSD.
-std::string check_convex(QpData& d, const QpSettings& s) {
-  const double scale = 1.0 + d.H.cwiseAbs().maxCoeff();
-  Eigen::LLT<MatrixXd> llt(d.H);
-  if (llt.info() == Eigen::Success) {
-    // PD to working precision when the factor's diagonal is not tiny against the scale.
-    const double dmin = llt.matrixLLT().diagonal().minCoeff();
-    d.h_positive_definite = dmin * dmin > 1e-12 * scale;
+// Convexity: a Cholesky factorisation of H; if it fails, of H + tolerance * max|H| I; if that fails
+// too, the smallest eigenvalue decides (below -tolerance * max|H|: not convex). The check runs on
+// the scaled H; the eigenvalue reported is the problem's. Returns an empty string, or why.
+std::string check_convex(const QpData& d, const QpSettings& s) {
+  const double scale = d.H.cwiseAbs().maxCoeff();
+  if (Eigen::LLT<MatrixXd>(d.H).info() == Eigen::Success) return "";
+  if (scale > 0 &&
+      Eigen::LLT<MatrixXd>(d.H + (s.tolerance * scale) * MatrixXd::Identity(d.n, d.n)).info() == Eigen::Success)
     return "";
-  }
-  d.h_positive_definite = false;
-  Eigen::LLT<MatrixXd> shifted(d.H + (s.tolerance * scale) * MatrixXd::Identity(d.n, d.n));
-  if (shifted.info() == Eigen::Success) return "";
   const double lmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(d.H, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
   if (lmin >= -s.tolerance * scale) return "";
   std::ostringstream out;
-  out << "H is not positive semi-definite: smallest eigenvalue " << lmin;
+  out << "H is not positive semi-definite: smallest eigenvalue " << lmin * d.cost_scale;
   return out.str();
 }
 
@@ -413,10 +407,12 @@ class InteriorPoint {
       if (d_.has_lo(i)) D_[i] += zl_[i] / sl_[i];
       if (d_.has_hi(i)) D_[i] += zu_[i] / su_[i];
     }
+    // M = H + A' D A + D_bounds, only its lower triangle (all the Cholesky reads): a rank-m update
+    // by sqrt(D) A, half the work of the full product.
     M_ = d_.H;
     if (d_.m > 0) {
-      const MatrixXd DA = D_.head(d_.m).asDiagonal() * d_.A;
-      M_.noalias() += d_.A.transpose() * DA;
+      const MatrixXd root_da = D_.head(d_.m).cwiseSqrt().asDiagonal() * d_.A;
+      M_.selfadjointView<Eigen::Lower>().rankUpdate(root_da.transpose());
     }
     M_.diagonal() += D_.tail(d_.n);
     const double scale = 1.0 + M_.diagonal().cwiseAbs().maxCoeff();
@@ -526,6 +522,10 @@ class InteriorPoint {
     const VectorXd rcu_aff = -(su_.cwiseProduct(zu_));
     newton(rcl_aff, rcu_aff, dx, dye, dsl, dsu, dzl, dzu);
     if (pairs_ == 0) {  // equality-constrained: one Newton step is the solution
+      if (unbounded_ray(dx)) {
+        unbounded_ = true;
+        return true;
+      }
       apply(1.0, dx, dye, dsl, dsu, dzl, dzu);
       return true;
     }

@@ -133,6 +133,10 @@ IpoptAnswer ipopt_solve(const QpProblem& q) {
 struct Worst {
   double objective = 0;
   double x = 0;
+  // At the problem with the largest x difference: Ipopt's primal violation (scaled) and how much
+  // higher Ipopt's objective is than ours (positive: ours is the better point).
+  double ipopt_violation = 0;
+  double ipopt_excess = 0;
 };
 
 void compare(const QpProblem& q, const std::string& name, Worst& worst) {
@@ -145,7 +149,11 @@ void compare(const QpProblem& q, const std::string& name, Worst& worst) {
   EXPECT_LE(df, 1e-7) << name << ": f = " << r.objective << ", Ipopt " << ref.f;
   EXPECT_LE(dx, 1e-6) << name;
   worst.objective = std::max(worst.objective, df);
-  worst.x = std::max(worst.x, dx);
+  if (dx > worst.x) {
+    worst.x = dx;
+    worst.ipopt_violation = kkt_residuals(q, ref.x, Eigen::VectorXd(), Eigen::VectorXd()).primal_scaled;
+    worst.ipopt_excess = objective(q, ref.x) - r.objective;
+  }
 }
 
 TEST(QpIpopt, FiftyRandomStrictlyConvexProblemsAgreeWithIpopt) {
@@ -154,8 +162,9 @@ TEST(QpIpopt, FiftyRandomStrictlyConvexProblemsAgreeWithIpopt) {
   o.allow_semidefinite = false;
   Worst worst;
   for (int t = 0; t < 50; ++t) compare(testing::random_known_qp(rng, o).problem, "random " + std::to_string(t), worst);
-  std::printf("[qp] 50 random QPs against Ipopt: largest relative differences objective %.2e, x %.2e\n",
-              worst.objective, worst.x);
+  std::printf("[qp] 50 random QPs against Ipopt: largest relative differences objective %.2e, x %.2e (there "
+              "Ipopt's x violates the constraints by %.1e scaled, its objective is %.1e above ours)\n",
+              worst.objective, worst.x, worst.ipopt_violation, worst.ipopt_excess);
 }
 
 TEST(QpIpopt, CondensedUnicycleMpcAgreesWithIpopt) {

@@ -92,6 +92,32 @@ TEST(QpStatus, ReportsUnboundedForASemidefiniteProblemWithADescentRay) {
   EXPECT_EQ(r.status, QpStatus::unbounded) << r.message;
 }
 
+// No constraints at all and H = [1 1; 1 1] (PSD, null direction d = (1, -1)), g = (0, -1): g'd = 1,
+// so -d is a descent ray H does not see.
+TEST(QpStatus, ReportsUnboundedForAnUnconstrainedSingularHessian) {
+  QpProblem q;
+  q.H = Eigen::MatrixXd::Ones(2, 2);
+  q.g = Eigen::Vector2d(0, -1);
+  q.A.resize(0, 2);
+  const QpResult r = solve_qp(q);
+  EXPECT_EQ(r.status, QpStatus::unbounded) << r.message;
+}
+
+// Fixed variables (lb == ub) are equalities: min 1/2 |x|^2 - x1 - x2 with x2 fixed at 3 gives x = (1, 3).
+TEST(QpStatus, SolvesWithAFixedVariable) {
+  QpProblem q;
+  q.H = Eigen::MatrixXd::Identity(2, 2);
+  q.g = Eigen::Vector2d(-1, -1);
+  q.A.resize(0, 2);
+  q.lb = Eigen::Vector2d(-kInfinity, 3);
+  q.ub = Eigen::Vector2d(kInfinity, 3);
+  const QpResult r = solve_qp(q);
+  ASSERT_EQ(r.status, QpStatus::solved) << r.message;
+  EXPECT_NEAR(r.x[0], 1.0, 1e-12);
+  EXPECT_NEAR(r.x[1], 3.0, 1e-12);
+  EXPECT_NEAR(r.z[1], -2.0, 1e-12);  // H x + g + z = 0: 3 - 1 + z = 0
+}
+
 // The same LP with x1 <= 3 is bounded: x = (3, anything in [-1, 1]); objective -3.
 TEST(QpStatus, SolvesABoundedLinearProgram) {
   QpProblem q;
