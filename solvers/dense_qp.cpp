@@ -397,7 +397,11 @@ class InteriorPoint {
     const double scale = 1.0 + (d_.m > 0 ? d_.A.cwiseAbs().maxCoeff() : 0.0);
     // The support of a true certificate is of the size of the contradiction (w is normalised):
     // sqrt(tolerance) keeps a degenerate feasible problem, whose duals may grow too, from passing.
-    return inf_norm(ctw) <= s_.infeasibility_tolerance * scale && support < -std::sqrt(s_.infeasibility_tolerance);
+    // And the support must be well below what a point the size of the iterate could explain
+    // (support >= -|x|_1 |C'w| for a feasible x of that size).
+    const double explained = x_.lpNorm<1>() * inf_norm(ctw);
+    return inf_norm(ctw) <= s_.infeasibility_tolerance * scale && support < -std::sqrt(s_.infeasibility_tolerance) &&
+           support < -10.0 * explained;
   }
 
   bool factor() {

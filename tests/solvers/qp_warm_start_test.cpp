@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "solvers/dense_qp.h"
 #include "tests/solvers/qp_mpc_problems.h"
@@ -87,6 +88,12 @@ TEST(QpWarmStart, AWrongWarmStartStillFindsTheOptimum) {
   const QpResult m = DenseQpSolver().solve(q, mismatched);
   ASSERT_EQ(m.status, QpStatus::solved) << m.message;
   EXPECT_EQ(m.iterations, cold.iterations);
+  // A non-finite warm start: ignored too.
+  QpWarmStart nan_start;
+  nan_start.x = Eigen::VectorXd::Constant(q.H.rows(), std::numeric_limits<double>::quiet_NaN());
+  const QpResult n = DenseQpSolver().solve(q, nan_start);
+  ASSERT_EQ(n.status, QpStatus::solved) << n.message;
+  EXPECT_EQ(n.iterations, cold.iterations);
 }
 
 // Warm-started from x alone (no duals): the active set is read off the bounds x sits on.
