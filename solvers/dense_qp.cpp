@@ -71,7 +71,9 @@ std::string prepare(const QpProblem& q, const QpSettings& s, QpData& d) {
   if (!finite_matrix(q.g)) return "g has a NaN or infinite entry";
   if (!finite_matrix(q.A)) return "A has a NaN or infinite entry";
   const double hmax = q.H.cwiseAbs().maxCoeff();
-  const double asym = (q.H - q.H.transpose()).cwiseAbs().maxCoeff();
+  double asym = 0;  // max |H - H'|, without a temporary
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = j + 1; i < n; ++i) asym = std::max(asym, std::abs(q.H(i, j) - q.H(j, i)));
   if (asym > s.symmetry_tolerance * (1.0 + hmax)) {
     std::ostringstream out;
     out << "H is not symmetric: max |H - H'| = " << asym;
@@ -165,8 +167,16 @@ struct ActiveSetOutcome {
   int solves = 0;
 };
 
+// The KKT matrices of the active-set solve, kept by the solver between solves (DenseQpSolver's
+// workspace) so that a warm-started MPC solve allocates no large matrix: the blocks used are the
+// top-left corners.
+struct KktBuffers {
+  MatrixXd K;     // the exact matrix
+  MatrixXd Kreg;  // regularised, factored in place
+};
+
 ActiveSetOutcome active_set_solve(const QpData& d, std::vector<signed char>& state, const QpSettings& s,
-                                  int max_iterations, VectorXd& x, VectorXd& w) {
+                                  int max_iterations, KktBuffers& buffers, VectorXd& x, VectorXd& w) {
   ActiveSetOutcome out;
   const int n = d.n;
   std::vector<int> free_vars;
@@ -198,7 +208,12 @@ ActiveSetOutcome active_set_solve(const QpData& d, std::vector<signed char>& sta
     VectorXd xs = x_fixed;
     VectorXd ya = VectorXd::Zero(na);
     if (size > 0) {
-      MatrixXd K = MatrixXd::Zero(size, size);
+      if (buffers.K.rows() < size) {
+        buffers.K.resize(size, size);
+        buffers.Kreg.resize(size, size);
+      }
+      auto K = buffers.K.topLeftCorner(size, size);
+      K.setZero();
       VectorXd rhs(size);
       const VectorXd hx_fixed = d.H * x_fixed;
       for (int a = 0; a < nf; ++a) {
@@ -216,10 +231,11 @@ ActiveSetOutcome active_set_solve(const QpData& d, std::vector<signed char>& sta
       }
       const double scale = 1.0 + K.cwiseAbs().maxCoeff();
       const double delta = 1e-13 * scale;
-      MatrixXd Kreg = K;
+      Eigen::Ref<MatrixXd> Kreg(buffers.Kreg.topLeftCorner(size, size));
+      Kreg = K;
       Kreg.topLeftCorner(nf, nf).diagonal().array() += delta;
       Kreg.bottomRightCorner(na, na).diagonal().array() -= delta;
-      Eigen::PartialPivLU<MatrixXd> lu(Kreg);
+      Eigen::PartialPivLU<Eigen::Ref<MatrixXd>> lu(Kreg);  // in place
       VectorXd sol = lu.solve(rhs);
       for (int refine = 0; refine < 3; ++refine) sol += lu.solve(rhs - K * sol);
       if (!sol.allFinite()) return out;
@@ -422,9 +438,9 @@ class InteriorPoint {
     const double scale = 1.0 + M_.diagonal().cwiseAbs().maxCoeff();
     double delta = 1e-14 * scale;
     for (int attempt = 0; attempt < 8; ++attempt, delta *= 100) {
-      MatrixXd Mr = M_;
-      Mr.diagonal().array() += delta;
-      llt_.compute(Mr);
+      M_.diagonal().array() += delta;
+      llt_.compute(M_);
+      M_.diagonal().array() -= delta;
       if (llt_.info() == Eigen::Success) break;
     }
     if (llt_.info() != Eigen::Success) return false;
@@ -434,9 +450,9 @@ class InteriorPoint {
       const double sscale = 1.0 + S.diagonal().cwiseAbs().maxCoeff();
       double sdelta = 1e-14 * sscale;
       for (int attempt = 0; attempt < 8; ++attempt, sdelta *= 100) {
-        MatrixXd Sr = S;
-        Sr.diagonal().array() += sdelta;
-        llt_s_.compute(Sr);
+        S.diagonal().array() += sdelta;
+        llt_s_.compute(S);
+        S.diagonal().array() -= sdelta;
         if (llt_s_.info() == Eigen::Success) break;
       }
       if (llt_s_.info() != Eigen::Success) return false;
@@ -637,7 +653,7 @@ std::vector<signed char> warm_active_set(const QpData& d, const QpWarmStart& war
   return state;
 }
 
-QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* warm) {
+QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* warm, KktBuffers& buffers) {
   QpData d;
   std::string why;
   try {
@@ -659,7 +675,7 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
     // 1. Warm start: the previous active set solved exactly, corrected by active-set steps.
     if (warm_ok && s.max_active_set_iterations > 0) {
       std::vector<signed char> state = warm_active_set(d, *warm, s);
-      const ActiveSetOutcome as = active_set_solve(d, state, s, s.max_active_set_iterations, x, w);
+      const ActiveSetOutcome as = active_set_solve(d, state, s, s.max_active_set_iterations, buffers, x, w);
       r.active_set_iterations += as.solves;
       if (as.converged) {
         QpResult candidate = finish(q, d, r, x, w);
@@ -699,7 +715,7 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
       if (s.polish) {
         std::vector<signed char> state = ipm.active_set();
         const int cap = pass == 0 ? std::min(3, s.max_active_set_iterations) : std::min(10, s.max_active_set_iterations);
-        const ActiveSetOutcome as = active_set_solve(d, state, s, cap, x, w);
+        const ActiveSetOutcome as = active_set_solve(d, state, s, cap, buffers, x, w);
         r.active_set_iterations += as.solves;
         if (as.converged) {
           QpResult candidate = finish(q, d, r, x, w);
@@ -801,16 +817,28 @@ KktResiduals kkt_residuals(const QpProblem& q, const Eigen::VectorXd& x, const E
   return r;
 }
 
-DenseQpSolver::DenseQpSolver(QpSettings settings) : settings_(settings) {}
+struct DenseQpSolver::Workspace {
+  KktBuffers kkt;
+};
 
-QpResult DenseQpSolver::solve(const QpProblem& problem) { return solve_impl(problem, settings_, nullptr); }
+DenseQpSolver::DenseQpSolver(QpSettings settings) : settings_(settings), workspace_(std::make_unique<Workspace>()) {}
+DenseQpSolver::~DenseQpSolver() = default;
+DenseQpSolver::DenseQpSolver(DenseQpSolver&&) noexcept = default;
+DenseQpSolver& DenseQpSolver::operator=(DenseQpSolver&&) noexcept = default;
+
+QpResult DenseQpSolver::solve(const QpProblem& problem) {
+  if (!workspace_) workspace_ = std::make_unique<Workspace>();  // after a move
+  return solve_impl(problem, settings_, nullptr, workspace_->kkt);
+}
 
 QpResult DenseQpSolver::solve(const QpProblem& problem, const QpWarmStart& warm) {
-  return solve_impl(problem, settings_, &warm);
+  if (!workspace_) workspace_ = std::make_unique<Workspace>();
+  return solve_impl(problem, settings_, &warm, workspace_->kkt);
 }
 
 QpResult solve_qp(const QpProblem& problem, const QpSettings& settings) {
-  return solve_impl(problem, settings, nullptr);
+  KktBuffers buffers;
+  return solve_impl(problem, settings, nullptr, buffers);
 }
 
 }  // namespace trackbench::solvers

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <memory>
 #include <string>
 
 namespace trackbench::solvers {
@@ -109,19 +110,25 @@ struct QpResult {
   KktResiduals residuals;         // kkt_residuals(problem, x, y, z)
 };
 
-// A solver holds its settings; each solve sets up its own workspace (matrices of the problem's size:
-// small next to the factorisations). Deterministic: no randomness, no threads, the same input gives
-// the same bits.
+// A solver holds its settings and the workspace of its exact KKT solves, kept between solves (a
+// warm-started MPC solve then allocates no large matrix; the interior point's matrices are set up
+// per solve). The workspace changes no result: the same input gives the same bits whatever was
+// solved before. Deterministic: no randomness, no threads. One solver per thread.
 class DenseQpSolver {
  public:
   explicit DenseQpSolver(QpSettings settings = {});
+  ~DenseQpSolver();
+  DenseQpSolver(DenseQpSolver&&) noexcept;
+  DenseQpSolver& operator=(DenseQpSolver&&) noexcept;
   const QpSettings& settings() const { return settings_; }
 
   QpResult solve(const QpProblem& problem);
   QpResult solve(const QpProblem& problem, const QpWarmStart& warm);
 
  private:
+  struct Workspace;
   QpSettings settings_;
+  std::unique_ptr<Workspace> workspace_;
 };
 
 // One-shot form.
