@@ -18,6 +18,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double inf_norm(const VectorXd& v) { return v.size() == 0 ? 0.0 : v.lpNorm<Eigen::Infinity>(); }
 
+// The Cholesky factor of M, or of M shifted by the smallest of 1e-14, 1e-12, ... 1e0 times its
+// scale (1 + its largest diagonal entry) that is positive definite in floating point; M is given
+// back as it was. False when no shift up to the scale itself gives a factor.
+bool shifted_cholesky(MatrixXd& M, Eigen::LLT<MatrixXd>& llt) {
+  const double scale = 1.0 + M.diagonal().cwiseAbs().maxCoeff();
+  double delta = 1e-14 * scale;
+  for (int attempt = 0; attempt < 8; ++attempt, delta *= 100) {
+    M.diagonal().array() += delta;
+    llt.compute(M);
+    M.diagonal().array() -= delta;
+    if (llt.info() == Eigen::Success) return true;
+  }
+  return false;
+}
+
 // The p = m + n rows of C = [A; I], each with its bounds and kind.
 enum class RowKind : signed char { free_row, inequality, equality };
 
@@ -435,27 +450,11 @@ class InteriorPoint {
       M_.selfadjointView<Eigen::Lower>().rankUpdate(root_da.transpose());
     }
     M_.diagonal() += D_.tail(d_.n);
-    const double scale = 1.0 + M_.diagonal().cwiseAbs().maxCoeff();
-    double delta = 1e-14 * scale;
-    for (int attempt = 0; attempt < 8; ++attempt, delta *= 100) {
-      M_.diagonal().array() += delta;
-      llt_.compute(M_);
-      M_.diagonal().array() -= delta;
-      if (llt_.info() == Eigen::Success) break;
-    }
-    if (llt_.info() != Eigen::Success) return false;
+    if (!shifted_cholesky(M_, llt_)) return false;
     if (Ae_.rows() > 0) {
       MiAe_ = llt_.solve(Ae_.transpose());
       MatrixXd S = Ae_ * MiAe_;
-      const double sscale = 1.0 + S.diagonal().cwiseAbs().maxCoeff();
-      double sdelta = 1e-14 * sscale;
-      for (int attempt = 0; attempt < 8; ++attempt, sdelta *= 100) {
-        S.diagonal().array() += sdelta;
-        llt_s_.compute(S);
-        S.diagonal().array() -= sdelta;
-        if (llt_s_.info() == Eigen::Success) break;
-      }
-      if (llt_s_.info() != Eigen::Success) return false;
+      if (!shifted_cholesky(S, llt_s_)) return false;
     }
     return true;
   }
