@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -26,7 +27,7 @@ struct SceneNode {
   std::vector<std::pair<std::string, long>> instances;  // <instance_node url="#X">: X, and its line
 };
 
-enum class Open : char { kOther, kScene, kNode };
+enum class Open : char { kOther, kScene, kNode, kIndexList };
 
 struct Scan {
   XML_Parser parser = nullptr;
@@ -96,7 +97,16 @@ void XMLCALL on_start(void* user, const XML_Char* name, const XML_Char** attribu
       return s.fail("<" + tag + " " + key + "=\"" + a[1] + "\"> counts more items than the file's " +
                     std::to_string(s.text_bytes) + " bytes could hold");
   }
+  // An array without its count: assimp 5.2 reads through a null pointer (found by the mesh fuzz
+  // target). Every COLLADA array element (<float_array>, <int_array>, <Name_array>, ...) has one.
+  if (tag.size() > 6 && tag.compare(tag.size() - 6, 6, "_array") == 0) {
+    bool counted = false;
+    for (const XML_Char** a = attributes; a[0]; a += 2) counted = counted || std::string(a[0]) == "count";
+    if (!counted) return s.fail("<" + tag + "> without its count=\"\" (COLLADA arrays say how many items they hold)");
+  }
   Open kind = Open::kOther;
+  // A primitive's index lists, whose text assimp reads as whole numbers.
+  if (tag == "p" || tag == "vcount" || tag == "v" || tag == "h") kind = Open::kIndexList;
   if (tag == "node" || tag == "visual_scene") {
     kind = tag == "node" ? Open::kNode : Open::kScene;
     if (kind == Open::kNode && ++s.node_depth > kMaxColladaNodeDepth)
@@ -125,8 +135,24 @@ void XMLCALL on_end(void* user, const XML_Char*) {
   if (!s.error.empty() || s.elements.empty()) return;
   const Open kind = s.elements.back();
   s.elements.pop_back();
-  if (kind != Open::kOther) s.scopes.pop_back();
+  if (kind == Open::kScene || kind == Open::kNode) s.scopes.pop_back();
   if (kind == Open::kNode) --s.node_depth;
+}
+
+// An index list (<p>, <vcount>, <v>, <h>) holds whole numbers and blanks only: assimp 5.2 reads
+// "0VERTEX 1" as indices it then allocates gigabytes for (found by the mesh fuzz target).
+void XMLCALL on_text(void* user, const XML_Char* text, int length) {
+  Scan& s = *static_cast<Scan*>(user);
+  if (!s.error.empty() || s.elements.empty() || s.elements.back() != Open::kIndexList) return;
+  for (int i = 0; i < length; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (!std::isdigit(c) && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
+      char shown[8];
+      std::snprintf(shown, sizeof shown, std::isprint(c) ? "'%c'" : "byte %u", static_cast<unsigned>(c));
+      return s.fail(std::string("an index list holds ") + shown +
+                    ": a COLLADA primitive's <p>, <vcount>, <v> and <h> hold whole numbers only");
+    }
+  }
 }
 
 void XMLCALL on_doctype(void* user, const XML_Char*, const XML_Char*, const XML_Char*, int) {
@@ -229,6 +255,7 @@ void check_collada_text(const std::string& text) {
   s.text_bytes = text.size();
   XML_SetUserData(s.parser, &s);
   XML_SetElementHandler(s.parser, &on_start, &on_end);
+  XML_SetCharacterDataHandler(s.parser, &on_text);
   XML_SetStartDoctypeDeclHandler(s.parser, &on_doctype);
   const std::size_t length = text.size() - skip;
   if (length > static_cast<std::size_t>(std::numeric_limits<int>::max()))

@@ -138,6 +138,34 @@ TEST(ColladaGuard, BrokenXmlADoctypeAndAHugeCountAreRefusedWithTheirLine) {
                 std::to_string(big.size()) + " bytes could hold");
 }
 
+TEST(ColladaGuard, AnIndexListWithAnythingButWholeNumbersIsRefused) {
+  // The mesh fuzz target's finding (fuzz/regressions/mesh/collada-index-list-garbage-oom): assimp
+  // 5.2 read <p>0VERTEX 1 2 3</p> into indices it then allocated 2 GiB for.
+  // (Its first byte picks the format for the fuzz target: the file is the rest.)
+  const std::string found = read_text(kSource + "/fuzz/regressions/mesh/collada-index-list-garbage-oom").substr(1);
+  const std::string what = error_of([&] { check_collada_text(found); });
+  EXPECT_NE(what.find(": an index list holds 'V': a COLLADA primitive's <p>, <vcount>, <v> and <h> hold whole "
+                      "numbers only"),
+            std::string::npos)
+      << what;
+  EXPECT_EQ(what.rfind("line ", 0), 0u) << what;
+  // Whole numbers across lines and tabs pass.
+  std::string fine = found;
+  fine.replace(fine.find("0VERTEX 1 2 3"), 13, "0\t1\n2 3");
+  EXPECT_NO_THROW(check_collada_text(fine));
+}
+
+TEST(ColladaGuard, AnArrayWithoutItsCountIsRefused) {
+  // The mesh fuzz target's finding (fuzz/regressions/mesh/collada-array-without-count-segv): a
+  // <float_array> without count="" took assimp 5.2 through a null pointer.
+  const std::string found = read_text(kSource + "/fuzz/regressions/mesh/collada-array-without-count-segv").substr(1);
+  const std::string what = error_of([&] { check_collada_text(found); });
+  EXPECT_NE(what.find(": <float_array> without its count=\"\" (COLLADA arrays say how many items they hold)"),
+            std::string::npos)
+      << what;
+  EXPECT_EQ(what.rfind("line 7: ", 0), 0u) << what;
+}
+
 TEST(ColladaGuard, ElementsNestedMoreThan512DeepAreRefused) {
   std::string deep = "<COLLADA>";
   for (int i = 0; i < 600; ++i) deep += "\n<extra>";
