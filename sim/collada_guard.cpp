@@ -27,7 +27,7 @@ struct SceneNode {
   std::vector<std::pair<std::string, long>> instances;  // <instance_node url="#X">: X, and its line
 };
 
-enum class Open : char { kOther, kScene, kNode, kIndexList };
+enum class Open : char { kOther, kScene, kNode, kIndexList, kArray };
 
 struct Scan {
   XML_Parser parser = nullptr;
@@ -35,6 +35,11 @@ struct Scan {
   std::string error;  // the first problem: parsing stops there
   int node_depth = 0;
   std::vector<Open> elements;       // the open elements, innermost last
+  // The open array: the count its count="" says, the items its text held so far, whether the
+  // last character read was inside an item, and its tag.
+  std::uint64_t array_count = 0, array_items = 0;
+  bool in_item = false;
+  std::string array_tag;
   std::vector<std::size_t> scopes;  // the open nodes and scenes, innermost last
   std::vector<SceneNode> nodes;
   // Where assimp looks an <instance_node url="#X"> up: first the ids of its library (the <node>s
@@ -99,14 +104,24 @@ void XMLCALL on_start(void* user, const XML_Char* name, const XML_Char** attribu
   }
   // An array without its count: assimp 5.2 reads through a null pointer (found by the mesh fuzz
   // target). Every COLLADA array element (<float_array>, <int_array>, <Name_array>, ...) has one.
-  if (tag.size() > 6 && tag.compare(tag.size() - 6, 6, "_array") == 0) {
-    bool counted = false;
-    for (const XML_Char** a = attributes; a[0]; a += 2) counted = counted || std::string(a[0]) == "count";
-    if (!counted) return s.fail("<" + tag + "> without its count=\"\" (COLLADA arrays say how many items they hold)");
-  }
+  // A count that is not the number of items the text holds (one that does not read as a whole
+  // number is 0 to assimp) took it through a null pointer too: the items are counted below.
   Open kind = Open::kOther;
+  if (tag.size() > 6 && tag.compare(tag.size() - 6, 6, "_array") == 0) {
+    const char* count = nullptr;
+    for (const XML_Char** a = attributes; a[0]; a += 2)
+      if (std::string(a[0]) == "count") count = a[1];
+    if (!count) return s.fail("<" + tag + "> without its count=\"\" (COLLADA arrays say how many items they hold)");
+    kind = Open::kArray;
+    s.array_tag = tag;
+    s.array_count = count_value(count);
+    s.array_items = 0;
+    s.in_item = false;
+  }
   // A primitive's index lists, whose text assimp reads as whole numbers.
   if (tag == "p" || tag == "vcount" || tag == "v" || tag == "h") kind = Open::kIndexList;
+  if (kind == Open::kArray && !s.elements.empty() && s.elements.back() == Open::kArray)
+    return s.fail("<" + tag + "> inside another array");
   if (tag == "node" || tag == "visual_scene") {
     kind = tag == "node" ? Open::kNode : Open::kScene;
     if (kind == Open::kNode && ++s.node_depth > kMaxColladaNodeDepth)
@@ -136,6 +151,9 @@ void XMLCALL on_end(void* user, const XML_Char*) {
   const Open kind = s.elements.back();
   s.elements.pop_back();
   if (kind == Open::kScene || kind == Open::kNode) s.scopes.pop_back();
+  if (kind == Open::kArray && s.array_items != s.array_count)
+    s.fail("<" + s.array_tag + " count=\"" + std::to_string(s.array_count) + "\"> holds " +
+           std::to_string(s.array_items) + " items (COLLADA arrays hold as many as they say)");
   if (kind == Open::kNode) --s.node_depth;
 }
 
@@ -143,7 +161,16 @@ void XMLCALL on_end(void* user, const XML_Char*) {
 // "0VERTEX 1" as indices it then allocates gigabytes for (found by the mesh fuzz target).
 void XMLCALL on_text(void* user, const XML_Char* text, int length) {
   Scan& s = *static_cast<Scan*>(user);
-  if (!s.error.empty() || s.elements.empty() || s.elements.back() != Open::kIndexList) return;
+  if (!s.error.empty() || s.elements.empty()) return;
+  if (s.elements.back() == Open::kArray) {
+    for (int i = 0; i < length; ++i) {
+      const bool blank = text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r';
+      if (!blank && !s.in_item) ++s.array_items;
+      s.in_item = !blank;
+    }
+    return;
+  }
+  if (s.elements.back() != Open::kIndexList) return;
   for (int i = 0; i < length; ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (!std::isdigit(c) && c != ' ' && c != '\t' && c != '\n' && c != '\r') {

@@ -164,6 +164,11 @@ TEST(ColladaGuard, AnArrayWithoutItsCountIsRefused) {
             std::string::npos)
       << what;
   EXPECT_EQ(what.rfind("line 7: ", 0), 0u) << what;
+  // And one whose count is not the number of items (count=" stride=12" reads as 0 to assimp).
+  const std::string zero =
+      read_text(kSource + "/fuzz/regressions/mesh/collada-array-count-not-a-number-segv").substr(1);
+  EXPECT_EQ(error_of([&] { check_collada_text(zero); }),
+            "line 7: <float_array count=\"0\"> holds 12 items (COLLADA arrays hold as many as they say)");
 }
 
 TEST(ColladaGuard, ElementsNestedMoreThan512DeepAreRefused) {
