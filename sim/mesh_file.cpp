@@ -124,6 +124,21 @@ class GuardedIO : public Assimp::DefaultIOSystem {
                               bytes_text(kMaxMeshFileBytes) + "; docs/outputs.md, Limits)");
     }
     ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    if (path != mesh_path_) {
+      // A file the mesh names (an OBJ's material library) is text: assimp 5.2's MTL reader runs
+      // through memory it does not own on a binary one (found by the mesh fuzz target).
+      std::string head(static_cast<std::size_t>(st.st_size), '\0');
+      const ssize_t got = ::read(fd, head.data(), head.size());
+      for (ssize_t i = 0; i < got; ++i) {
+        const auto c = static_cast<unsigned char>(head[static_cast<std::size_t>(i)]);
+        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v') {
+          ::close(fd);
+          return refuse(path, "is not a text file (byte " + std::to_string(c) + " at offset " + std::to_string(i) +
+                                  "): a material library is text");
+        }
+      }
+      ::lseek(fd, 0, SEEK_SET);
+    }
     std::FILE* file = ::fdopen(fd, "rb");
     if (!file) {
       ::close(fd);

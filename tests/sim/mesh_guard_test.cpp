@@ -294,6 +294,25 @@ TEST(HostileMesh, AnObjWhoseMtlIsAFifoIsOneLineNotAHang) {
                                 ", which is a FIFO, not a regular file"));
 }
 
+TEST(HostileMesh, AnObjWhoseMaterialLibraryIsBinaryIsOneLine) {
+  // The mesh fuzz target's finding (fuzz/regressions/mesh/obj-mtllib-binary-segv): an OBJ whose
+  // mtllib names a binary file (there, an STL beside it) crashed assimp 5.2's MTL reader.
+  const auto dir = testing::fresh_dir("hostile_mtl_binary");
+  std::string stl(84, '\0');
+  stl.replace(0, 9, "binarySTL");
+  testing::write_text(dir / "paint.mtl", stl);
+  const std::string obj = testing::write_text(
+      dir / "m.obj", "mtllib paint.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl paint\nf 1 2 3\n");
+  const std::string what = error_of([&] { load_mesh_file(obj); });
+  EXPECT_NE(what.find("names " + (dir / "paint.mtl").string() +
+                      ", which is not a text file (byte 0 at offset 9): a material library is text"),
+            std::string::npos)
+      << what;
+  // A text library still loads.
+  testing::write_text(dir / "paint.mtl", "newmtl paint\nKd 0.9 0.8 0.1\n");
+  EXPECT_EQ(load_mesh_file(obj)->triangles.size(), 1u);
+}
+
 TEST(HostileMesh, AMeshThatIsAFifoOrAFolderIsOneLine) {
   const HostileRobot r = hostile_robot("mesh_guard_fifo_mesh", "m.stl");
   ASSERT_EQ(::mkfifo((r.meshes / "m.stl").c_str(), 0600), 0);
