@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -671,21 +672,24 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
     const bool warm_ok = warm && warm->x.size() == d.n && warm->x.allFinite() && (warm->y.size() == 0 || warm->y.allFinite()) &&
                          (warm->z.size() == 0 || warm->z.allFinite());
     VectorXd x, w;
-    // 1. Warm start: the previous active set solved exactly, corrected by active-set steps.
-    if (warm_ok && s.max_active_set_iterations > 0) {
-      std::vector<signed char> state = warm_active_set(d, *warm, s);
-      const ActiveSetOutcome as = active_set_solve(d, state, s, s.max_active_set_iterations, buffers, x, w);
+    // The active set `state` solved exactly and corrected by at most `cap` active-set steps: the
+    // result when it satisfies the KKT conditions to the tolerance, else nothing.
+    const auto solved_on = [&](std::vector<signed char> state, int cap, const char* message) -> std::optional<QpResult> {
+      const ActiveSetOutcome as = active_set_solve(d, state, s, cap, buffers, x, w);
       r.active_set_iterations += as.solves;
-      if (as.converged) {
-        QpResult candidate = finish(q, d, r, x, w);
-        if (candidate.residuals.max_scaled() <= s.tolerance) {
-          candidate.status = QpStatus::solved;
-          candidate.polished = true;
-          candidate.message = "solved by the warm start's active set";
-          return candidate;
-        }
-      }
-    }
+      if (!as.converged) return std::nullopt;
+      QpResult candidate = finish(q, d, r, x, w);
+      if (candidate.residuals.max_scaled() > s.tolerance) return std::nullopt;
+      candidate.status = QpStatus::solved;
+      candidate.polished = true;
+      candidate.message = message;
+      return candidate;
+    };
+    // 1. Warm start: the previous active set solved exactly, corrected by active-set steps.
+    if (warm_ok && s.max_active_set_iterations > 0)
+      if (auto done = solved_on(warm_active_set(d, *warm, s), s.max_active_set_iterations,
+                                "solved by the warm start's active set"))
+        return *done;
     // 2. The interior point, polished once near the solution (1e-6) and once at the tolerance; if
     // neither polish holds, up to ten more iterations towards tolerance / 100 (the objective of an
     // unpolished point is off by its duality gap), falling back on the point at the tolerance.
@@ -712,19 +716,8 @@ QpResult solve_impl(const QpProblem& q, const QpSettings& s, const QpWarmStart* 
       }
       if (pass == 2) break;
       if (s.polish) {
-        std::vector<signed char> state = ipm.active_set();
         const int cap = pass == 0 ? std::min(3, s.max_active_set_iterations) : std::min(10, s.max_active_set_iterations);
-        const ActiveSetOutcome as = active_set_solve(d, state, s, cap, buffers, x, w);
-        r.active_set_iterations += as.solves;
-        if (as.converged) {
-          QpResult candidate = finish(q, d, r, x, w);
-          if (candidate.residuals.max_scaled() <= s.tolerance) {
-            candidate.status = QpStatus::solved;
-            candidate.polished = true;
-            candidate.message = "solved (interior point, polished)";
-            return candidate;
-          }
-        }
+        if (auto done = solved_on(ipm.active_set(), cap, "solved (interior point, polished)")) return *done;
       }
       if (pass == 1) {
         at_tolerance = finish(q, d, r, ipm.x(), ipm.duals());
