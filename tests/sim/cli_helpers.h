@@ -128,4 +128,29 @@ inline CsvColumns csv_columns(const std::string& text) {
   return columns;
 }
 
+// The first tick at or after t_s (the last tick when none is).
+inline std::size_t tick_at(const CsvColumns& c, double t_s) {
+  const auto& t = c.at("t");
+  std::size_t k = 0;
+  while (k + 1 < t.size() && t[k] < t_s) ++k;
+  return k;
+}
+
+// From trajectory.csv's columns, over the ticks from tick_at(from_s) on: the wheels' angles (the
+// trapezoid rule over the measured speeds wl, wr) and the heading turned (unwrapped) [rad].
+struct Turned {
+  double left = 0.0, right = 0.0, heading = 0.0;
+};
+inline Turned turned_since(const CsvColumns& c, double from_s) {
+  Turned out;
+  const auto& t = c.at("t");
+  for (std::size_t k = tick_at(c, from_s) + 1; k < t.size(); ++k) {
+    const double dt = t[k] - t[k - 1];
+    out.left += 0.5 * (c.at("wl")[k] + c.at("wl")[k - 1]) * dt;
+    out.right += 0.5 * (c.at("wr")[k] + c.at("wr")[k - 1]) * dt;
+    out.heading += std::remainder(c.at("theta")[k] - c.at("theta")[k - 1], 2.0 * M_PI);
+  }
+  return out;
+}
+
 }  // namespace trackbench::testing

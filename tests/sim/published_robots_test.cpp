@@ -31,6 +31,8 @@ using testing::fresh_dir;
 using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
+using testing::tick_at;
+using testing::turned_since;
 using testing::write_text;
 using trackbench::testing::kScenarios;
 
@@ -291,35 +293,15 @@ testing::CsvColumns open_loop(const Robot& robot, const fs::path& out, double wl
   return csv_columns(read_text(out / "trajectory.csv"));
 }
 
-// The wheels' angles from the measured speeds (trapezoid rule over the ticks).
-std::array<double, 2> wheel_angles(const testing::CsvColumns& c, double from_s) {
-  std::array<double, 2> angle{0.0, 0.0};
-  const auto& t = c.at("t");
-  for (std::size_t k = 1; k < t.size(); ++k) {
-    if (t[k - 1] < from_s) continue;
-    const double dt = t[k] - t[k - 1];
-    angle[0] += 0.5 * (c.at("wl")[k] + c.at("wl")[k - 1]) * dt;
-    angle[1] += 0.5 * (c.at("wr")[k] + c.at("wr")[k - 1]) * dt;
-  }
-  return angle;
-}
-
-std::size_t index_at(const testing::CsvColumns& c, double t_s) {
-  const auto& t = c.at("t");
-  std::size_t k = 0;
-  while (k + 1 < t.size() && t[k] < t_s) ++k;
-  return k;
-}
-
 void expect_drives_as_published(const Robot& robot, const fs::path& dir) {
   // Straight: both wheels at 5 rad/s; the distance covered after the 1 s start, against r times
   // the mean wheel angle over the same span.
   std::string said;
   const auto straight = open_loop(robot, dir / "straight", 5.0, 5.0, &said);
-  const std::size_t k0 = index_at(straight, 1.0), k1 = straight.at("t").size() - 1;
+  const std::size_t k0 = tick_at(straight, 1.0), k1 = straight.at("t").size() - 1;
   const double covered = std::hypot(straight.at("x")[k1] - straight.at("x")[k0], straight.at("y")[k1] - straight.at("y")[k0]);
-  const auto a = wheel_angles(straight, 1.0);
-  const double rolled = robot.r * (a[0] + a[1]) / 2.0;
+  const auto a = turned_since(straight, 1.0);
+  const double rolled = robot.r * (a.left + a.right) / 2.0;
   EXPECT_GT(rolled, 1.0);
   EXPECT_NEAR(covered, rolled, 0.01 * rolled) << "covered " << covered << " m, r times the wheel angle " << rolled;
   // Straight after the start: the heading changes by under 1 mrad from t = 1 s on. (The start
@@ -349,15 +331,9 @@ void expect_drives_as_published(const Robot& robot, const fs::path& dir) {
   // Spin: -4 / +4 rad/s; the yaw turned over t in [2, 10] s against r (wr - wl) / (2 b) of the
   // measured wheel angles.
   const auto spin = open_loop(robot, dir / "spin", -4.0, 4.0, nullptr);
-  const std::size_t s0 = index_at(spin, 2.0);
-  double turned = 0.0;
-  for (std::size_t k = s0 + 1; k < spin.at("t").size(); ++k) {
-    double d = spin.at("theta")[k] - spin.at("theta")[k - 1];
-    d = std::remainder(d, 2.0 * M_PI);
-    turned += d;
-  }
-  const auto w = wheel_angles(spin, 2.0);
-  const double kinematic = robot.r * (w[1] - w[0]) / (2.0 * robot.b);
+  const auto w = turned_since(spin, 2.0);
+  const double turned = w.heading;
+  const double kinematic = robot.r * (w.right - w.left) / (2.0 * robot.b);
   EXPECT_GT(kinematic, 5.0);
   EXPECT_NEAR(turned, kinematic, 0.01 * kinematic) << "turned " << turned << " rad, the kinematics say " << kinematic;
 
@@ -393,7 +369,7 @@ TEST(PublishedRobots, AFoundBoxCasterDragsUnderAMilliNewtonMetrePerWheelOnAStrai
   const auto c = open_loop(turtlebot_like(dir), dir / "straight", 5.0, 5.0, nullptr);
   double sum[2] = {0.0, 0.0};
   std::size_t n = 0;
-  for (std::size_t k = index_at(c, 3.0); k < c.at("t").size(); ++k, ++n) {
+  for (std::size_t k = tick_at(c, 3.0); k < c.at("t").size(); ++k, ++n) {
     sum[0] += std::abs(c.at("tau_l")[k]);
     sum[1] += std::abs(c.at("tau_r")[k]);
   }

@@ -29,6 +29,9 @@ using testing::fresh_dir;
 using testing::json_number;
 using testing::read_text;
 using testing::run_cli;
+using testing::tick_at;
+using testing::Turned;
+using testing::turned_since;
 using testing::write_text;
 using trackbench::testing::kScenarios;
 using trackbench::testing::kSource;
@@ -50,30 +53,6 @@ OpenLoop open_loop_run(const fs::path& out, double wl, double wr, const std::str
                          std::to_string(wr) + "]]" + more + " --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return {csv_columns(read_text(out / "trajectory.csv")), read_text(out / "metrics.json"), r.output};
-}
-
-std::size_t tick_at(const testing::CsvColumns& c, double t_s) {
-  const auto& t = c.at("t");
-  std::size_t k = 0;
-  while (k + 1 < t.size() && t[k] < t_s) ++k;
-  return k;
-}
-
-// The wheel angles (trapezoid rule over the measured speeds) and the heading turned (unwrapped)
-// from `from_s` on.
-struct Turned {
-  double left = 0.0, right = 0.0, heading = 0.0;
-};
-Turned turned_from(const testing::CsvColumns& c, double from_s) {
-  Turned out;
-  const auto& t = c.at("t");
-  for (std::size_t k = tick_at(c, from_s) + 1; k < t.size(); ++k) {
-    const double dt = t[k] - t[k - 1];
-    out.left += 0.5 * (c.at("wl")[k] + c.at("wl")[k - 1]) * dt;
-    out.right += 0.5 * (c.at("wr")[k] + c.at("wr")[k - 1]) * dt;
-    out.heading += std::remainder(c.at("theta")[k] - c.at("theta")[k - 1], 2.0 * M_PI);
-  }
-  return out;
 }
 
 TEST(SkidSteer, ItsFourWheelsAreFoundInTheUrdfAndSaidOnStderr) {
@@ -117,7 +96,7 @@ TEST(SkidSteer, StraightItRollsRTimesTheWheelAngle) {
   const auto& c = run.c;
   const std::size_t k0 = tick_at(c, 2.0), k1 = c.at("t").size() - 1;
   const double covered = std::hypot(c.at("x")[k1] - c.at("x")[k0], c.at("y")[k1] - c.at("y")[k0]);
-  const Turned w = turned_from(c, 2.0);
+  const Turned w = turned_since(c, 2.0);
   const double rolled = kRadius * (w.left + w.right) / 2.0;
   EXPECT_GT(rolled, 8.0);
   EXPECT_NEAR(covered, rolled, 0.01 * rolled) << "covered " << covered << " m, r times the wheel angle " << rolled;
@@ -148,7 +127,7 @@ TEST(SkidSteer, TheMeasuredEffectiveTrackIsNearCoulombsAndSpinsAtOtherSpeedsTurn
   // r (wr - wl) / B of the measured wheel angles.
   for (const double speed : {2.0, 6.0}) {
     const OpenLoop spin = open_loop_run(dir / ("spin" + std::to_string(static_cast<int>(speed))), -speed, speed);
-    const Turned w = turned_from(spin.c, 4.0);
+    const Turned w = turned_since(spin.c, 4.0);
     const double kinematic = kRadius * (w.right - w.left) / measured;
     EXPECT_GT(kinematic, 4.0 * speed);
     EXPECT_NEAR(w.heading, kinematic, 0.01 * kinematic)
@@ -165,7 +144,7 @@ TEST(SkidSteer, TheKinematicPlantTurnsOnTheEffectiveTrackAndTheMetricReadsItBack
   const auto dir = fresh_dir("skid_kinematic");
   const OpenLoop run = open_loop_run(dir / "spin", -3.0, 5.0, " --set plant.model=kinematic --set robot.effective_track_m=0.5");
   EXPECT_NEAR(json_number(run.metrics, "effective_track_m"), 0.5, 1e-9) << run.metrics;
-  const Turned w = turned_from(run.c, 4.0);
+  const Turned w = turned_since(run.c, 4.0);
   EXPECT_NEAR(w.heading, kRadius * (w.right - w.left) / 0.5, 1e-9 * std::abs(w.heading));
   // Given the track, it is not said again as missing.
   EXPECT_EQ(run.said.find("effective_track_m is not given"), std::string::npos) << run.said;
