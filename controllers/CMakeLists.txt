@@ -1,6 +1,7 @@
 trackbench_library(trackbench_controllers controllers
   excitation.cpp
   frame_error.cpp
+  horizon.cpp
   kanayama.cpp
   lqr_design.cpp
   lqr_report.cpp

@@ -8,7 +8,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,6 +30,11 @@ struct Observation {
   // The reference at t + preview_horizon_s() (equal to `reference` when the controller asks
   // for no preview). A controller never sees further ahead than it asked for.
   ReferenceSample preview;
+  // The reference at t + (i + 1) * period for i = 0 .. preview_samples() - 1: the horizon a
+  // predictive controller plans over (empty when the controller asks for none). Where the
+  // reference is not known ahead (a controller on the board sees the reference at t only) it is
+  // shorter than asked; complete_horizon (controllers/horizon.h) extends it.
+  std::vector<ReferenceSample> horizon;
 };
 
 struct Command {
@@ -44,6 +51,12 @@ struct Command {
 struct ControllerSetup {
   DiffDriveGeometry geometry;
   double period_s = 0.01;  // control period
+  // The wheel-speed clamp the loop applies after the controller (control.max_wheel_speed_radps),
+  // for controllers that plan within it [rad/s].
+  double max_wheel_speed_radps = std::numeric_limits<double>::infinity();
+  // The run's seed (scenario `seed`), for controllers that draw random numbers (mppi): the same
+  // scenario and seed give the same run.
+  std::uint64_t seed = 1;
 };
 
 class Controller {
@@ -54,6 +67,9 @@ class Controller {
   virtual Command step(const Observation& obs) = 0;
   // How far ahead of t the controller wants to see the reference [s].
   virtual double preview_horizon_s() const { return 0.0; }
+  // How many samples of the reference ahead (one per control period) the controller wants in
+  // Observation::horizon.
+  virtual int preview_samples() const { return 0; }
 };
 
 struct ControllerEntry {

@@ -955,7 +955,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
     }
   };
   try_build("controller", [&] {
-    find_controller(sc.controller.choice)->create(sc.controller.params, ControllerSetup{sc.wheels.geometry, sc.period_s});
+    find_controller(sc.controller.choice)->create(sc.controller.params, controller_setup(sc));
   });
   try_build("inner_loop", [&] {
     find_wheel_loop(sc.inner_loop.choice)->create(sc.inner_loop.params, WheelLoopSetup{sc.motor, sc.period_s});

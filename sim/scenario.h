@@ -17,6 +17,8 @@
 
 namespace trackbench {
 
+struct ControllerSetup;  // controllers/controller.h
+
 // A key of a fixed section whose value is a list of mappings, each validated against item_keys
 // (`ground.boxes: [{size_m: [...], position_m: [...]}, ...]`); an empty list when left out.
 struct ListSpec {
@@ -201,6 +203,10 @@ struct ComparePlan {
   std::map<std::string, std::vector<std::string>> paper_setup_differences;
 };
 ComparePlan load_compare(const std::string& path, const std::vector<Override>& overrides = {});
+
+// What the scenario's controller is told when it is created: the geometry, the period, the wheel
+// speed clamp and the seed.
+ControllerSetup controller_setup(const Scenario& scenario);
 
 // Where the models, scenarios and scripts are: sim/install_paths.h (data_dir(), resolve_data_path()).
 

@@ -35,6 +35,15 @@ std::string non_finite_command(const Command& cmd) {
 
 }  // namespace
 
+ControllerSetup controller_setup(const Scenario& scenario) {
+  ControllerSetup setup;
+  setup.geometry = scenario.wheels.geometry;
+  setup.period_s = scenario.period_s;
+  setup.max_wheel_speed_radps = scenario.max_wheel_speed_radps;
+  setup.seed = scenario.seed;
+  return setup;
+}
+
 Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, std::unique_ptr<Controller> controller)
     : scenario_(scenario), left_model_(scenario.motor), right_model_(scenario.motor), noise_(scenario.seed) {
   if (plant) {
@@ -54,7 +63,7 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   trajectory_ = find_trajectory(scenario.reference.choice)->create(scenario.reference.params);
   controller_ = controller ? std::move(controller)
                            : find_controller(scenario.controller.choice)
-                                 ->create(scenario.controller.params, ControllerSetup{scenario.wheels.geometry, scenario.period_s});
+                                 ->create(scenario.controller.params, controller_setup(scenario));
   const WheelLoopSetup loop_setup{scenario.motor, scenario.period_s};
   const WheelLoopEntry* loop = find_wheel_loop(scenario.inner_loop.choice);
   left_loop_ = loop->create(scenario.inner_loop.params, loop_setup);
@@ -66,9 +75,16 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   first.wheel_speeds = m.wheel_speeds;
   first.reference = trajectory_->sample(0.0);
   first.preview = trajectory_->sample(controller_->preview_horizon_s());
+  fill_horizon(first);
   controller_->reset(first);
   left_loop_->reset();
   right_loop_->reset();
+}
+
+void Simulation::fill_horizon(Observation& obs) const {
+  const int n = controller_->preview_samples();
+  obs.horizon.clear();
+  for (int i = 1; i <= n; ++i) obs.horizon.push_back(trajectory_->sample(obs.t + i * scenario_.period_s));
 }
 
 void Simulation::add_noise(Observation& obs) {
@@ -95,6 +111,7 @@ TickRecord Simulation::tick() {
   obs.reference = trajectory_->sample(rec.t);
   const double horizon = controller_->preview_horizon_s();
   obs.preview = horizon > 0.0 ? trajectory_->sample(rec.t + horizon) : obs.reference;
+  fill_horizon(obs);
 
   // 2. Measurement, and the sensor noise the controller sees on it.
   const PlantMeasurement m = plant_->measure();

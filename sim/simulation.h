@@ -56,6 +56,7 @@ class Simulation {
  private:
   const Scenario& scenario_;
   void add_noise(Observation& obs);
+  void fill_horizon(Observation& obs) const;
 
   std::unique_ptr<Plant> plant_;
   const BulletPlant* bullet_ = nullptr;
