@@ -337,4 +337,22 @@ void MotorModel::advance(double u) {
   x_ = params_.G * x_ + params_.H * std::clamp(u, -params_.input_limit, params_.input_limit);
 }
 
+void MotorModel::advance_pieces(const std::vector<std::pair<double, double>>& pieces) {
+  if (!continuous_) continuous_ = std::make_shared<const ContinuousMotorModel>(continuous_equivalent(params_));
+  constexpr std::size_t kMaxHolds = 8;
+  for (const auto& [duration_s, u] : pieces) {
+    if (!(duration_s > 0.0)) continue;
+    const Hold* hold = nullptr;
+    for (const Hold& h : holds_)
+      if (h.duration_s == duration_s) hold = &h;
+    if (!hold) {
+      if (holds_.size() >= kMaxHolds) holds_.erase(holds_.begin());
+      const MotorModelParams d = discretise_zoh(*continuous_, duration_s);
+      holds_.push_back(Hold{duration_s, d.G, d.H});
+      hold = &holds_.back();
+    }
+    x_ = hold->phi * x_ + hold->gamma * std::clamp(u, -params_.input_limit, params_.input_limit);
+  }
+}
+
 }  // namespace trackbench

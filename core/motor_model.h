@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 #include <limits>
+#include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -160,6 +162,15 @@ class MotorModel {
   double output(double u) const;
   // Advances one sample: x(k+1) = G x(k) + H u(k).
   void advance(double u);
+  // Advances one sample over which the input changes (control.compute_delay: a command computed
+  // late takes effect part-way through the period): u = pieces[i].second for pieces[i].first
+  // seconds, in order, the durations summing to Ts. Each piece is the zero-order hold of the
+  // continuous equivalent (continuous_equivalent) over its duration,
+  //     x <- Phi(s) x + Gamma(s) u,   expm([A B; 0 0] s) = [Phi Gamma; 0 1],
+  // so the pieces' product is the model's own sample when the input does not change (to
+  // rounding; advance(u) is what a whole period uses). Throws std::invalid_argument when the
+  // model has no continuous equivalent (the scenario loader refuses such a model first).
+  void advance_pieces(const std::vector<std::pair<double, double>>& pieces);
   // Output of the state alone, C x(k) (what the wheel speed is before the next input).
   double state_output() const;
   const Eigen::VectorXd& state() const { return x_; }
@@ -168,6 +179,14 @@ class MotorModel {
  private:
   MotorModelParams params_;
   Eigen::VectorXd x_;
+  // advance_pieces' zero-order holds by duration, computed when first needed (a fixed delay
+  // uses two durations; a measured one new ones every tick, so the cache is kept small).
+  struct Hold {
+    double duration_s;
+    Eigen::MatrixXd phi, gamma;
+  };
+  std::vector<Hold> holds_;
+  std::shared_ptr<const ContinuousMotorModel> continuous_;
 };
 
 }  // namespace trackbench

@@ -3,6 +3,9 @@
 // only this interface, so one tick reads the same either way.
 #pragma once
 
+#include <stdexcept>
+#include <vector>
+
 #include "core/types.h"
 
 namespace trackbench {
@@ -24,6 +27,12 @@ struct PlantReport {
   bool link_fault = false;      // hardware only: the watchdog stopped the wheels
 };
 
+// A stretch of a control period over which the motor inputs stay constant.
+struct InputPiece {
+  double duration_s = 0.0;
+  MotorInputs u;
+};
+
 class Plant {
  public:
   virtual ~Plant() = default;
@@ -32,6 +41,16 @@ class Plant {
   // Runs one control period with motor inputs u (and, for plants that close their own speed
   // loop, the desired wheel speeds behind them).
   virtual PlantReport advance(const MotorInputs& u, const WheelSpeeds& desired) = 0;
+  // Runs one control period over which the motor inputs change (control.compute_delay: the
+  // command computed late takes effect part-way through the period, the earlier one held until
+  // then): pieces[i].u for pieces[i].duration_s, in order, the durations summing to the period.
+  // A simulated plant only: on a real robot a computation's delay is real, not modelled, and the
+  // default refuses (the scenario loader refuses compute_delay with hardware in the loop first).
+  virtual PlantReport advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds& desired) {
+    (void)pieces;
+    (void)desired;
+    throw std::logic_error("this plant cannot change its inputs part-way through a control period");
+  }
 };
 
 }  // namespace trackbench

@@ -1,5 +1,7 @@
 #include "sim/bullet_plant.h"
 
+#include "sim/wheel_motors.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -21,12 +23,15 @@ PlantMeasurement BulletPlant::measure() {
   return m;
 }
 
-PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds&) {
+PlantReport BulletPlant::advance(const MotorInputs& u, const WheelSpeeds& desired) {
+  return advance_pieces({InputPiece{left_motor_.params().Ts_s, u}}, desired);
+}
+
+PlantReport BulletPlant::advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds&) {
   // The motor models: the speed each motor makes over this period, from y(k) to y(k+1).
-  const double left_from = left_motor_.output(u.left), right_from = right_motor_.output(u.right);
-  left_motor_.advance(u.left);
-  right_motor_.advance(u.right);
-  const double left_to = left_motor_.output(u.left), right_to = right_motor_.output(u.right);
+  const PeriodSpeeds speeds = advance_wheel_motors(left_motor_, right_motor_, pieces);
+  const double left_from = speeds.from.left, right_from = speeds.from.right;
+  const double left_to = speeds.to.left, right_to = speeds.to.right;
 
   // The joint velocity motors follow the motor model's speed, interpolated linearly across the
   // period (the model's output is known only at the samples), within the torque limit: the motor

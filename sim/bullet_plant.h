@@ -17,6 +17,7 @@ class BulletPlant final : public Plant {
 
   PlantMeasurement measure() override;
   PlantReport advance(const MotorInputs& u, const WheelSpeeds& desired) override;
+  PlantReport advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds& desired) override;
 
   const World& world() const { return world_; }
   const MotorModel& left_motor() const { return left_motor_; }

@@ -1,6 +1,7 @@
 #include "sim/kinematic_plant.h"
 
 #include "core/kinematics.h"
+#include "sim/wheel_motors.h"
 
 namespace trackbench {
 
@@ -23,11 +24,14 @@ PlantMeasurement KinematicPlant::measure() {
   return m;
 }
 
-PlantReport KinematicPlant::advance(const MotorInputs& u, const WheelSpeeds&) {
-  const double left_from = left_motor_.output(u.left), right_from = right_motor_.output(u.right);
-  left_motor_.advance(u.left);
-  right_motor_.advance(u.right);
-  const double left_to = left_motor_.output(u.left), right_to = right_motor_.output(u.right);
+PlantReport KinematicPlant::advance(const MotorInputs& u, const WheelSpeeds& desired) {
+  return advance_pieces({InputPiece{left_motor_.params().Ts_s, u}}, desired);
+}
+
+PlantReport KinematicPlant::advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds&) {
+  const PeriodSpeeds speeds = advance_wheel_motors(left_motor_, right_motor_, pieces);
+  const double left_from = speeds.from.left, right_from = speeds.from.right;
+  const double left_to = speeds.to.left, right_to = speeds.to.right;
   for (int j = 1; j <= substeps_; ++j) {
     const double blend = static_cast<double>(j) / substeps_;
     speeds_ = {left_from + blend * (left_to - left_from), right_from + blend * (right_to - right_from)};

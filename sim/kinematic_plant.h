@@ -23,6 +23,7 @@ class KinematicPlant final : public Plant {
   // held through it), and the pose is integrated exactly (an arc) over each substep. The torque
   // is reported as 0: there are no forces.
   PlantReport advance(const MotorInputs& u, const WheelSpeeds& desired) override;
+  PlantReport advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds& desired) override;
 
   const MotorModel& left_motor() const { return left_motor_; }
   const MotorModel& right_motor() const { return right_motor_; }

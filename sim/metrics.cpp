@@ -177,6 +177,44 @@ MetricList TrackMeter::metrics() const {
 }
 
 namespace {
+constexpr double kStepBinsPerDecade = 1000.0;
+constexpr double kStepLowestS = 1e-8;
+constexpr int kStepBins = 11000;  // 1e-8 s to 1e3 s
+}  // namespace
+
+StepTimeMeter::StepTimeMeter(double period_s) : period_s_(period_s), bins_(kStepBins, 0) {}
+
+void StepTimeMeter::add(double step_time_s) {
+  const double t = std::isfinite(step_time_s) ? std::max(step_time_s, 0.0) : 0.0;
+  ++count_;
+  if (t > period_s_) ++misses_;
+  max_s_ = std::max(max_s_, t);
+  // Bin i holds (edge(i - 1), edge(i)], edge(i) = 1e-8 * 10^((i + 1) / 1000); the first takes
+  // everything up to its edge, the last everything above.
+  const double position = t > kStepLowestS ? std::ceil(std::log10(t / kStepLowestS) * kStepBinsPerDecade) - 1.0 : 0.0;
+  const int bin = static_cast<int>(std::clamp(position, 0.0, static_cast<double>(kStepBins - 1)));
+  ++bins_[static_cast<std::size_t>(bin)];
+}
+
+double StepTimeMeter::quantile(double q) const {
+  if (count_ == 0) return std::numeric_limits<double>::quiet_NaN();
+  const auto rank = static_cast<std::int64_t>(std::ceil(q * static_cast<double>(count_)));
+  std::int64_t seen = 0;
+  for (int i = 0; i < kStepBins; ++i) {
+    seen += bins_[static_cast<std::size_t>(i)];
+    if (seen >= rank) return std::min(max_s_, kStepLowestS * std::pow(10.0, (i + 1) / kStepBinsPerDecade));
+  }
+  return max_s_;
+}
+
+MetricList StepTimeMeter::metrics() const {
+  return {{"step_time_p50_s", quantile(0.50)},
+          {"step_time_p99_s", quantile(0.99)},
+          {"step_time_max_s", count_ > 0 ? max_s_ : std::numeric_limits<double>::quiet_NaN()},
+          {"step_deadline_misses", static_cast<double>(misses_)}};
+}
+
+namespace {
 
 // The tracking figures, over the window (prefix "") or the whole run (prefix "run_").
 void add_error_rows(std::vector<MetricInfo>& t, const std::string& prefix) {
@@ -251,6 +289,15 @@ std::vector<MetricInfo> build_metric_table() {
                "sim_time_s / wall_time_s: not deterministic (left out of trials.csv)"});
   t.push_back({"control_ticks", "", "", K::kDescribed, nan(), "control ticks run"});
   t.push_back({"physics_steps", "", "", K::kDescribed, nan(), "Bullet steps run (0 on the kinematic plant)"});
+  t.push_back({"step_time_p50_s", "s", "run", K::kDescribed, nan(),
+               "median wall-clock time of the controller's step (nearest rank, from a histogram of 1000 log bins per "
+               "decade: at most 0.24 % high): not deterministic (left out of trials.csv)"});
+  t.push_back({"step_time_p99_s", "s", "run", K::kDescribed, nan(),
+               "the 99th percentile of the same (nearest rank): not deterministic"});
+  t.push_back({"step_time_max_s", "s", "run", K::kDescribed, nan(), "the longest step: not deterministic"});
+  t.push_back({"step_deadline_misses", "", "run", K::kDescribed, nan(),
+               "steps that took longer than control.period_s (on the board their command would miss its period): "
+               "not deterministic"});
   t.push_back({"chassis_rise_max_m", "m", "run", K::kDescribed, nan(),
                "only when ground: has a slope or boxes (Bullet plant): the most the axle midpoint's frame rose above "
                "its height over the ground's plane at t = 0, along the plane's normal, sampled after every tick"});

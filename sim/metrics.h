@@ -128,6 +128,27 @@ class TrackMeter {
   double sum_aa_ = 0.0, sum_ab_ = 0.0, turned_ = 0.0;
 };
 
+// The controller's computation (TickRecord::step_time_s, wall clock): metrics step_time_p50_s,
+// step_time_p99_s, step_time_max_s and step_deadline_misses (steps longer than the control
+// period). The quantiles are nearest-rank (the smallest time at or above which fall at least
+// 50 % or 99 % of the steps) read from a histogram of 1000 logarithmic bins per decade from 10 ns
+// to 1000 s, as the bin's upper edge: at most 0.24 % above the exact order statistic, in fixed
+// memory for any number of ticks. The maximum is exact. Not deterministic: never in trajectory.csv
+// or an experiment's trials.csv.
+class StepTimeMeter {
+ public:
+  explicit StepTimeMeter(double period_s);
+  void add(double step_time_s);
+  MetricList metrics() const;
+
+ private:
+  double quantile(double q) const;
+  double period_s_;
+  std::vector<std::int64_t> bins_;
+  std::int64_t count_ = 0, misses_ = 0;
+  double max_s_ = 0.0;
+};
+
 // Writes {"key": value, ...} with shortest round-trip numbers (null for NaN); strings first.
 std::string metrics_json(const std::vector<std::pair<std::string, std::string>>& strings, const MetricList& numbers);
 

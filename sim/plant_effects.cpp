@@ -8,7 +8,8 @@ namespace trackbench {
 
 SensedPlant::SensedPlant(std::unique_ptr<Plant> inner, const Scenario& scenario)
     : inner_(std::move(inner)),
-      queue_(static_cast<std::size_t>(scenario.plant.latency_ticks)),
+      queue_(static_cast<std::size_t>(scenario.plant.latency_ticks),
+             {std::vector<InputPiece>{InputPiece{scenario.period_s, MotorInputs{}}}, WheelSpeeds{}}),
       period_s_(scenario.period_s),
       counts_per_rev_(scenario.plant.encoder_counts_per_rev),
       odometry_(scenario.plant.odometry),
@@ -21,10 +22,19 @@ SensedPlant::SensedPlant(std::unique_ptr<Plant> inner, const Scenario& scenario)
 }
 
 PlantReport SensedPlant::advance(const MotorInputs& u, const WheelSpeeds& desired) {
-  queue_.emplace_back(u, desired);
-  const auto [delayed_u, delayed_desired] = queue_.front();
+  return run_oldest({InputPiece{period_s_, u}}, desired);
+}
+
+PlantReport SensedPlant::advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds& desired) {
+  return run_oldest(pieces, desired);
+}
+
+PlantReport SensedPlant::run_oldest(std::vector<InputPiece> pieces, const WheelSpeeds& desired) {
+  queue_.emplace_back(std::move(pieces), desired);
+  const auto [delayed, delayed_desired] = std::move(queue_.front());
   queue_.pop_front();
-  const PlantReport report = inner_->advance(delayed_u, delayed_desired);
+  const PlantReport report = delayed.size() == 1 ? inner_->advance(delayed.front().u, delayed_desired)
+                                                 : inner_->advance_pieces(delayed, delayed_desired);
   sense();
   return report;
 }

@@ -8,6 +8,7 @@
 #include <deque>
 #include <memory>
 #include <utility>
+#include <vector>
 
 #include "core/plant.h"
 #include "sim/scenario.h"
@@ -25,14 +26,18 @@ class SensedPlant final : public Plant {
   // Queues u behind plant.latency_ticks earlier inputs (zeros at the start) and runs the inner
   // plant one period on the oldest; then reads the sensors.
   PlantReport advance(const MotorInputs& u, const WheelSpeeds& desired) override;
+  // The same with the period's inputs in pieces (control.compute_delay): the pieces are queued
+  // whole, so a latency delays a late command's switch by whole periods.
+  PlantReport advance_pieces(const std::vector<InputPiece>& pieces, const WheelSpeeds& desired) override;
 
   Plant& inner() { return *inner_; }
 
  private:
   void sense();
+  PlantReport run_oldest(std::vector<InputPiece> pieces, const WheelSpeeds& desired);
 
   std::unique_ptr<Plant> inner_;
-  std::deque<std::pair<MotorInputs, WheelSpeeds>> queue_;  // latency_ticks entries
+  std::deque<std::pair<std::vector<InputPiece>, WheelSpeeds>> queue_;  // latency_ticks entries
   double period_s_;
   int counts_per_rev_;
   bool odometry_;

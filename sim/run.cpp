@@ -215,6 +215,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
   std::optional<ChassisExcursion> excursion;
   if (sim.bullet() && !scenario.physics.ground.flat())
     excursion.emplace(scenario.physics.ground, sim.bullet()->world().root_transform());
+  StepTimeMeter step_times(scenario.period_s);
   Progress progress(options.progress);
   const auto start = std::chrono::steady_clock::now();
   const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -245,6 +246,7 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
     }
     hil.annotate(rec);
     metrics.add(rec);
+    step_times.add(rec.step_time_s);
     if (track_meter) track_meter->add(rec);
     if (excursion) excursion->add(sim.bullet()->world().root_transform());
     if (csv) {
@@ -280,6 +282,10 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
                          {"real_time_factor", result.wall_time_s > 0 ? sim_time / result.wall_time_s : 0.0},
                          {"control_ticks", static_cast<double>(result.ticks)},
                          {"physics_steps", static_cast<double>(sim.bullet() ? sim.bullet()->physics_steps() : 0)}});
+  {
+    const MetricList compute = step_times.metrics();
+    result.metrics.insert(result.metrics.end(), compute.begin(), compute.end());
+  }
   if (excursion) {
     const MetricList chassis = excursion->metrics();
     result.metrics.insert(result.metrics.end(), chassis.begin(), chassis.end());

@@ -1097,6 +1097,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.write_trajectory = fixed["output"].boolean("trajectory");
   sc.render = fixed["render"];
   sc.hil = fixed["hil"];
+  sc.compute_delay = load_compute_delay(fixed["control"], child_of(root, "control"), sc, src);
   sc.metrics = load_metrics_section(fixed["metrics"], sc.duration_s, child_of(root, "metrics"), src);
 
   // scenario.resolved.yaml: every key, defaults filled in, file paths absolute and the motor

@@ -133,6 +133,15 @@ struct Scenario {
     double goal_tolerance_m = 0.05;
   } metrics;
 
+  // When the controller's command takes effect (control.compute_delay, docs/physics.md):
+  // at the tick (none), fixed_s into the period or a later tick (fixed), or after the step's own
+  // wall-clock time (measured).
+  struct ComputeDelay {
+    enum class Mode { kNone, kFixed, kMeasured };
+    Mode mode = Mode::kNone;
+    double fixed_s = 0.0;  // [s], kFixed
+  } compute_delay;
+
   bool write_trajectory = true;
   ParamSet render;  // validated against render::render_param_specs()
   ParamSet hil;     // validated against hil::hil_param_specs()

@@ -351,6 +351,17 @@ std::vector<SectionSpec> build_schema() {
                                      "30 rad/s when they give none (scenario.resolved.yaml says which)")
                        .greater_than(0)
                        .optional_key(),
+                   ParamSpec::string("compute_delay", "none",
+                                     "when the controller's command takes effect: none (at its tick, as if the "
+                                     "step took no time), fixed (compute_delay_s later: part-way through the "
+                                     "period, or in a later tick when longer; deterministic) or measured (the "
+                                     "step's own wall-clock time: realistic, not deterministic); docs/physics.md")
+                       .one_of({"none", "fixed", "measured"}),
+                   ParamSpec::number("compute_delay_s", std::nullopt, "s",
+                                     "the delay of compute_delay: fixed, at most 1 s")
+                       .at_least(0)
+                       .at_most(1)
+                       .optional_key(),
                },
                "", "", {}, {}, {}, {}});
 

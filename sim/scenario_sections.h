@@ -45,4 +45,11 @@ void load_robot_section(ParamSet& robot, const YAML::Node& root, const Source& s
 PhysicsSettings::Friction resolve_friction_model(ParamSet& physics, const WheelJoints& wheels,
                                                  std::map<std::string, std::string>& resolved_notes);
 
+// control.compute_delay and control.compute_delay_s (`control` is the section's node): a fixed
+// delay needs its compute_delay_s and nothing else takes one; a delay needs a simulated plant
+// (hil.mode off: on hardware the delay is real) and motor models with a continuous equivalent
+// (the command switches part-way through a period).
+Scenario::ComputeDelay load_compute_delay(const ParamSet& control, const YAML::Node& control_node, const Scenario& sc,
+                                          const Source& src);
+
 }  // namespace trackbench

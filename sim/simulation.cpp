@@ -2,8 +2,10 @@
 
 #include "sim/kinematic_plant.h"
 #include "sim/plant_effects.h"
+#include "sim/wheel_motors.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <stdexcept>
@@ -87,6 +89,43 @@ void Simulation::fill_horizon(Observation& obs) const {
   for (int i = 1; i <= n; ++i) obs.horizon.push_back(trajectory_->sample(obs.t + i * scenario_.period_s));
 }
 
+std::vector<InputPiece> Simulation::delayed_inputs(const MotorInputs& u, double delay_s) {
+  const double period = scenario_.period_s;
+  // The delay in whole ticks and the rest, snapped to the tick within rounding, so that a delay of
+  // m periods is m whole ticks (the command switches at the tick, as plant.latency_ticks does).
+  double ticks = std::floor(delay_s / period);
+  double offset = delay_s - ticks * period;
+  if (offset > period * (1.0 - 1e-9)) {
+    ticks += 1.0;
+    offset = 0.0;
+  } else if (offset < period * 1e-9) {
+    offset = 0.0;
+  }
+  PendingInputs next{k_ + static_cast<std::int64_t>(ticks), offset, u};
+  if (!pending_.empty()) {  // a command never takes effect before an earlier one
+    const PendingInputs& last = pending_.back();
+    if (next.tick < last.tick || (next.tick == last.tick && next.offset_s < last.offset_s)) {
+      next.tick = last.tick;
+      next.offset_s = last.offset_s;
+    }
+  }
+  pending_.push_back(next);
+
+  std::vector<InputPiece> pieces;
+  double at = 0.0;  // into the period [s]
+  while (!pending_.empty() && pending_.front().tick == k_) {
+    const PendingInputs& p = pending_.front();
+    if (p.offset_s > at) {
+      pieces.push_back(InputPiece{p.offset_s - at, in_effect_});
+      at = p.offset_s;
+    }
+    in_effect_ = p.u;
+    pending_.pop_front();
+  }
+  pieces.push_back(InputPiece{period - at, in_effect_});
+  return pieces;
+}
+
 void Simulation::add_noise(Observation& obs) {
   // Always six draws per tick in the same order, so one std = 0 does not shift the others.
   const SensorNoise& n = scenario_.noise;
@@ -122,7 +161,9 @@ TickRecord Simulation::tick() {
   // 3. Controller. A failure or a non-finite command stops the run here, before the plant moves.
   Command cmd;
   try {
+    const auto started = std::chrono::steady_clock::now();
     cmd = controller_->step(obs);
+    rec.step_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   } catch (const ControllerFailure& e) {
     throw ControllerFailure(std::string(e.what()) + " at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
   }
@@ -142,11 +183,22 @@ TickRecord Simulation::tick() {
   // (plant.latency_ticks). Without a mismatch the copy holds the plant's states bit for bit.
   const MotorInputs u{left_loop_->step({desired.left, obs.wheel_speeds.left, left_model_.state()}),
                       right_loop_->step({desired.right, obs.wheel_speeds.right, right_model_.state()})};
-  left_model_.advance(u.left);
-  right_model_.advance(u.right);
 
-  // 6. Plant: the motors and the robot run one control period.
-  const PlantReport report = plant_->advance(u, desired);
+  // 6. Plant: the motors and the robot run one control period, with the inputs computed now or,
+  // when the computation is late (control.compute_delay), the earlier ones held until these take
+  // effect.
+  PlantReport report;
+  using Delay = Scenario::ComputeDelay::Mode;
+  if (scenario_.compute_delay.mode == Delay::kNone) {
+    left_model_.advance(u.left);
+    right_model_.advance(u.right);
+    report = plant_->advance(u, desired);
+  } else {
+    const double delay_s = scenario_.compute_delay.mode == Delay::kFixed ? scenario_.compute_delay.fixed_s : rec.step_time_s;
+    const std::vector<InputPiece> pieces = delayed_inputs(u, delay_s);
+    (void)advance_wheel_motors(left_model_, right_model_, pieces);
+    report = pieces.size() == 1 ? plant_->advance(pieces.front().u, desired) : plant_->advance_pieces(pieces, desired);
+  }
   ++k_;
 
   // 7. Record.

@@ -1,10 +1,14 @@
 // The lockstep loop. One control tick reads top to bottom:
 //   reference -> measurement -> controller -> inverse kinematics -> inner wheel loops ->
 //   plant (motor models -> physics substeps) -> record.
-// Nothing in the loop reads the wall clock or a global: the same scenario gives the same bits.
+// Nothing in the loop reads a global, and the wall clock only times the controller's step
+// (TickRecord::step_time_s), which changes the run only with control.compute_delay: measured:
+// the same scenario gives the same bits.
 #pragma once
 
+#include <deque>
 #include <memory>
+#include <vector>
 
 #include "controllers/controller.h"
 #include "core/kinematics.h"
@@ -32,6 +36,9 @@ struct TickRecord {
   bool speed_limited = false;   // a desired wheel speed hit control.max_wheel_speed_radps
   bool torque_limited = false;  // a wheel motor ran at its torque limit
   bool link_fault = false;      // hardware in the loop: the watchdog stopped the wheels
+  // Wall-clock time of the controller's step [s]: not deterministic, so never in trajectory.csv
+  // (metrics.json's step_time_* figures).
+  double step_time_s = 0.0;
 };
 
 class Simulation {
@@ -57,6 +64,9 @@ class Simulation {
   const Scenario& scenario_;
   void add_noise(Observation& obs);
   void fill_horizon(Observation& obs) const;
+  // control.compute_delay: queues this tick's inputs to take effect delay_s after its start and
+  // returns the period's pieces (the inputs in effect, and those that take effect in it).
+  std::vector<InputPiece> delayed_inputs(const MotorInputs& u, double delay_s);
 
   std::unique_ptr<Plant> plant_;
   const BulletPlant* bullet_ = nullptr;
@@ -67,6 +77,16 @@ class Simulation {
   // inputs (an observer of the unmeasured second state), in simulation as on real hardware.
   MotorModel left_model_, right_model_;
   NoiseSource noise_;  // seeded with the scenario's seed
+  // control.compute_delay: the inputs computed but not yet in effect, each with the tick and the
+  // offset into it at which it takes effect (in order: a command never overtakes an earlier
+  // one), and the inputs in effect at the start of the current tick (zero before the first).
+  struct PendingInputs {
+    std::int64_t tick;
+    double offset_s;
+    MotorInputs u;
+  };
+  std::deque<PendingInputs> pending_;
+  MotorInputs in_effect_;
   std::int64_t k_ = 0;
 };
 

@@ -25,6 +25,7 @@ trackbench_add_test(sim_tests
     published_robots_test.cpp
     skid_steer_test.cpp
     sdf_model_test.cpp
+    compute_delay_test.cpp
   LIBS trackbench_sim)
 # The sim library keeps Bullet private; the precision test includes Bullet itself on purpose.
 target_link_libraries(sim_tests PRIVATE PkgConfig::BULLET yaml-cpp)
