@@ -337,13 +337,13 @@ TEST(SdfModel, TheShippedTableOneOnTheSdfTwinDrivesAsOnTheUrdf) {
     // More than that: the same multibody, built from the same numbers (the rotations agree to the
     // last bit), steps the same, so the file is the same byte for byte.
     EXPECT_TRUE(ut == st) << entry << ": trajectory.csv differs, by up to " << worst_m << " m";
-    // The same metrics, every one of them, but the two that time the machine.
+    // The same metrics, every one of them, but those that time the machine.
     auto um = json_numbers(read_text(urdf_out / "metrics.json"));
     auto sm = json_numbers(read_text(sdf_out / "metrics.json"));
-    for (auto* m : {&um, &sm}) {
-      EXPECT_EQ(m->erase("wall_time_s"), 1u);
-      EXPECT_EQ(m->erase("real_time_factor"), 1u);
-    }
+    for (auto* m : {&um, &sm})
+      for (const char* timed : {"wall_time_s", "real_time_factor", "step_time_p50_s", "step_time_p99_s",
+                                "step_time_max_s", "step_deadline_misses"})
+        EXPECT_EQ(m->erase(timed), 1u) << timed;
     ASSERT_GT(um.size(), 20u);
     EXPECT_EQ(um.size(), sm.size());
     for (const auto& [name, value] : um) {
