@@ -1,11 +1,14 @@
 // The one list of every controller and inner loop that a scenario can name.
 #include "controllers/controller.h"
 #include "controllers/excitation.h"
+#include "controllers/graceful.h"
 #include "controllers/kanayama.h"
 #include "controllers/lqr_tracking.h"
+#include "controllers/mppi.h"
 #include "controllers/open_loop.h"
 #include "controllers/polar.h"
 #include "controllers/pure_pursuit.h"
+#include "controllers/regulated_pure_pursuit.h"
 #include "controllers/wheel_loops.h"
 
 #include <deque>
@@ -21,6 +24,9 @@ const std::vector<ControllerEntry>& controller_registry() {
       lqr_tracking_entry(),
       kanayama_entry(),
       pure_pursuit_entry(),
+      regulated_pure_pursuit_entry(),
+      graceful_entry(),
+      mppi_entry(),
       excitation_entry(),
   };
   return registry;

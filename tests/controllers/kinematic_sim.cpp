@@ -44,6 +44,8 @@ KinematicRun run_kinematic(Controller& controller, const Trajectory& trajectory,
     obs.reference = trajectory.sample(t);
     obs.preview = controller.preview_horizon_s() > 0.0 ? trajectory.sample(t + controller.preview_horizon_s())
                                                        : obs.reference;
+    // The horizon as the simulator gives it: the reference one control period apart.
+    for (int i = 0; i < controller.preview_samples(); ++i) obs.horizon.push_back(trajectory.sample(t + (i + 1) * cfg.dt_s));
     const TrackingError e = tracking_error(obs.reference.pose, pose);
     if (!std::isfinite(e.norm)) {
       run.finite = false;
