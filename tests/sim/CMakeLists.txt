@@ -39,3 +39,8 @@ set_tests_properties(sim.strict_json PROPERTIES TIMEOUT 600)
 trackbench_add_test(limits_hold_tests SOURCES limits_hold_test.cpp LIBS trackbench_sim)
 add_dependencies(limits_hold_tests trackbench)
 trackbench_test_built_files(limits_hold_tests TRACKBENCH_EXE trackbench)
+# Nav2's three controllers through the CLI (tracking bounds, mppi's seed, bad parameters): their own
+# binary, several physics runs of 20-60 s.
+trackbench_add_test(nav2_controllers_cli_tests SOURCES nav2_controllers_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(nav2_controllers_cli_tests trackbench)
+trackbench_test_built_files(nav2_controllers_cli_tests TRACKBENCH_EXE trackbench)
