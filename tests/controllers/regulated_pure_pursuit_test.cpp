@@ -91,6 +91,34 @@ TEST(RegulatedPurePursuit, WheelLimitKeepsTheCurvature) {
   EXPECT_DOUBLE_EQ(rpp_wheel_limited_speed(0.1, kappa, s), 0.1);
 }
 
+TEST(RegulatedPurePursuit, OnACircleTighterThanMinRadiusTheStepSlowsByTheRadiusRatio) {
+  // The robot on a circle of radius 0.45 m (0.1 m/s), level with the reference and at rest: L = 0.3 m
+  // (the minimum), the look-ahead point lies on the circle, so kappa = 1 / 0.45 (pure pursuit is exact
+  // on a circle; the interpolated point is on a 1 mm chord, up to its sagitta s^2 / 8R = 2.8e-7 m inside,
+  // which moves kappa = 2 y / L^2 by up to 2 * 2.8e-7 / 0.09 = 6e-6). With the floor at 0 the speed is
+  // v_des R / R_min = 0.1 * 0.45 / 0.9 = 0.05 m/s and omega = kappa v.
+  CircleParams cp;
+  cp.radius_m = 0.45;
+  cp.period_s = 2.0 * M_PI * 0.45 / 0.1;
+  const auto circle = make_circle(cp);
+  RppParams p;
+  p.regulated_linear_scaling_min_speed = 0.0;
+  ControllerSetup setup;
+  RegulatedPurePursuitController c(p, setup);
+  Observation obs;
+  obs.reference = circle->sample(0.0);
+  obs.pose = obs.reference.pose;
+  for (int i = 0; i < c.preview_samples(); ++i) obs.horizon.push_back(circle->sample((i + 1) * setup.period_s));
+  const Command cmd = c.step(obs);
+  EXPECT_NEAR(c.last_decision().lookahead_m, 0.3, 1e-15);
+  EXPECT_NEAR(c.last_decision().curvature, 1.0 / 0.45, 1e-5);
+  EXPECT_NEAR(cmd.twist.v, 0.1 * 0.45 / 0.9, 2e-7);  // v ~ R: 0.05 * (6e-6 / 2.22) = 1.4e-7
+  EXPECT_NEAR(cmd.twist.omega, cmd.twist.v / 0.45, 1e-6);
+  // Nav2's floor (0.25 m/s) is above v_des = 0.1 m/s: the regulation does not act.
+  RegulatedPurePursuitController nav2_floor(RppParams{}, setup);
+  EXPECT_NEAR(nav2_floor.step(obs).twist.v, 0.1, 1e-12);
+}
+
 TEST(RegulatedPurePursuit, TurnsInPlaceTowardsAPointBehindAndThenDrives) {
   // Robot facing -x on a line reference along +x: the look-ahead point is behind (angle pi > 0.785),
   // so the first command turns in place; the loop then tracks the line.
