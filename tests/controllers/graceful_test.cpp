@@ -106,6 +106,39 @@ TEST(Graceful, ConvergesToAFixedTargetPoseFromSeveralStarts) {
   }
 }
 
+TEST(Graceful, OnTheManifoldZZeroTheLyapunovFunctionDecreases) {
+  // Started on z = 0 (delta = atan(-k_phi phi)), z stays 0 (z' = -k_delta (v/r) z; Euler's steps leave
+  // it at the order of v dt / r <= 0.5 * 0.01 / 0.5 = 0.01 rad, where their O(dt^2) error balances the
+  // decay), and
+  // V = (r^2 + phi^2) / 2 has V' = -r v cos(delta) - (v / r) phi sin(atan(k_phi phi)) <= 0, since
+  // |delta| < pi/2 there. Checked at every 10 ms Euler step (1e-9: the step's second-order terms are
+  // (v dt)^2 ~ 2.5e-5 m^2 times cos-weighted factors that only lower V; a rise would be a wrong sign).
+  const GracefulParams p;
+  const ControllerSetup setup;
+  const Pose2 target{0.0, 0.0, 0.0};
+  for (const double r0 : {0.5, 2.0}) {
+    for (const double phi0 : {-2.5, -1.0, 0.3, 1.5, 3.0}) {
+      // The robot where the line of sight b = theta_T - phi puts it, heading delta + b.
+      const double b = target.theta - phi0;
+      const double delta0 = std::atan(-p.k_phi * phi0);
+      Pose2 pose{target.x - r0 * std::cos(b), target.y - r0 * std::sin(b), delta0 + b};
+      double v_prev = 0.5 * (r0 * r0 + phi0 * phi0), worst_rise = 0.0, worst_z = 0.0;
+      for (int k = 0; k < 20000; ++k) {
+        const EgoPolar e = ego_polar(pose, target);
+        if (e.r < 0.01) break;
+        const double v = 0.5 * (e.r * e.r + e.phi * e.phi);
+        worst_rise = std::max(worst_rise, v - v_prev);
+        worst_z = std::max(worst_z, std::abs(e.delta - std::atan(-p.k_phi * e.phi)));
+        v_prev = v;
+        pose = integrate_unicycle(pose, graceful_twist(e, p, setup), 0.01);
+      }
+      EXPECT_LT(ego_polar(pose, target).r, 0.01) << r0 << " " << phi0;
+      EXPECT_LT(worst_z, 0.01) << r0 << " " << phi0;
+      EXPECT_LE(worst_rise, 1e-9) << r0 << " " << phi0;
+    }
+  }
+}
+
 TEST(Graceful, TracksTimedReferences) {
   // A pose stabiliser, not a tracker: no feed-forward, the target lookahead_time ahead. On a line the
   // slow-down rule settles the robot level with the reference (graceful.h), so the final error goes to
