@@ -6,6 +6,8 @@ trackbench_library(trackbench_controllers controllers
   lqr_design.cpp
   lqr_report.cpp
   lqr_tracking.cpp
+  mpc_common.cpp
+  mpc_ltv.cpp
   open_loop.cpp
   polar.cpp
   pure_pursuit.cpp
@@ -13,4 +15,4 @@ trackbench_library(trackbench_controllers controllers
   riccati.cpp
   wheel_loops.cpp
 )
-target_link_libraries(trackbench_controllers PUBLIC trackbench_core)
+target_link_libraries(trackbench_controllers PUBLIC trackbench_core trackbench_solvers)

@@ -3,6 +3,7 @@
 #include "controllers/excitation.h"
 #include "controllers/kanayama.h"
 #include "controllers/lqr_tracking.h"
+#include "controllers/mpc_ltv.h"
 #include "controllers/open_loop.h"
 #include "controllers/polar.h"
 #include "controllers/pure_pursuit.h"
@@ -22,6 +23,7 @@ const std::vector<ControllerEntry>& controller_registry() {
       kanayama_entry(),
       pure_pursuit_entry(),
       excitation_entry(),
+      mpc_ltv_entry(),
   };
   return registry;
 }
