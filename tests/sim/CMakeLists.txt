@@ -39,3 +39,7 @@ set_tests_properties(sim.strict_json PROPERTIES TIMEOUT 600)
 trackbench_add_test(limits_hold_tests SOURCES limits_hold_test.cpp LIBS trackbench_sim)
 add_dependencies(limits_hold_tests trackbench)
 trackbench_test_built_files(limits_hold_tests TRACKBENCH_EXE trackbench)
+# The predictive controllers (mpc_ltv, nmpc) through the program: their limits and their decay rate.
+trackbench_add_test(mpc_cli_tests SOURCES mpc_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(mpc_cli_tests trackbench)
+trackbench_test_built_files(mpc_cli_tests TRACKBENCH_EXE trackbench)
