@@ -8,6 +8,7 @@ trackbench_library(trackbench_controllers controllers
   lqr_tracking.cpp
   mpc_common.cpp
   mpc_ltv.cpp
+  nmpc.cpp
   open_loop.cpp
   polar.cpp
   pure_pursuit.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "controllers/horizon.h"
 #include "controllers/riccati.h"
 #include "core/kinematics.h"
 
@@ -43,7 +44,45 @@ ArcRatios arc_ratios(double a) {
   return {series(0, 1), series(1, 1), series(1, 2), series(0, 2)};
 }
 
+// s'(a) = sum_{n>=1} (-1)^n 2n a^(2n-1) / (2n+1)!,  c'(a) = sum_{n>=0} (-1)^n (2n+1) a^(2n) / (2n+2)!.
+struct ArcSlopes {
+  double ds, dc;
+};
+ArcSlopes arc_slopes(double a) {
+  if (std::abs(a) >= 0.1) {
+    const double sa = std::sin(a), ca = std::cos(a);
+    return {(a * ca - sa) / (a * a), sa / a - (1.0 - ca) / (a * a)};
+  }
+  double ds = 0.0, dc = 0.0, fact_s = 6.0 /* 3! */, fact_c = 2.0 /* 2! */, pow_s = a, pow_c = 1.0;
+  for (int n = 0; n < 8; ++n) {
+    const double sign = n % 2 == 0 ? 1.0 : -1.0;
+    // s' term n+1: (-1)^(n+1) 2(n+1) a^(2n+1) / (2n+3)!
+    ds -= sign * 2.0 * (n + 1) * pow_s / fact_s;
+    dc += sign * (2.0 * n + 1.0) * pow_c / fact_c;
+    pow_s *= a * a;
+    pow_c *= a * a;
+    fact_s *= (2.0 * n + 4.0) * (2.0 * n + 5.0);
+    fact_c *= (2.0 * n + 3.0) * (2.0 * n + 4.0);
+  }
+  return {ds, dc};
+}
+
 }  // namespace
+
+ArcStep arc_step(const Eigen::Vector3d& state, const Eigen::Vector2d& twist, double dt) {
+  const double v = twist(0), a = twist(1) * dt, th = state(2);
+  const ArcRatios q = arc_ratios(a);
+  const ArcSlopes d = arc_slopes(a);
+  const double ct = std::cos(th), st = std::sin(th);
+  const double bx = dt * q.s, by = dt * q.c;  // body displacement per unit v
+  const double Dx = v * (ct * bx - st * by), Dy = v * (st * bx + ct * by);
+  ArcStep out;
+  out.next = Eigen::Vector3d(state(0) + Dx, state(1) + Dy, th + a);
+  out.A << 1.0, 0.0, -Dy, 0.0, 1.0, Dx, 0.0, 0.0, 1.0;
+  const double wx = v * dt * dt * d.ds, wy = v * dt * dt * d.dc;
+  out.B << ct * bx - st * by, ct * wx - st * wy, st * bx + ct * by, st * wx + ct * wy, 0.0, dt;
+  return out;
+}
 
 ErrorStep error_model_step(double v_r, double omega_r, double dt) {
   const double a = omega_r * dt;
@@ -68,6 +107,19 @@ Eigen::Matrix2d twist_from_wheels(const DiffDriveGeometry& g) {
   Eigen::Matrix2d m;
   m << r / 2.0, r / 2.0, -r / (2.0 * b), r / (2.0 * b);
   return m;
+}
+
+std::vector<ReferenceSample> horizon_references(const Observation& obs, int n, double dt) {
+  std::vector<ReferenceSample> refs{obs.reference};
+  for (const ReferenceSample& r : complete_horizon(obs, n, dt)) refs.push_back(r);
+  return refs;
+}
+
+std::vector<Twist2> stage_feedforward(const std::vector<ReferenceSample>& refs) {
+  std::vector<Twist2> out;
+  for (std::size_t k = 0; k + 1 < refs.size(); ++k)
+    out.push_back({0.5 * (refs[k].twist.v + refs[k + 1].twist.v), 0.5 * (refs[k].twist.omega + refs[k + 1].twist.omega)});
+  return out;
 }
 
 Eigen::Matrix3d terminal_weight(const Weights& w, double v_r, double omega_r, double dt) {
@@ -169,6 +221,12 @@ solvers::QpWarmStart shift_solution(const solvers::QpResult& previous) {
     return out;
   };
   return {shift(previous.x), shift(previous.y), shift(previous.z)};
+}
+
+bool usable(const solvers::QpResult& r) {
+  if (r.status == solvers::QpStatus::solved) return true;
+  return r.status == solvers::QpStatus::iteration_limit && r.x.allFinite() && r.residuals.primal_scaled <= 1e-9 &&
+         r.residuals.dual_scaled <= 1e-6 && r.residuals.complementarity_scaled <= 1e-6;
 }
 
 Eigen::Vector2d clip_speed(const Eigen::Vector2d& w, const Limits& limits) {

@@ -46,6 +46,13 @@ struct Weights {
   double min_design_speed_mps = 0.01;
 };
 
+// The references r_0 (at t) .. r_N (at t + N dt): obs.reference, then complete_horizon's N samples.
+std::vector<ReferenceSample> horizon_references(const Observation& obs, int n, double dt);
+// The feedforward of stage k (t + k dt .. t + (k + 1) dt): the mean of r_k's and r_{k+1}'s twists
+// (the midpoint rule: a varying twist held at its start value would bias the input by
+// omega_r' dt / 2, which the weight R then resists correcting). N entries.
+std::vector<Twist2> stage_feedforward(const std::vector<ReferenceSample>& refs);
+
 // Qf for the last stage's reference twist (v_r, omega_r) (throws RiccatiError if the DARE fails).
 Eigen::Matrix3d terminal_weight(const Weights& w, double v_r, double omega_r, double dt);
 
@@ -68,6 +75,19 @@ struct ErrorStep {
   Matrix32 B;
 };
 ErrorStep error_model_step(double v_r, double omega_r, double dt);
+
+// The unicycle over dt with its twist u = (v, omega) held: the exact arc (as core
+// integrate_unicycle, the heading not wrapped), and its Jacobians. With a = omega dt, s = sin(a)/a,
+// c = (1 - cos a)/a and the world displacement D = R(theta) v dt (s, c):
+//     x+ = x + D,  theta+ = theta + a;
+//     dx+/dtheta = (-D_y, D_x),  dx+/dv = R(theta) dt (s, c),  dx+/domega = R(theta) v dt^2 (s'(a), c'(a)),
+// s' = (a cos a - sin a)/a^2, c' = sin(a)/a - (1 - cos a)/a^2 (by their series where |a| < 0.1).
+struct ArcStep {
+  Eigen::Vector3d next;  // (x, y, theta)
+  Eigen::Matrix3d A;     // d next / d state
+  Matrix32 B;            // d next / d (v, omega)
+};
+ArcStep arc_step(const Eigen::Vector3d& state, const Eigen::Vector2d& twist, double dt);
 
 // [w_left; w_right] = wheels_from_twist * [v; omega] (core/kinematics.h, eqs 16-17), and back.
 Eigen::Matrix2d wheels_from_twist(const DiffDriveGeometry& g);
@@ -103,6 +123,13 @@ solvers::QpProblem condense(const HorizonProblem& p, const Weights& w, const Lim
 // The previous solution moved one stage along the horizon, its last stage repeated (x, and the duals
 // of the rows and the bounds the same way): the warm start of the next tick.
 solvers::QpWarmStart shift_solution(const solvers::QpResult& previous);
+
+// Whether a QP result may be used: solved, or stopped by the iteration limit at a point that is
+// feasible (scaled primal residual <= 1e-9) and optimal to 1e-6 (scaled dual and complementarity
+// residuals). The solver's interior point can stall short of its 1e-9 on degenerate vertices, where
+// every wheel is at its speed limit and every rate row active too (a ramp at the acceleration limit
+// that lands exactly on the speed limit); the inexact point is then far better than the fallback.
+bool usable(const solvers::QpResult& r);
 
 // The wheel speeds w clipped into the limits (the speed box, then the box of the rate limit around
 // w_prev, which lies in the speed box): the QP's first input moves by at most the solver's tolerance.

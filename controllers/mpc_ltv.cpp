@@ -1,6 +1,5 @@
 #include "controllers/mpc_ltv.h"
 
-#include "controllers/horizon.h"
 
 namespace trackbench {
 
@@ -15,24 +14,25 @@ void MpcLtvController::reset(const Observation& first) {
   have_prev_ = false;
   have_qf_ = false;
   qp_failures_ = 0;
+  qp_inexact_ = 0;
 }
 
 Command MpcLtvController::step(const Observation& obs) {
   const int N = p_.horizon;
   const double dt = setup_.period_s;
-  const std::vector<ReferenceSample> ahead = complete_horizon(obs, N, dt);
+  const std::vector<Twist2> ff = mpc::stage_feedforward(mpc::horizon_references(obs, N, dt));
   const Eigen::Matrix2d B_to_twist = mpc::twist_from_wheels(setup_.geometry);
   mpc::HorizonProblem& hp = problem_;
   for (int k = 0; k < N; ++k) {
-    // Stage k runs from t + k dt to t + (k + 1) dt, linearised at the reference of its start.
-    const Twist2& u = (k == 0 ? obs.reference : ahead[static_cast<std::size_t>(k - 1)]).twist;
+    // Stage k runs from t + k dt to t + (k + 1) dt, linearised at its feedforward.
+    const Twist2& u = ff[static_cast<std::size_t>(k)];
     const mpc::ErrorStep st = mpc::error_model_step(u.v, u.omega, dt);
     hp.A[k] = st.A;
     hp.B[k] = st.B * B_to_twist;
     hp.w_ref[k] = to_wheels_ * Eigen::Vector2d(u.v, u.omega);
     hp.w_bar[k] = hp.w_ref[k];
   }
-  const Twist2& last = (N == 1 ? obs.reference : ahead[static_cast<std::size_t>(N - 2)]).twist;
+  const Twist2& last = ff.back();
   if (!have_qf_ || last.v != qf_v_ || last.omega != qf_omega_) {
     Qf_ = mpc::terminal_weight(p_.weights, last.v, last.omega, dt);
     qf_v_ = last.v;
@@ -48,7 +48,8 @@ Command MpcLtvController::step(const Observation& obs) {
   const solvers::QpProblem qp = mpc::condense(hp, p_.weights, p_.limits, setup_.geometry, dt);
   last_ = have_plan_ ? solver_.solve(qp, mpc::shift_solution(plan_)) : solver_.solve(qp);
   Eigen::Vector2d w;
-  if (last_.status == solvers::QpStatus::solved) {
+  if (mpc::usable(last_)) {
+    if (last_.status != solvers::QpStatus::solved) ++qp_inexact_;
     plan_ = last_;
     have_plan_ = true;
     w = hp.w_ref[0] + last_.x.head<2>();

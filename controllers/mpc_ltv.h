@@ -1,7 +1,8 @@
 // mpc_ltv: linear time-varying MPC on the unicycle's tracking error (docs/controllers.md).
 //
 // Each tick: the reference over the horizon (Observation::horizon, completed by complete_horizon),
-// the error model linearised about each stage's reference twist and held over the control period
+// the error model linearised about each stage's feedforward (the mean of the reference twists at
+// its two ends, mpc_common.h stage_feedforward) and held over the control period
 // (mpc_common.h: e_{k+1} = A_k e_k + B_k du_k, reference frame), the condensed QP of
 //     min sum_{k=1}^{N-1} e_k' Q e_k + e_N' Qf e_N + sum_{k=0}^{N-1} du_k' R du_k
 //     s.t. |w_k| <= max_wheel_speed_radps,  |w_k - w_{k-1}| <= max_wheel_accel_radps2 dt
@@ -36,6 +37,8 @@ class MpcLtvController final : public Controller {
   int preview_samples() const override { return p_.horizon; }
 
   int qp_failures() const { return qp_failures_; }
+  // Solves stopped by the iteration limit but used (mpc::usable).
+  int qp_inexact() const { return qp_inexact_; }
   const solvers::QpResult& last_result() const { return last_; }
   // The problem of the last step (for tests and the benchmark).
   const mpc::HorizonProblem& last_problem() const { return problem_; }
@@ -56,6 +59,7 @@ class MpcLtvController final : public Controller {
   double qf_v_ = 0.0, qf_omega_ = 0.0;
   bool have_qf_ = false;
   int qp_failures_ = 0;
+  int qp_inexact_ = 0;
 };
 
 ControllerEntry mpc_ltv_entry();

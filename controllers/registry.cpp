@@ -4,6 +4,7 @@
 #include "controllers/kanayama.h"
 #include "controllers/lqr_tracking.h"
 #include "controllers/mpc_ltv.h"
+#include "controllers/nmpc.h"
 #include "controllers/open_loop.h"
 #include "controllers/polar.h"
 #include "controllers/pure_pursuit.h"
@@ -24,6 +25,7 @@ const std::vector<ControllerEntry>& controller_registry() {
       pure_pursuit_entry(),
       excitation_entry(),
       mpc_ltv_entry(),
+      nmpc_entry(),
   };
   return registry;
 }

@@ -6,6 +6,7 @@ trackbench_add_test(controllers_tests
     lqr_design_test.cpp
     lqr_report_test.cpp
     mpc_ltv_test.cpp
+    nmpc_test.cpp
     open_loop_test.cpp
     polar_test.cpp
     riccati_test.cpp

@@ -34,10 +34,15 @@ inline Pose2 pose_at_error(const Pose2& ref, const Eigen::Vector3d& e) {
   return {ref.x + c * e(0) - s * e(1), ref.y + s * e(0) + c * e(1), wrap_angle(ref.theta + e(2))};
 }
 
-// The twists of stages 0 .. N-1 (the reference at t, then the horizon's first N-1 samples).
+// The twists of stages 0 .. N-1: stage k's is the mean of the reference's at t + k dt and
+// t + (k + 1) dt (the reference at t, then the horizon's samples).
 inline std::vector<Twist2> stage_twists(const Observation& obs, int N) {
-  std::vector<Twist2> out{obs.reference.twist};
-  for (int k = 1; k < N; ++k) out.push_back(obs.horizon[static_cast<std::size_t>(k - 1)].twist);
+  std::vector<Twist2> out;
+  for (int k = 0; k < N; ++k) {
+    const Twist2& a = k == 0 ? obs.reference.twist : obs.horizon[static_cast<std::size_t>(k - 1)].twist;
+    const Twist2& b = obs.horizon[static_cast<std::size_t>(k)].twist;
+    out.push_back({0.5 * (a.v + b.v), 0.5 * (a.omega + b.omega)});
+  }
   return out;
 }
 

@@ -39,11 +39,13 @@ MpcLtvParams unconstrained(int N, bool dare) {
   return p;
 }
 
-// (v - v_r, omega - omega_r) of a wheel-speed command.
+// The deviation of a wheel-speed command from stage 0's feedforward (the mean of the reference's
+// twists at t and t + dt).
 Eigen::Vector2d deviation(const Command& c, const Observation& obs, const DiffDriveGeometry& g) {
   EXPECT_EQ(c.kind, Command::Kind::kWheelSpeeds);
   const Twist2 t = forward_kinematics(g, c.wheels);
-  return {t.v - obs.reference.twist.v, t.omega - obs.reference.twist.omega};
+  const Twist2 ff = stage_twists(obs, 1)[0];
+  return {t.v - ff.v, t.omega - ff.omega};
 }
 
 TEST(MpcLtv, ClosedFormDiscretisationIsTheZeroOrderHold) {
@@ -207,7 +209,7 @@ TEST(MpcLtv, AFailedQpFallsBackToThePlanAndIsCounted) {
   const Command fallback = c.step(obs);
   EXPECT_NE(c.last_result().status, solvers::QpStatus::solved);
   EXPECT_EQ(c.qp_failures(), 1);
-  const Eigen::Vector2d w_ref = mpc::wheels_from_twist(setup.geometry) * Eigen::Vector2d(0.2, 0.0);
+  const Eigen::Vector2d w_ref = mpc::wheels_from_twist(setup.geometry) * Eigen::Vector2d(0.2, 0.0);  // a line
   const Eigen::Vector2d expected = mpc::clip_to_limits(w_ref + plan.x.segment<2>(2),
                                                        Eigen::Vector2d(first.wheels.left, first.wheels.right),
                                                        p.limits, dt);
