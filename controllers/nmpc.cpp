@@ -155,7 +155,10 @@ double NmpcController::cost(const Observation& obs) const {
 Command NmpcController::step(const Observation& obs) {
   const double dt = setup_.period_s;
   if (have_plan_) shift_plan();
-  iterate(obs);
+  for (int i = 0; i < p_.sqp_iterations; ++i) {
+    const double size = iterate(obs);
+    if (size <= 1e-10 || !std::isfinite(size)) break;  // converged, or the QP failed (the plan kept)
+  }
   const Eigen::Vector2d w = mpc::clip_to_limits(wbar_[0], w_prev_, p_.limits, dt);
   w_prev_ = w;
   have_prev_ = true;
@@ -168,10 +171,16 @@ ControllerEntry nmpc_entry() {
   e.summary = "nonlinear MPC of the unicycle: multiple shooting on the exact arc, one Gauss-Newton SQP "
               "iteration per tick (real-time iteration), mpc_ltv's weights and limits (docs/controllers.md)";
   e.params = mpc::param_specs("prediction horizon N in control periods (the QP has 2N variables)");
+  e.params.push_back(ParamSpec::integer("sqp_iterations", 1,
+                                        "Gauss-Newton iterations per tick: 1 is the real-time iteration (one QP per "
+                                        "tick); more iterate until the step is below 1e-10 or this many")
+                         .at_least(1)
+                         .at_most(50));
   e.check = mpc::check_params;
   e.create = [](const ParamSet& p, const ControllerSetup& setup) -> std::unique_ptr<Controller> {
     NmpcParams m;
     m.horizon = static_cast<int>(p.integer("horizon"));
+    m.sqp_iterations = static_cast<int>(p.integer("sqp_iterations"));
     m.weights = mpc::weights_from(p);
     m.limits = mpc::limits_from(p, setup);
     mpc::terminal_weight(m.weights, 0.0, 0.0, setup.period_s);

@@ -32,6 +32,9 @@ namespace trackbench {
 
 struct NmpcParams {
   int horizon = 20;
+  // Gauss-Newton iterations per tick: 1 is the real-time iteration; more iterate until the step is
+  // below 1e-10 or this many (the converged controller the tests compare RTI with).
+  int sqp_iterations = 1;
   mpc::Weights weights;
   mpc::Limits limits;
 };

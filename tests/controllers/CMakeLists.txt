@@ -14,3 +14,14 @@ trackbench_add_test(controllers_tests
     trajectories_test.cpp
     wheel_loops_test.cpp
   LIBS trackbench_controllers)
+
+# nmpc's converged SQP against Ipopt (coinor-libipopt-dev): Ipopt is a test-only reference, never
+# linked into a library or the program (as tests/solvers).
+pkg_check_modules(IPOPT_NMPC IMPORTED_TARGET ipopt)
+if(IPOPT_NMPC_FOUND)
+  trackbench_add_test(controllers_ipopt_tests
+    SOURCES nmpc_ipopt_test.cpp
+    LIBS trackbench_controllers PkgConfig::IPOPT_NMPC)
+else()
+  message(STATUS "Ipopt not found by pkg-config: tests/controllers/nmpc_ipopt_test.cpp is not built")
+endif()

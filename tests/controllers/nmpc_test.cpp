@@ -138,3 +138,69 @@ TEST(Nmpc, CommandsRespectActiveWheelSpeedAndAccelerationLimits) {
 
 }  // namespace
 }  // namespace trackbench
+
+namespace trackbench {
+namespace {
+
+// The closed loop on the exact arc from an offset, its cost sum_t e'Qe + du'R du (du from the
+// stage-0 feedforward), and the commands.
+struct NmpcLoop {
+  double cost = 0.0;
+  std::vector<Eigen::Vector2d> commands;
+};
+NmpcLoop nmpc_closed_loop(int sqp_iterations, int ticks) {
+  FigureEightParams f;
+  f.period_s = 20.0;
+  const auto eight = make_figure_eight(f);
+  const double dt = 0.02;
+  NmpcParams p;
+  p.sqp_iterations = sqp_iterations;
+  p.limits.max_wheel_speed_radps = 8.0;
+  p.limits.max_wheel_accel_radps2 = 50.0;
+  const ControllerSetup setup = nmpc_setup(dt);
+  NmpcController c(p, setup);
+  Pose2 pose = pose_at_error(eight->sample(0.0).pose, {0.1, -0.15, 0.4});
+  WheelSpeeds measured{};
+  NmpcLoop out;
+  const Eigen::Matrix3d Q = p.weights.q.asDiagonal();
+  const Eigen::Matrix2d R = p.weights.r.asDiagonal();
+  for (int tick = 0; tick < ticks; ++tick) {
+    const double t = tick * dt;
+    const Observation obs = observe(*eight, t, pose, measured, p.horizon, dt);
+    if (tick == 0) c.reset(obs);
+    const Command cmd = c.step(obs);
+    const Twist2 u = forward_kinematics(setup.geometry, cmd.wheels);
+    const Twist2 ff = testing::stage_twists(obs, 1)[0];
+    const Eigen::Vector2d du(u.v - ff.v, u.omega - ff.omega);
+    const Eigen::Vector3d e = mpc::reference_frame_error(pose, obs.reference.pose);
+    out.cost += e.dot(Q * e) + du.dot(R * du);
+    out.commands.emplace_back(cmd.wheels.left, cmd.wheels.right);
+    measured = cmd.wheels;
+    pose = integrate_unicycle(pose, u, dt);
+  }
+  EXPECT_EQ(c.qp_failures(), 0);
+  return out;
+}
+
+TEST(Nmpc, RealTimeIterationTracksTheConvergedControllerInClosedLoop) {
+  // RTI does one Gauss-Newton step per tick from the shifted plan; the converged controller
+  // iterates each tick to a step below 1e-10. RTI's error at a tick is what one Newton-type step
+  // leaves of the change since the last tick (the shift's mismatch, quadratic in it), so its
+  // commands approach the converged controller's as the transient dies: the gap over the last
+  // quarter must be far below that over the first ticks, and the closed-loop cost within 1 %.
+  const int ticks = 400;
+  const NmpcLoop rti = nmpc_closed_loop(1, ticks), converged = nmpc_closed_loop(50, ticks);
+  double early = 0.0, late = 0.0;
+  for (int k = 0; k < ticks; ++k) {
+    const double gap = (rti.commands[k] - converged.commands[k]).cwiseAbs().maxCoeff();
+    if (k < 20) early = std::max(early, gap);
+    if (k >= 3 * ticks / 4) late = std::max(late, gap);
+  }
+  std::printf("RTI vs converged: command gap %.3e rad/s (first 20 ticks), %.3e (last quarter); cost %.9f vs %.9f\n",
+              early, late, rti.cost, converged.cost);
+  EXPECT_LT(late, 1e-3 * early);
+  EXPECT_LT(std::abs(rti.cost - converged.cost), 0.01 * converged.cost);
+}
+
+}  // namespace
+}  // namespace trackbench
