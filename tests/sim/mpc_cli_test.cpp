@@ -71,6 +71,8 @@ void check_line_run(const std::string& controller) {
 }
 
 TEST(MpcCli, MpcLtvOnTheLineKeepsItsLimitsAndDecaysAsItsLqr) { check_line_run("mpc_ltv"); }
+// nmpc's problem has the same linearisation about the line: near it, the same decay.
+TEST(MpcCli, NmpcOnTheLineKeepsItsLimitsAndDecaysAsItsLqr) { check_line_run("nmpc"); }
 
 TEST(MpcCli, BadGainsAreOneLineErrorsNamingTheKey) {
   const std::pair<const char*, const char*> cases[] = {
@@ -80,7 +82,12 @@ TEST(MpcCli, BadGainsAreOneLineErrorsNamingTheKey) {
       {"controller.q_theta=0", "controller.q_theta: must be > 0 with terminal: dare"},
       {"controller.max_wheel_accel_radps2=-5", "controller.max_wheel_accel_radps2: expected a number (> 0), got -5"},
   };
-  for (const char* controller : {"mpc_ltv"}) {
+  {
+    const auto r = run_cli("run " + kLine + " --entry lqr_tracking --quiet --set controller.name=nmpc --set controller.sqp_iterations=0");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("controller.sqp_iterations: expected a integer (in [1, 50]), got 0"), std::string::npos) << r.output;
+  }
+  for (const char* controller : {"mpc_ltv", "nmpc"}) {
     for (const auto& [set, message] : cases) {
       const auto r = run_cli("run " + kLine + " --entry lqr_tracking --quiet --set controller.name=" + controller +
                              " --set " + set);
