@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-set(areas sim render hil python experiments solvers)
+set(areas sim render hil python experiments solvers controllers)
 foreach(area ${areas})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
