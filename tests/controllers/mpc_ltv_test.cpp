@@ -21,7 +21,7 @@ using testing::observe;
 using testing::pose_at_error;
 using testing::stage_twists;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kLtvInf = std::numeric_limits<double>::infinity();
 
 ControllerSetup ltv_setup(double dt) {
   ControllerSetup s;
@@ -30,18 +30,18 @@ ControllerSetup ltv_setup(double dt) {
   return s;
 }
 
-MpcLtvParams unconstrained(int N, bool dare) {
+MpcLtvParams ltv_unconstrained(int N, bool dare) {
   MpcLtvParams p;
   p.horizon = N;
   p.weights.terminal_dare = dare;
-  p.limits.max_wheel_speed_radps = kInf;
-  p.limits.max_wheel_accel_radps2 = kInf;
+  p.limits.max_wheel_speed_radps = kLtvInf;
+  p.limits.max_wheel_accel_radps2 = kLtvInf;
   return p;
 }
 
 // The deviation of a wheel-speed command from stage 0's feedforward (the mean of the reference's
 // twists at t and t + dt).
-Eigen::Vector2d deviation(const Command& c, const Observation& obs, const DiffDriveGeometry& g) {
+Eigen::Vector2d ltv_deviation(const Command& c, const Observation& obs, const DiffDriveGeometry& g) {
   EXPECT_EQ(c.kind, Command::Kind::kWheelSpeeds);
   const Twist2 t = forward_kinematics(g, c.wheels);
   const Twist2 ff = stage_twists(obs, 1)[0];
@@ -74,7 +74,7 @@ TEST(MpcLtv, UnconstrainedFirstInputIsTheFiniteHorizonLqr) {
   const Eigen::Matrix2d R = mpc::Weights{}.r.asDiagonal();
   for (const bool dare : {false, true}) {
     for (const int N : {1, 7, 20}) {
-      MpcLtvController c(unconstrained(N, dare), setup);
+      MpcLtvController c(ltv_unconstrained(N, dare), setup);
       Pose2 pose = pose_at_error(eight->sample(1.0).pose, Eigen::Vector3d(0.05, -0.08, 0.2));
       for (int tick = 0; tick < 30; ++tick) {
         const double t = 1.0 + tick * dt;
@@ -94,7 +94,7 @@ TEST(MpcLtv, UnconstrainedFirstInputIsTheFiniteHorizonLqr) {
         const Eigen::Vector3d e(cr * (pose.x - r.x) + sr * (pose.y - r.y), -sr * (pose.x - r.x) + cr * (pose.y - r.y),
                                 wrap_angle(pose.theta - r.theta));
         const Eigen::Vector2d expected = -K * e;
-        const Eigen::Vector2d got = deviation(cmd, obs, setup.geometry);
+        const Eigen::Vector2d got = ltv_deviation(cmd, obs, setup.geometry);
         ASSERT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-9)
             << "N " << N << " dare " << dare << " tick " << tick << ": " << got.transpose() << " vs "
             << expected.transpose();
@@ -107,7 +107,7 @@ TEST(MpcLtv, UnconstrainedFirstInputIsTheFiniteHorizonLqr) {
 }
 
 // The first-step gain of the controller, column by column: unconstrained, u_0 is linear in e_0.
-Eigen::MatrixXd probed_gain(const MpcLtvParams& p, const ControllerSetup& setup, const Trajectory& traj) {
+Eigen::MatrixXd ltv_probed_gain(const MpcLtvParams& p, const ControllerSetup& setup, const Trajectory& traj) {
   Eigen::MatrixXd K(2, 3);
   for (int i = 0; i < 3; ++i) {
     MpcLtvController c(p, setup);
@@ -115,7 +115,7 @@ Eigen::MatrixXd probed_gain(const MpcLtvParams& p, const ControllerSetup& setup,
     const Observation obs =
         observe(traj, 0.0, pose_at_error(ref.pose, Eigen::Vector3d::Unit(i)), {}, p.horizon, setup.period_s);
     c.reset(obs);
-    K.col(i) = -deviation(c.step(obs), obs, setup.geometry);
+    K.col(i) = -ltv_deviation(c.step(obs), obs, setup.geometry);
   }
   return K;
 }
@@ -134,10 +134,10 @@ TEST(MpcLtv, FirstStepGainTendsToTheDareGainAsTheHorizonGrows) {
   const mpc::Weights w;
   const DareSolution dare = solve_dare(st.A, st.B, Eigen::Matrix3d(w.q.asDiagonal()), Eigen::Matrix2d(w.r.asDiagonal()));
   const double rho = spectral_radius(st.A - st.B * dare.K);
-  double previous_gap = kInf;
+  double previous_gap = kLtvInf;
   for (const int N : {5, 10, 20, 40, 80, 160}) {
-    const double gap = (probed_gain(unconstrained(N, false), setup, *line) - dare.K).norm() / dare.K.norm();
-    const double gap_dare = (probed_gain(unconstrained(N, true), setup, *line) - dare.K).norm() / dare.K.norm();
+    const double gap = (ltv_probed_gain(ltv_unconstrained(N, false), setup, *line) - dare.K).norm() / dare.K.norm();
+    const double gap_dare = (ltv_probed_gain(ltv_unconstrained(N, true), setup, *line) - dare.K).norm() / dare.K.norm();
     std::printf("N %3d: |K_N - K_dare| / |K_dare| = %.3e (scaled Qf), %.3e (DARE Qf); rho^(2N) = %.3e\n", N, gap,
                 gap_dare, std::pow(rho, 2 * N));
     EXPECT_LT(gap, previous_gap) << N;

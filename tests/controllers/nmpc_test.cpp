@@ -60,7 +60,7 @@ TEST(Nmpc, ArcStepIsTheExactArcAndItsJacobiansTheDerivatives) {
   }
 }
 
-NmpcParams limited(double w_max, double a_max) {
+NmpcParams nmpc_limited(double w_max, double a_max) {
   NmpcParams p;
   p.limits.max_wheel_speed_radps = w_max;
   p.limits.max_wheel_accel_radps2 = a_max;
@@ -75,7 +75,7 @@ TEST(Nmpc, IteratedAtOneObservationTheStepsConverge) {
   f.period_s = 20.0;
   const auto eight = make_figure_eight(f);
   const double dt = 0.02;
-  NmpcController c(limited(8.0, 50.0), nmpc_setup(dt));
+  NmpcController c(nmpc_limited(8.0, 50.0), nmpc_setup(dt));
   const Observation obs = observe(*eight, 2.0, pose_at_error(eight->sample(2.0).pose, {0.1, -0.15, 0.4}), {}, 20, dt);
   c.reset(obs);
   double step = 0.0, cost = std::numeric_limits<double>::infinity();
@@ -94,16 +94,17 @@ TEST(Nmpc, IteratedAtOneObservationTheStepsConverge) {
   EXPECT_EQ(c.qp_failures(), 0);
 }
 
-TEST(Nmpc, CommandsRespectActiveWheelSpeedAndAccelerationLimits) {
-  // As mpc_ltv's test: far off a figure eight with the wheels spinning backwards.
+// Far off a figure eight with the wheels spinning backwards (as mpc_ltv's test); returns the QP
+// failures. Every command within the limits, both reached, and the error gone after 20 s.
+int nmpc_limits_run(const WheelSpeeds& start_wheels) {
   FigureEightParams f;
   f.period_s = 30.0;
   const auto eight = make_figure_eight(f);
   const double dt = 0.01, w_max = 6.0, a_max = 20.0;
   const ControllerSetup setup = nmpc_setup(dt);
-  NmpcController c(limited(w_max, a_max), setup);
+  NmpcController c(nmpc_limited(w_max, a_max), setup);
   Pose2 pose = pose_at_error(eight->sample(0.0).pose, Eigen::Vector3d(-0.3, 0.4, 1.0));
-  WheelSpeeds measured{-2.03, -1.07};
+  WheelSpeeds measured = start_wheels;
   Eigen::Vector2d prev(measured.left, measured.right);
   bool speed_hit = false, accel_hit = false;
   double final_error = 0.0, late_error = 0.0;
@@ -115,8 +116,8 @@ TEST(Nmpc, CommandsRespectActiveWheelSpeedAndAccelerationLimits) {
     const Command cmd = c.step(obs);
     if (c.qp_failures() != failures) std::printf("tick %d: %s\n", tick, c.last_result().message.c_str());
     const Eigen::Vector2d w(cmd.wheels.left, cmd.wheels.right);
-    ASSERT_LE(w.cwiseAbs().maxCoeff(), w_max + 1e-9) << tick;
-    ASSERT_LE((w - prev).cwiseAbs().maxCoeff(), a_max * dt + 1e-9) << tick;
+    EXPECT_LE(w.cwiseAbs().maxCoeff(), w_max + 1e-9) << tick;
+    EXPECT_LE((w - prev).cwiseAbs().maxCoeff(), a_max * dt + 1e-9) << tick;
     speed_hit = speed_hit || w.cwiseAbs().maxCoeff() > w_max - 1e-9;
     accel_hit = accel_hit || (w - prev).cwiseAbs().maxCoeff() > a_max * dt - 1e-9;
     prev = w;
@@ -128,12 +129,26 @@ TEST(Nmpc, CommandsRespectActiveWheelSpeedAndAccelerationLimits) {
   EXPECT_TRUE(speed_hit);
   EXPECT_TRUE(accel_hit);
   std::printf("QP failures %d, inexact solves %d of 3000\n", c.qp_failures(), c.qp_inexact());
-  EXPECT_EQ(c.qp_failures(), 0);
   // The plant is the model (the exact arc) and the limits let go after about 12 s: what is left from
   // 20 s on is the midpoint feedforward's bias, omega_r'' dt^2 / 12 ~ 1e-5 rad/s here, which the
   // feedback (time constant ~1.3 s at 0.1-0.2 m/s) turns into well under 1e-5 m.
   EXPECT_LT(late_error, 1e-5);
   (void)final_error;
+  return c.qp_failures();
+}
+
+TEST(Nmpc, CommandsRespectActiveWheelSpeedAndAccelerationLimits) { EXPECT_EQ(nmpc_limits_run({-2.03, -1.07}), 0); }
+
+TEST(Nmpc, DegenerateQpsFallBackWithinTheLimits) {
+  // From -2 rad/s the ramp at 0.2 rad/s per tick lands exactly on 6 rad/s after 40 ticks: at the
+  // optimum every bound and every rate row is active, where the solver's interior point can stall
+  // at its iteration limit (docs/controllers.md). Those ticks fall back on the shifted plan; the
+  // limits and the convergence must hold all the same, and the failures be counted.
+  const int failures = nmpc_limits_run({-2.0, -1.0});
+  std::printf("degenerate start: %d QP failures\n", failures);
+  // The fallback did run (8 of 3,000 ticks when written). When this fails, the solver handles the
+  // case now: drop this line, the rest of the test stands.
+  EXPECT_GT(failures, 0);
 }
 
 }  // namespace
