@@ -8,6 +8,9 @@ trackbench_library(trackbench_controllers controllers
   lqr_report.cpp
   lqr_tracking.cpp
   mppi.cpp
+  mpc_common.cpp
+  mpc_ltv.cpp
+  nmpc.cpp
   open_loop.cpp
   polar.cpp
   pure_pursuit.cpp
@@ -16,4 +19,4 @@ trackbench_library(trackbench_controllers controllers
   riccati.cpp
   wheel_loops.cpp
 )
-target_link_libraries(trackbench_controllers PUBLIC trackbench_core)
+target_link_libraries(trackbench_controllers PUBLIC trackbench_core trackbench_solvers)

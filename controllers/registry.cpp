@@ -5,6 +5,8 @@
 #include "controllers/kanayama.h"
 #include "controllers/lqr_tracking.h"
 #include "controllers/mppi.h"
+#include "controllers/mpc_ltv.h"
+#include "controllers/nmpc.h"
 #include "controllers/open_loop.h"
 #include "controllers/polar.h"
 #include "controllers/pure_pursuit.h"
@@ -24,9 +26,11 @@ const std::vector<ControllerEntry>& controller_registry() {
       lqr_tracking_entry(),
       kanayama_entry(),
       pure_pursuit_entry(),
+      mpc_ltv_entry(),
+      nmpc_entry(),
+      mppi_entry(),
       regulated_pure_pursuit_entry(),
       graceful_entry(),
-      mppi_entry(),
       excitation_entry(),
   };
   return registry;
