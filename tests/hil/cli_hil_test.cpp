@@ -462,6 +462,26 @@ TEST(HilCli, TheReadmeHilRunsCompleteWithEveryCoreBusy) {
   }
 }
 
+// Issue 22: the controllers added for the comparison run on the host against a real board as
+// the built-ins do (the predictive ones get their horizon from the host's reference).
+TEST(HilCli, TheModernControllersRunOnTheHostAgainstTheBoard) {
+  for (const char* name : {"mpc_ltv", "nmpc", "mppi", "regulated_pure_pursuit", "graceful"}) {
+    Board board("plant_on_board");
+    ASSERT_GT(board.port(), 0);
+    const fs::path out = fresh_dir(std::string("modern_") + name);
+    std::string output;
+    const int code = run(kPlantOnBoard, out, board.port(), 1.0,
+                         {kTolerant, std::string("controller={name: ") + name + "}"}, &output);
+    EXPECT_EQ(code, 0) << name << ":\n" << output;
+    const std::string json = read_text(out / "metrics.json");
+    EXPECT_NE(json.find("\"status\": \"completed\""), std::string::npos) << name << ": " << json;
+    EXPECT_NE(json.find("\"controller\": \"" + std::string(name) + "\""), std::string::npos) << json;
+    EXPECT_EQ(json_number(json, "control_ticks"), 100.0) << name;
+    // Every step was timed, and a step of these controllers takes well under the period here.
+    EXPECT_GT(json_number(json, "step_time_max_s"), 0.0) << name;
+  }
+}
+
 // A version-3 datagram with a valid CRC: a sender of another protocol version.
 hil::Datagram other_version(std::uint32_t sequence) {
   hil::Datagram d = hil::encode(sequence, 0.0, hil::HeartbeatMessage{});

@@ -114,7 +114,8 @@ def test_run_with_out_writes_what_the_cli_writes(tmp_path):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     a = json.loads((tmp_path / "py" / "metrics.json").read_text())
     b = json.loads((tmp_path / "cli" / "metrics.json").read_text())
-    timing = {"wall_time_s", "real_time_factor"}
+    timing = {"wall_time_s", "real_time_factor", "step_time_p50_s", "step_time_p99_s", "step_time_max_s",
+              "step_deadline_misses"}
     assert a.keys() == b.keys()
     assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
 
@@ -147,6 +148,18 @@ def test_simulation_tick_by_tick_equals_run():
     assert np.array_equal(xs, log["x"]) and np.array_equal(wl, log["wl_cmd"])
     with pytest.raises(StopIteration):
         sim.tick()
+
+
+@pytest.mark.parametrize("name", ["mpc_ltv", "nmpc", "mppi", "regulated_pure_pursuit", "graceful"])
+def test_the_modern_controllers_run_from_python_as_from_the_cli(tmp_path, name):
+    # Issue 22: the same run from the module and from the command line gives the same log.
+    sets = {"controller": {"name": name}, "duration_s": 3}
+    r = tb.run(tb.load_scenario(str(CIRCLE_POLAR), overrides=sets), out=str(tmp_path / "py"))
+    assert r.status == "completed" and r.ticks == 300
+    assert cli("run", CIRCLE_POLAR, "--set", "controller={name: %s}" % name, "--set", "duration_s=3",
+               "--out", tmp_path / "cli", "-q").returncode == 0
+    assert (tmp_path / "py" / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
+    assert r.metrics["step_time_max_s"] > 0
 
 
 def test_a_python_controller_instance_drives_a_simulation_like_the_builtin():
