@@ -8,6 +8,7 @@ what compute cost.
 
   scripts/controller_comparison.py                       # run what is missing, then write the page
   scripts/controller_comparison.py --trials 20           # a quicker look (the page says so)
+  scripts/controller_comparison.py --trials circle=50    # fewer trials for one experiment only
   scripts/controller_comparison.py --no-run              # only rewrite the page from runs/
 
 An experiment folder that exists is resumed by trackbench (cells already there are kept), so an
@@ -157,8 +158,8 @@ def write_page(args, runs):
         times = step_times(runs / ("controllers_" + name + "_nominal"))
         w("## " + TITLES[name])
         w("")
-        w("%d trials per controller (`%s`). Mean over the trials [95 %% interval of the mean]; the" %
-          (n_trials, folder.relative_to(runs.parent) if runs.parent in folder.parents else folder))
+        w("%d trial%s per controller (`%s`). Mean over the trials [95 %% interval of the mean]; the" %
+          (n_trials, "" if n_trials == 1 else "s", folder.name))
         w("best mean of each column in bold. `failed` counts runs that did not complete.")
         w("")
         head = ["controller"] + ["%s [%s]" % (h, u) for _, h, _, u in METRICS] + \
@@ -191,6 +192,16 @@ def write_page(args, runs):
             cells.append(str(failed))
             w("| " + " | ".join(cells) + " |")
         w("")
+        # A controller may track the position while facing backwards (driving in reverse): the
+        # position metrics alone would call it the best. Say so wherever the heading error in the
+        # window passes a quarter turn.
+        for e in entries:
+            row = summary.get((e, "max_heading_error_rad"))
+            if row is not None and number(row["max"]) > 1.5708:
+                w("Note: %s's heading error in the tracking window reaches %s rad (mean of the maxima %s rad):"
+                  " beyond a quarter turn it is not facing the way the reference goes (at pi it drives"
+                  " backwards), whatever its position errors say." % (e, fmt(number(row["max"])), fmt(number(row["mean"]))))
+                w("")
         w("Who wins each metric, and by how much against the runner-up (paired over the trials both")
         w("completed; mean of winner - runner-up, lower is better):")
         w("")
@@ -214,7 +225,7 @@ def write_page(args, runs):
         phy = summary_table(bullet)
         entries = entries_of(read_csv(bullet / "summary.csv"))
         n = max(int(number(phy.get((e, "rms_error_m"), {}).get("n", "0")) or 0) for e in entries)
-        w("The same experiment with `plant.model: bullet`, %d trials (the first %d of the kinematic" % (n, n))
+        w("The same experiment with `plant.model: bullet`, %d trial%s (the first %d of the kinematic" % (n, "" if n == 1 else "s", n))
         w("screening's draws: trial t draws the same values whatever the number of trials). Rank by")
         w("rms position error on each plant; a controller whose rank moves is one the kinematic")
         w("screening misjudges.")
@@ -252,7 +263,8 @@ def main():
     p.add_argument("--trackbench", default=str(ROOT / "build" / "apps" / "trackbench"), help="the trackbench executable")
     p.add_argument("--runs", default=str(ROOT / "runs" / "controller_comparison"), help="where the experiment folders go")
     p.add_argument("--page", default=str(ROOT / "docs" / "controller-comparison.md"), help="the page to write")
-    p.add_argument("--trials", type=int, default=0, help="trials per experiment (default: the files' 200)")
+    p.add_argument("--trials", action="append", default=[],
+                   help="trials per experiment (default: the files' 200): N for all, or NAME=N for one (repeatable)")
     p.add_argument("--bullet-trials", type=int, default=10, help="trials of the Bullet confirmation (default 10)")
     p.add_argument("-j", "--jobs", type=int, default=os.cpu_count() or 1, help="cells in parallel")
     p.add_argument("--no-run", action="store_true", help="only write the page from the folders there are")
@@ -262,8 +274,16 @@ def main():
     if not args.no_run:
         tb = args.trackbench
         folder = ROOT / "scenarios" / "experiments" / "controllers"
+        trials = {}
+        for t in args.trials:
+            name, _, n = t.rpartition("=")
+            for e in ([name] if name else EXPERIMENTS):
+                if e not in EXPERIMENTS or not n.isdigit() or int(n) < 1:
+                    sys.exit("controller_comparison: --trials %s: expected N or NAME=N with NAME one of %s" %
+                             (t, ", ".join(EXPERIMENTS)))
+                trials[e] = int(n)
         for name in EXPERIMENTS:
-            extra = ["--set", "experiment.trials=%d" % args.trials] if args.trials > 0 else []
+            extra = ["--set", "experiment.trials=%d" % trials[name]] if name in trials else []
             run([tb, "experiment", folder / (name + ".yaml"), "--out", runs / ("controllers_" + name), "-j", args.jobs,
                  "--no-report"] + extra)
             # The step times: each controller alone on the nominal robot, one run at a time.
