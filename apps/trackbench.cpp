@@ -10,6 +10,9 @@
 //   4   the run stopped early: the controller failed (a Python exception, a wrong return type,
 //       a non-finite command) or the robot's state went non-finite; the message says which and
 //       at which tick, and the outputs up to that tick are written with that status
+//   5   the run stopped early: a plugin's or Python controller's step did not return within
+//       control.step_timeout_s; the outputs up to that tick are written with status
+//       controller_timeout, and the program exits without waiting for the step's thread
 //   129 stopped by SIGHUP (the terminal closed), 130 by SIGINT (Ctrl-C), 143 by SIGTERM (kill):
 //       128 + the signal's number, as a shell reports a signal. The run stops at the next tick
 //       the same way for all three: a HIL board is sent DISARM, the temporaries are removed and
@@ -19,6 +22,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -31,6 +35,7 @@
 #include "apps/plot_command.h"
 #include "controllers/lqr_report.h"
 #include "core/error.h"
+#include "plugins/guard.h"
 #include "plugins/loader.h"
 #include "sim/install_paths.h"
 #include "sim/metrics.h"
@@ -109,6 +114,11 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
     std::cerr << "trackbench: " << result.message << "; outputs up to that tick in " << out_dir << "\n";
     return 4;
   }
+  if (result.status == "controller_timeout") {
+    std::cerr << "trackbench: " << result.message << "; outputs up to that tick in " << out_dir
+              << "; the step is left running and the program exits without waiting for it\n";
+    return 5;
+  }
   if (!quiet) {
     double max_err = 0, run_max_err = 0, window_start = 0, rtf = 0;
     for (const auto& [k, v] : result.metrics) {
@@ -127,7 +137,24 @@ int run_command(const std::string& scenario_path, const std::string& entry, std:
 
 }  // namespace
 
+int trackbench_main(int argc, char** argv);
+
+// A plugin's or Python step left running (past control.step_timeout_s, or interrupted) may still
+// use the controller, the registries or the interpreter: the program then ends with _exit, once
+// its outputs are written and its streams flushed, so that no destructor runs under it or waits
+// for it (plugins/guard.h).
 int main(int argc, char** argv) {
+  const int rc = trackbench_main(argc, argv);
+  if (abandoned_controller_threads() > 0) {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::_Exit(rc);
+  }
+  return rc;
+}
+
+int trackbench_main(int argc, char** argv) {
 #ifdef TRACKBENCH_WITH_PYTHON
   trackbench::python::install_plugin_loader();
 #endif

@@ -57,6 +57,10 @@ struct ControllerSetup {
   // The run's seed (scenario `seed`), for controllers that draw random numbers (mppi): the same
   // scenario and seed give the same run.
   std::uint64_t seed = 1;
+  // How long a plugin's or Python controller's reset or step may take before the run ends with
+  // status controller_timeout (control.step_timeout_s, plugins/guard.h) [s]. The built-ins are not
+  // timed.
+  double step_timeout_s = 10.0;
 };
 
 class Controller {

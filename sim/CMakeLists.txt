@@ -22,6 +22,7 @@ trackbench_library(trackbench_sim sim
   scenario_schema.cpp
   waypoint_file.cpp
   route_file_section.cpp
+  control_section.cpp
   output_path.cpp
   simulation.cpp
   world.cpp

@@ -1,6 +1,7 @@
 #include "sim/run.h"
 
 #include "core/error.h"
+#include "plugins/guard.h"
 #include "sim/hil_link.h"
 #include "sim/run_render.h"
 
@@ -134,8 +135,13 @@ void remove_earlier_run_outputs(const std::string& dir) {
 
 AtomicFile::AtomicFile(const std::string& dir, const std::string& name)
     : final_(fs::path(dir) / name), temp_(fs::path(dir) / ("." + name + ".tmp")) {
+  // Listed first, so that a crash in a plugin's code removes it (plugins/guard.h).
+  register_temporary(temp_.string());
   out_.open(temp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write " + temp_.string());
+  if (!out_) {
+    unregister_temporary(temp_.string());
+    throw std::runtime_error("cannot write " + temp_.string());
+  }
 }
 
 AtomicFile::~AtomicFile() {
@@ -143,6 +149,7 @@ AtomicFile::~AtomicFile() {
   out_.close();
   std::error_code ec;
   fs::remove(temp_, ec);
+  unregister_temporary(temp_.string());
 }
 
 void AtomicFile::commit() {
@@ -150,6 +157,7 @@ void AtomicFile::commit() {
   if (!out_) throw std::runtime_error("error writing " + temp_.string());
   fs::rename(temp_, final_);
   committed_ = true;
+  unregister_temporary(temp_.string());
 }
 
 const char* trajectory_csv_header() {
@@ -164,6 +172,9 @@ void write_file_atomically(const std::string& dir, const std::string& name, cons
 }
 
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
+  // A plugin's or Python controller's code runs on its own thread; the run's one waits on it and
+  // looks at the stop flag meanwhile (plugins/guard.h).
+  const RunStopScope stop_scope(options.stop);
   const bool write = !options.out_dir.empty();
   if (write) {
     // A folder that cannot be made is bad input (a file in the way, a read-only place): one line, exit 2.
@@ -235,6 +246,13 @@ RunResult run_scenario(const Scenario& scenario, const RunOptions& options) {
       // every tick before it.
       result.status = "controller_error";
       result.message = e.what();
+      break;
+    } catch (const ControllerTimeout& e) {  // a plugin's or Python step past its deadline, likewise
+      result.status = "controller_timeout";
+      result.message = e.what();
+      break;
+    } catch (const ControllerInterrupted&) {  // the stop flag, while a plugin's step ran
+      result.status = "interrupted";
       break;
     }
     if (const std::string bad = non_finite_state(rec); !bad.empty()) {

@@ -842,10 +842,7 @@ Scenario load_scenario_root(const YAML::Node& root, const Source& src) {
   sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
   sc.duration_s = top.number("duration_s");
 
-  sc.period_s = fixed["control"].number("period_s");
-  if (const auto bad = check_control_period(sc.duration_s, sc.period_s))
-    src.fail(bad->key == "duration_s" ? child_of(root, "duration_s") : child_of(child_of(root, "control"), "period_s"),
-             bad->key, bad->what);
+  load_control_section(fixed["control"], root, src, sc);  // the period and the step deadline
 
   // scenario.resolved.yaml's notes after keys whose value came from elsewhere (the URDF).
   std::map<std::string, std::string> resolved_notes;

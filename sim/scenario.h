@@ -82,6 +82,7 @@ struct Scenario {
   int substeps = 10;
   double period_s = 0.01;
   double max_wheel_speed_radps = 30.0;
+  double step_timeout_s = 10.0;  // control.step_timeout_s: a plugin's or Python step's deadline [s]
   Pose2 initial_pose;
 
   SelectedSection reference;

@@ -8,6 +8,7 @@
 #include "hil/bridge.h"
 #include "render/settings.h"
 #include "sim/scenario.h"
+#include "sim/scenario_sections.h"
 
 namespace trackbench {
 
@@ -353,6 +354,7 @@ std::vector<SectionSpec> build_schema() {
                        .optional_key(),
                },
                "", "", {}, {}, {}, {}});
+  s.back().keys.push_back(step_timeout_key());  // declared with its loader, sim/control_section.cpp
 
   s.push_back({"initial_pose", "Pose of the axle midpoint at t = 0; the robot starts at rest on the ground.",
                {

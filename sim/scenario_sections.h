@@ -14,6 +14,13 @@
 
 namespace trackbench {
 
+// `control:`: period_s (checked against duration_s, which sc holds) and step_timeout_s, the
+// deadline of a plugin's or Python controller's step (plugins/guard.h). `root` is the run's
+// top-level node, for the line of a message. control.max_wheel_speed_radps comes with the URDF.
+void load_control_section(const ParamSet& control, const YAML::Node& root, const Source& src, Scenario& sc);
+// The declaration of control.step_timeout_s (the schema's control section lists it).
+ParamSpec step_timeout_key();
+
 // `metrics:`. A window_start_s not given is the rule's (a quarter of duration_s; metrics.json
 // says which it was). `node` is the section's node (undefined when the file has none), for the
 // line of a message.

@@ -41,6 +41,7 @@ ControllerSetup controller_setup(const Scenario& scenario) {
   setup.period_s = scenario.period_s;
   setup.max_wheel_speed_radps = scenario.max_wheel_speed_radps;
   setup.seed = scenario.seed;
+  setup.step_timeout_s = scenario.step_timeout_s;
   return setup;
 }
 
