@@ -3,7 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "sim/run.h"
 
 #include "cli_helpers.h"
 #include "tests/support/test_paths.h"
@@ -11,6 +18,7 @@
 namespace trackbench {
 namespace {
 
+using testing::CliResult;
 using testing::fresh_dir;
 using testing::read_text;
 using testing::run_cli;
@@ -143,6 +151,215 @@ TEST(Plugin, ANonFiniteCommandStopsTheRunAtThatTickWithExitCode4AndTheOutputsBef
   // so its figures are null, not zeros.
   for (const char* key : {"max_error_norm_m", "rms_error_m", "max_heading_error_rad"})
     EXPECT_NE(metrics.find("\"" + std::string(key) + "\": null"), std::string::npos) << key << "\n" << metrics;
+}
+
+// ---- faulty plugins: a controller that fails ends the run, not the program (plugins/guard.h) ------
+
+// The exit status of a command as a shell reports it (128 + the signal's number when a signal
+// ended it), and what it printed without that line.
+CliResult run_reporting_status(const std::string& command) {
+  CliResult r = testing::run_shell("(" + command + ") 2>&1; echo \"exit status $?\"");
+  const std::size_t at = r.output.rfind("exit status ");
+  if (at == std::string::npos) return r;
+  r.exit_code = std::stoi(r.output.substr(at + 12));
+  r.output.erase(at);
+  return r;
+}
+
+// The files a run left in its folder, temporaries included; "" for none.
+std::string files_in(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  return out;
+}
+
+// A 3 s run of one of tests/plugins/fixtures/faulty_plugin.cpp's controllers, which fail at tick
+// 100 (t = 1 s).
+struct FaultyRun {
+  std::filesystem::path dir, out;
+  std::string scenario;
+  CliResult result;
+};
+FaultyRun run_faulty(const std::string& controller, const std::string& args = "") {
+  FaultyRun run;
+  run.dir = fresh_dir("plugin_faulty_" + controller);
+  run.out = run.dir / "out";
+  run.scenario = write_text(run.dir / "s.yaml", "duration_s: 3\nplugins: [" + trackbench::testing::built(FAULTY_PLUGIN) +
+                                                    "]\ncontroller: {name: " + controller + "}\n");
+  run.result = run_reporting_status(trackbench::testing::built(TRACKBENCH_EXE) + " run " + run.scenario +
+                                    " --quiet --out " + run.out.string() + " " + args);
+  return run;
+}
+
+std::string faulty_label(const std::string& controller) {
+  return "controller '" + controller + "' (plugin " + trackbench::testing::built(FAULTY_PLUGIN) + ")";
+}
+
+// Ticks 0..99 (t < 1 s) logged, the failing tick and none after it; metrics.json says why.
+void expect_outputs_up_to_tick_100(const FaultyRun& run, const std::string& status) {
+  EXPECT_EQ(files_in(run.out), "metrics.json scenario.resolved.yaml trajectory.csv");
+  const std::string csv = read_text(run.out / "trajectory.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 101);  // the header and 100 ticks
+  EXPECT_EQ(csv.substr(csv.rfind('\n', csv.size() - 2) + 1, 5), "0.99,");  // the last row is tick 99
+  const std::string metrics = read_text(run.out / "metrics.json");
+  EXPECT_NE(metrics.find("\"status\": \"" + status + "\""), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("\"control_ticks\": 100"), std::string::npos) << metrics;
+}
+
+struct CaughtFault {
+  const char* controller;
+  std::string what;  // after the label
+};
+
+class PluginFaultCaught : public ::testing::TestWithParam<CaughtFault> {};
+
+TEST_P(PluginFaultCaught, EndsTheRunWithExit4ControllerErrorAndTheOutputsUpToThatTick) {
+  const FaultyRun run = run_faulty(GetParam().controller);
+  EXPECT_EQ(run.result.exit_code, 4) << run.result.output;
+  EXPECT_EQ(run.result.output, "trackbench: " + faulty_label(GetParam().controller) + ": " + GetParam().what +
+                                   " at tick 100 (t = 1 s); outputs up to that tick in " + run.out.string() + "\n");
+  expect_outputs_up_to_tick_100(run, "controller_error");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Plugins, PluginFaultCaught,
+    ::testing::Values(CaughtFault{"throw_error_step", "step() threw std::runtime_error: the gains went stale"},
+                      CaughtFault{"throw_int_step", "step() threw int, which is not a std::exception"}),
+    [](const ::testing::TestParamInfo<CaughtFault>& p) { return std::string(p.param.controller); });
+
+TEST(PluginFault, AResetThatThrowsAnIntEndsTheRunAtTick0WithExit4AndAnEmptyLog) {
+  const FaultyRun run = run_faulty("throw_int_reset");
+  EXPECT_EQ(run.result.exit_code, 4) << run.result.output;
+  EXPECT_EQ(run.result.output, "trackbench: " + faulty_label("throw_int_reset") +
+                                   ": reset() threw int, which is not a std::exception at tick 0 (t = 0 s); outputs up "
+                                   "to that tick in " + run.out.string() + "\n");
+  EXPECT_EQ(files_in(run.out), "metrics.json scenario.resolved.yaml trajectory.csv");
+  EXPECT_EQ(read_text(run.out / "trajectory.csv"), trajectory_csv_header());
+}
+
+TEST(PluginFault, ACreateThatReturnsNullIsRefusedAtLoadWithExit2AndNothingWritten) {
+  const FaultyRun run = run_faulty("null_create");
+  EXPECT_EQ(run.result.exit_code, 2) << run.result.output;
+  EXPECT_EQ(run.result.output, run.scenario + ":3: controller: cannot be built: " + faulty_label("null_create") +
+                                   ": create() returned no controller (a null pointer)\n");
+  EXPECT_FALSE(std::filesystem::exists(run.out));
+}
+
+TEST(PluginFault, AStepThatNeverReturnsEndsTheRunAtItsDeadlineWithExit5AndTheOutputsUpToThatTick) {
+  const FaultyRun run = run_faulty("loop_step", "--set control.step_timeout_s=0.5");
+  EXPECT_EQ(run.result.exit_code, 5) << run.result.output;
+  EXPECT_EQ(run.result.output, "trackbench: " + faulty_label("loop_step") +
+                                   ": step() did not return within control.step_timeout_s = 0.5 s at tick 100 (t = 1 "
+                                   "s); outputs up to that tick in " + run.out.string() +
+                                   "; the step is left running and the program exits without waiting for it\n");
+  expect_outputs_up_to_tick_100(run, "controller_timeout");
+  EXPECT_NE(read_text(run.out / "scenario.resolved.yaml").find("  step_timeout_s: 0.5\n"), std::string::npos);
+}
+
+TEST(PluginFault, SigintStopsARunWhoseStepNeverReturns) {
+  // The step loops from t = 1 s, a few milliseconds into the run; the signal comes a second later
+  // (a deadline of a minute never comes). "at t = 1 s": the run was stopped in that step.
+  const auto dir = fresh_dir("plugin_faulty_sigint");
+  const std::string path = write_text(dir / "s.yaml", "duration_s: 3\nplugins: [" + trackbench::testing::built(FAULTY_PLUGIN) +
+                                                          "]\ncontroller: {name: loop_step}\n");
+  const CliResult r = run_reporting_status("(" + trackbench::testing::built(TRACKBENCH_EXE) + " run " + path + " --quiet --out " +
+                                           (dir / "out").string() +
+                                           " --set control.step_timeout_s=60 & pid=$!; sleep 1; kill -INT $pid; wait $pid)");
+  EXPECT_EQ(r.exit_code, 130) << r.output;
+  EXPECT_EQ(r.output, "trackbench: interrupted (SIGINT) at t = 1 s; no outputs written\n");
+  EXPECT_EQ(files_in(dir / "out"), "");
+}
+
+class PluginCrash : public ::testing::TestWithParam<std::pair<const char*, int>> {};
+
+TEST_P(PluginCrash, EndsTheProgramWithTheSignalAfterOneLineAndRemovesTheTemporaries) {
+  const auto [controller, signal_number] = GetParam();
+  const FaultyRun run = run_faulty(controller);
+  EXPECT_EQ(run.result.exit_code, 128 + signal_number) << run.result.output;
+  const std::string name = signal_number == SIGSEGV ? "SIGSEGV" : "SIGABRT";
+  // The line, then what the shell says of a process a signal ended.
+  EXPECT_EQ(run.result.output.rfind("trackbench: " + faulty_label(controller) + ": " + name +
+                                        " in step() at tick 100 (t = 1 s); the temporaries are removed and the process "
+                                        "ends with that signal\n",
+                                    0),
+            0u)
+      << run.result.output;
+  EXPECT_EQ(files_in(run.out), "");  // no .trajectory.csv.tmp
+}
+
+INSTANTIATE_TEST_SUITE_P(Plugins, PluginCrash,
+                         ::testing::Values(std::make_pair("segv_step", SIGSEGV), std::make_pair("abort_step", SIGABRT)),
+                         [](const ::testing::TestParamInfo<std::pair<const char*, int>>& p) {
+                           return std::string(p.param.first);
+                         });
+
+// A copy of a real plugin, changed by `edit`, as plugins[0] of a scenario; the run's one line.
+CliResult run_with_copy(const std::filesystem::path& dir, const std::function<void(std::string&)>& edit, std::string& path) {
+  std::string bytes = read_text(trackbench::testing::built(EXAMPLE_PLUGIN));
+  edit(bytes);
+  std::ofstream(dir / "copy.so", std::ios::binary) << bytes;
+  path = write_text(dir / "s.yaml", "duration_s: 1\nplugins: [" + (dir / "copy.so").string() + "]\ncontroller: {name: polar}\n");
+  return run_cli("run " + path + " --quiet --out " + (dir / "out").string());
+}
+
+TEST(PluginFault, ATruncatedLibraryIsRefusedWithOneLineInsteadOfASigbus) {
+  const auto dir = fresh_dir("plugin_truncated");
+  std::size_t half = 0;
+  std::string path;
+  const CliResult r = run_with_copy(dir, [&](std::string& b) { b.resize(half = b.size() / 2); }, path);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const std::string head = path + ":2: plugins[0]: truncated: its segment ";
+  EXPECT_EQ(r.output.rfind(head, 0), 0u) << r.output;
+  EXPECT_NE(r.output.find(", the file has " + std::to_string(half) + " (an incomplete copy?)\n"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(PluginFault, ALibraryForAnotherArchitectureIsRefusedNamingBoth) {
+  // e_machine is the ELF header's 16-bit field at byte 18, in the file's byte order (little
+  // endian on the machines this builds on).
+#if defined(__aarch64__)
+  const unsigned foreign = 62;  // EM_X86_64
+  const std::string names = "built for x86-64, this machine is AArch64";
+#else
+  const unsigned foreign = 183;  // EM_AARCH64
+  const std::string names = "built for AArch64, this machine is x86-64";
+#endif
+  const auto dir = fresh_dir("plugin_foreign");
+  std::string path;
+  const CliResult r = run_with_copy(dir, [&](std::string& b) {
+    b[18] = static_cast<char>(foreign & 0xff);
+    b[19] = static_cast<char>(foreign >> 8);
+  }, path);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, path + ":2: plugins[0]: " + names + ": rebuild the plugin here\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
+TEST(PluginFault, InAnExperimentAStuckCellFailsWithItsStatusAndTheExperimentGoesOn) {
+  const auto dir = fresh_dir("plugin_faulty_experiment");
+  const std::string path = write_text(
+      dir / "e.yaml", "duration_s: 2\nplugins: [" + trackbench::testing::built(FAULTY_PLUGIN) +
+                          "]\ncontrol: {step_timeout_s: 0.5}\ncompare:\n  - {name: good, controller: {name: open_loop}}\n"
+                          "  - {name: stuck, controller: {name: loop_step}}\n  - {name: throws, controller: {name: "
+                          "throw_int_step}}\nexperiment:\n  trials: 2\n");
+  const CliResult r = run_reporting_status(trackbench::testing::built(TRACKBENCH_EXE) + " experiment " + path +
+                                           " --quiet --no-stats -j 1 --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Columns cell, grid_point, trial, seed, entry, status, ...: each entry's status in both trials.
+  const std::string trials = read_text(dir / "out" / "trials.csv");
+  const auto count = [&trials](const std::string& text) {
+    std::size_t n = 0;
+    for (std::size_t at = trials.find(text); at != std::string::npos; at = trials.find(text, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(",good,completed,"), 2u) << trials;
+  EXPECT_EQ(count(",stuck,controller_timeout,"), 2u) << trials;
+  EXPECT_EQ(count(",throws,controller_error,"), 2u) << trials;
 }
 
 TEST(Plugin, KeysDocumentsAPluginsControllersAndInnerLoopsLikeBuiltIns) {
