@@ -110,6 +110,7 @@ void install_crash_handlers() {
 }
 
 std::atomic<int> g_abandoned{0};
+std::atomic<int> g_abandoned_running{0};  // of those, the ones whose call has not returned
 thread_local const std::atomic<bool>* t_stop = nullptr;
 
 // "std::runtime_error" from a mangled type name.
@@ -144,6 +145,7 @@ struct WorkerState {
   std::mutex mutex;
   std::condition_variable cv;
   bool posted = false, finished = false, quit = false;
+  bool abandoned = false;  // the caller stopped waiting for the call running now
   Call call = Call::kCreate;
 
   // The call's inputs and results.
@@ -225,6 +227,7 @@ void worker_main(std::shared_ptr<WorkerState> s) {
     }
     t_crash = nullptr;
     lock.lock();
+    if (s->abandoned) --g_abandoned_running;
     s->failed = failed;
     s->failure = std::move(failure);
     s->finished = true;
@@ -340,11 +343,20 @@ class GuardedController final : public Controller {
     else
       wait();
     if (late || stopped) {
+      {
+        const std::lock_guard<std::mutex> lock(s_->mutex);
+        if (!s_->finished) {
+          s_->abandoned = true;
+          ++g_abandoned_running;
+        }
+      }
       // The thread cannot be stopped: it keeps the shared state (and the controller) alive and
       // is never joined.
       abandoned_ = true;
+      const std::thread::native_handle_type worker = thread_.native_handle();
       thread_.detach();
       ++g_abandoned;
+      if (settings.on_abandon) settings.on_abandon(worker);
       if (late)
         throw ControllerTimeout(settings.label + ": " + call_name(call) + " did not return within control.step_timeout_s = " +
                                 format_value(timeout_s_) + " s" + at);
@@ -383,6 +395,7 @@ RunStopScope::RunStopScope(const std::atomic<bool>* stop) : previous_(t_stop) { 
 RunStopScope::~RunStopScope() { t_stop = previous_; }
 
 int abandoned_controller_threads() { return g_abandoned.load(); }
+int abandoned_controller_calls_running() { return g_abandoned_running.load(); }
 
 void register_temporary(const std::string& path) {
   if (path.size() >= kTemporaryPathMax) return;

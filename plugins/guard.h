@@ -22,6 +22,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "controllers/controller.h"
 
@@ -49,6 +50,10 @@ struct GuardSettings {
   // Runs the caller's wait for the worker; empty: runs it as it is. Python's controllers release
   // the GIL around it when the caller holds it (the worker's call needs the GIL).
   std::function<void(const std::function<void()>& wait)> around_wait;
+  // Called once when the worker is left running (its pthread), on the run's thread; must not
+  // block. Python's controllers ask the interpreter to raise SystemExit in it, so that a step
+  // stuck in Python code ends and the interpreter can later finalise.
+  std::function<void(std::thread::native_handle_type worker)> on_abandon;
 };
 
 // The entry with its create wrapped as above (name, params and check unchanged).
@@ -71,6 +76,8 @@ class RunStopScope {
 // interrupted). When not 0 the program ends with _exit after writing its outputs: returning from
 // main would run the destructors of objects such a thread may still use.
 int abandoned_controller_threads();
+// Of those, the ones whose call has still not returned.
+int abandoned_controller_calls_running();
 
 // A temporary file (an output being written) that a crash in a guarded controller removes before
 // the process dies. Registered paths are kept in fixed storage the signal handler can read; at

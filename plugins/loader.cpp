@@ -38,7 +38,7 @@ class Registrar final : public PluginRegistrar {
   void add_controller(ControllerEntry entry) override {
     entry.origin = origin_;
     const std::string label = "controller '" + entry.name + "' (plugin " + origin_ + ")";
-    trackbench::add_controller(guard_controller_entry(std::move(entry), GuardSettings{label, true, {}}));
+    trackbench::add_controller(guard_controller_entry(std::move(entry), GuardSettings{label, true, {}, {}}));
   }
   void add_wheel_loop(WheelLoopEntry entry) override {
     entry.origin = origin_;

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "controllers/controller.h"
@@ -30,6 +31,7 @@
 #include "core/params.h"
 #include "core/plant.h"
 #include "core/types.h"
+#include "plugins/guard.h"
 #include "plugins/loader.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
@@ -362,6 +364,30 @@ void load_python_file(const std::string& path) {
     throw std::runtime_error(path + ": defines no subclass of trackbench.Controller with a `name` attribute");
   for (auto& entry : entries) {
     const std::string name = entry.name;
+    // Its code runs on a thread of its own, with a deadline on reset and step (plugins/guard.h).
+    // Its ControllerFailures already name the class, file and line. The caller may hold the GIL
+    // (the module's Simulation, a scenario loaded from Python): it lets go of it while it waits,
+    // or the worker could never take it.
+    GuardSettings guard{"controller '" + name + "' (" + path + ")", false,
+                        [](const std::function<void()>& wait) {
+                          if (PyGILState_Check()) {
+                            const py::gil_scoped_release release;
+                            wait();
+                          } else {
+                            wait();
+                          }
+                        },
+                        [](std::thread::native_handle_type worker) {
+                          // From a thread of its own: taking the GIL waits for as long as the
+                          // stuck step holds it. The exception is raised at the step's next
+                          // bytecode (not inside a long C call such as one time.sleep).
+                          std::thread([worker] {
+                            const PyGILState_STATE held = PyGILState_Ensure();
+                            (void)PyThreadState_SetAsyncExc(static_cast<unsigned long>(worker), PyExc_SystemExit);
+                            PyGILState_Release(held);
+                          }).detach();
+                        }};
+    entry = guard_controller_entry(std::move(entry), std::move(guard));
     try {
       add_controller(std::move(entry));
     } catch (const std::invalid_argument& e) {
@@ -593,7 +619,7 @@ class PySimulation {
  public:
   PySimulation(const Scenario& scenario, const py::object& controller)
       : scenario_(std::make_unique<Scenario>(scenario)) {
-    const ControllerSetup setup{scenario_->wheels.geometry, scenario_->period_s};
+    const ControllerSetup setup = controller_setup(*scenario_);
     std::unique_ptr<Controller> c;
     if (controller.is_none()) {
       const ControllerEntry* entry = find_controller(scenario_->controller.choice);

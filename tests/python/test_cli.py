@@ -1,10 +1,12 @@
 """The trackbench program with Python controllers: `plugins: [x.py]` through the embedded interpreter."""
 import csv
 import json
+import signal
+import subprocess
 
 import pytest
 
-from conftest import CHILD_ENV, CIRCLE_POLAR, FIXTURES, PY_POLAR, SOURCE_DIR, cli
+from conftest import CHILD_ENV, CIRCLE_POLAR, EXE, FIXTURES, PY_POLAR, SOURCE_DIR, cli
 
 
 def test_python_polar_gives_the_builtin_polar_trajectory_byte_for_byte(tmp_path):
@@ -63,6 +65,41 @@ def test_a_controller_that_returns_nan_is_stopped_before_the_plant_moves(tmp_pat
     assert "non-finite command (left = nan)" in r.stderr
     require_run_status(r)
     assert len(rows(out)) == 50  # t = 0 .. 0.49 s
+
+
+def test_a_step_that_never_returns_ends_the_run_at_its_deadline_with_exit_5_and_the_outputs(tmp_path, write_scenario):
+    # plugins/guard.h: the step runs on a thread of its own; past control.step_timeout_s the run
+    # ends, its outputs are written and the program exits without waiting for the thread.
+    path = write_scenario(f"name: loops\nplugins: [{FIXTURES / 'loops.py'}]\nduration_s: 3\ncontroller: {{name: py_loops}}\n")
+    out = tmp_path / "out"
+    r = cli("run", path, "--out", out, "-q", "--set", "control.step_timeout_s=0.5")
+    assert r.returncode == 5, r.stderr
+    assert r.stderr == (f"trackbench: controller 'py_loops' ({FIXTURES / 'loops.py'}): step() did not return within "
+                        f"control.step_timeout_s = 0.5 s at tick 100 (t = 1 s); outputs up to that tick in {out}; the "
+                        "step is left running and the program exits without waiting for it\n")
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "scenario.resolved.yaml", "trajectory.csv"]
+    assert len(rows(out)) == 100  # ticks 0 .. 99
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "controller_timeout"
+    assert metrics["control_ticks"] == 100
+
+
+def test_sigint_stops_a_step_that_never_returns_and_ignores_sigint(tmp_path, write_scenario):
+    # The signal is sent once the step says it loops (no sleep); the deadline (a minute) never comes.
+    path = write_scenario(f"name: stuck\nplugins: [{FIXTURES / 'ignores_sigint.py'}]\nduration_s: 3\n"
+                          "controller: {name: py_ignores_sigint}\n")
+    out = tmp_path / "out"
+    child = subprocess.Popen([EXE, "run", str(path), "--out", str(out), "-q", "--set", "control.step_timeout_s=60"],
+                             stderr=subprocess.PIPE, text=True, env=CHILD_ENV)
+    try:
+        assert child.stderr.readline() == "py_ignores_sigint: looping\n"
+        child.send_signal(signal.SIGINT)
+        _, rest = child.communicate(timeout=30)
+    finally:
+        child.kill()
+    assert child.returncode == 130, rest
+    assert rest == "trackbench: interrupted (SIGINT) at t = 1 s; no outputs written\n"
+    assert list(out.iterdir()) == []  # no outputs, no temporaries
 
 
 def bad_input(tmp_path, write_scenario, text):

@@ -4,6 +4,8 @@ import importlib.util
 import json
 import os
 import signal
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -204,3 +206,30 @@ def test_param_specs_carry_the_rules_of_the_cpp_specs():
     assert tb.Param.number_list("w", None, length=2).default is None  # required
     polar = {p.key: p for p in tb.controller_params("polar")}
     assert polar["k_rho"].doc.startswith("v = k_rho rho")  # docstrings are the C++ docs
+
+
+def test_a_python_step_past_its_deadline_ends_the_run_and_the_interpreter_still_exits_cleanly(tmp_path):
+    # In a child interpreter, which must exit 0 after run() and Simulation.tick() each met a step
+    # that never returns: the stuck steps are made to raise SystemExit before Python finalises
+    # (python/module.cpp), instead of crashing it.
+    scenario = tmp_path / "loops.yaml"
+    scenario.write_text(f"name: loops\nplugins: [{FIXTURES / 'loops.py'}]\nduration_s: 2\n"
+                        "control: {step_timeout_s: 0.3}\ncontroller: {name: py_loops}\n")
+    script = f"""
+import trackbench as tb
+sc = tb.load_scenario({str(scenario)!r})
+r = tb.run(sc)
+print(r.status, r.ticks)
+sim = tb.Simulation(sc)
+try:
+    while not sim.done:
+        sim.tick()
+except RuntimeError as e:
+    print(sim.ticks_done, e)
+"""
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    deadline = f"controller 'py_loops' ({FIXTURES / 'loops.py'}): step() did not return within " \
+               "control.step_timeout_s = 0.3 s at tick 100 (t = 1 s)"
+    assert r.stdout == f"controller_timeout 100\n100 {deadline}\n"
+    assert r.stderr == ""
