@@ -7,8 +7,8 @@
 //       the file, line and key); nothing has been written
 //   3   hardware in the loop: the board could not be armed, or the link watchdog stopped the
 //       run (the message says which; outputs are written unless the arm failed)
-//   4   the run stopped early: the controller failed (a Python exception, a wrong return type,
-//       a non-finite command) or the robot's state went non-finite; the message says which and
+//   4   the run stopped early: the controller failed (a plugin's or Python exception, a wrong
+//       return type, a non-finite command) or the robot's state went non-finite; the message says which and
 //       at which tick, and the outputs up to that tick are written with that status
 //   5   the run stopped early: a plugin's or Python controller's step did not return within
 //       control.step_timeout_s; the outputs up to that tick are written with status

@@ -32,8 +32,10 @@ struct RunResult {
   // "completed"; "interrupted" (stop flag: no outputs are left); "fault" (hardware in the loop:
   // the board could not be armed, or the watchdog latched and the run stopped at that tick; the
   // outputs up to that tick are written, with this status); "controller_error" (the controller
-  // raised, returned the wrong type or a non-finite command) and "non_finite" (the robot's state
-  // went NaN or infinite): the run stops at that tick and the outputs hold the ticks before it.
+  // raised, returned the wrong type or a non-finite command), "non_finite" (the robot's state
+  // went NaN or infinite), and "controller_timeout" (a plugin's or Python step past
+  // control.step_timeout_s, plugins/guard.h): the run stops at that tick and the outputs hold the
+  // ticks before it.
   std::string status;
   std::string message;  // one line when status is not "completed": what failed, and when
   MetricList metrics;  // tracking metrics, then final pose and run figures
