@@ -273,6 +273,7 @@ class GuardedController final : public Controller {
   // A failed reset is told at the first step: the Simulation resets its controller while it is
   // being built, before the run's loop that ends a run at a failing tick and writes its outputs.
   void reset(const Observation& first) override {
+    refuse_if_abandoned("reset()");
     s_->obs = first;
     try {
       run(Call::kReset, tick_of(first.t), first.t, true);
@@ -283,6 +284,7 @@ class GuardedController final : public Controller {
 
   Command step(const Observation& obs) override {
     if (deferred_) std::rethrow_exception(std::exchange(deferred_, nullptr));
+    refuse_if_abandoned("step()");
     s_->obs = obs;
     run(Call::kStep, tick_of(obs.t), obs.t, true);
     return s_->command;
@@ -293,6 +295,14 @@ class GuardedController final : public Controller {
 
  private:
   std::int64_t tick_of(double t) const { return std::llround(t / s_->setup.period_s); }
+
+  // After a call was left running (the module's Simulation.tick may be called again): the
+  // worker is not to be touched any more.
+  void refuse_if_abandoned(const char* call) const {
+    if (abandoned_)
+      throw ControllerFailure(s_->settings->label + ": " + call + " cannot run: an earlier call of this controller " +
+                              "was left running (past its deadline or interrupted)");
+  }
 
   // Runs one call on the worker and waits for it: up to the deadline when `deadline`, and until
   // the run's stop flag is set.
