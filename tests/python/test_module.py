@@ -116,9 +116,11 @@ def test_run_with_out_writes_what_the_cli_writes(tmp_path):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     a = json.loads((tmp_path / "py" / "metrics.json").read_text())
     b = json.loads((tmp_path / "cli" / "metrics.json").read_text())
+    # Wall-clock figures differ from run to run: the run's and its controller steps' (step_time_*).
     timing = {"wall_time_s", "real_time_factor"}
     assert a.keys() == b.keys()
-    assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
+    same = [k for k in a if k not in timing and not k.startswith("step_time_")]
+    assert {k: a[k] for k in same} == {k: b[k] for k in same}
 
 
 def test_ctrl_c_stops_a_run_and_raises_keyboard_interrupt(tmp_path):
