@@ -252,7 +252,7 @@ TEST(PluginFault, ACreateThatReturnsNullIsRefusedAtLoadWithExit2AndNothingWritte
 TEST(PluginFault, AStepThatNeverReturnsEndsTheRunAtItsDeadlineWithExit5AndTheOutputsUpToThatTick) {
   const FaultyRun run = run_faulty("loop_step", "--set control.step_timeout_s=0.5");
   EXPECT_EQ(run.result.exit_code, 5) << run.result.output;
-  EXPECT_EQ(run.result.output, "trackbench: " + faulty_label("loop_step") +
+  EXPECT_EQ(run.result.output, "loop_step: looping\ntrackbench: " + faulty_label("loop_step") +
                                    ": step() did not return within control.step_timeout_s = 0.5 s at tick 100 (t = 1 "
                                    "s); outputs up to that tick in " + run.out.string() +
                                    "; the step is left running and the program exits without waiting for it\n");
@@ -261,16 +261,18 @@ TEST(PluginFault, AStepThatNeverReturnsEndsTheRunAtItsDeadlineWithExit5AndTheOut
 }
 
 TEST(PluginFault, SigintStopsARunWhoseStepNeverReturns) {
-  // The step loops from t = 1 s, a few milliseconds into the run; the signal comes a second later
-  // (a deadline of a minute never comes). "at t = 1 s": the run was stopped in that step.
+  // The signal is sent once the step says it loops (at t = 1 s); the deadline (a minute) never
+  // comes. "at t = 1 s": the run was stopped in that step.
   const auto dir = fresh_dir("plugin_faulty_sigint");
   const std::string path = write_text(dir / "s.yaml", "duration_s: 3\nplugins: [" + trackbench::testing::built(FAULTY_PLUGIN) +
                                                           "]\ncontroller: {name: loop_step}\n");
   const CliResult r = run_reporting_status("(" + trackbench::testing::built(TRACKBENCH_EXE) + " run " + path + " --quiet --out " +
                                            (dir / "out").string() +
-                                           " --set control.step_timeout_s=60 & pid=$!; sleep 1; kill -INT $pid; wait $pid)");
+                                           " --set control.step_timeout_s=60 2>" + (dir / "err").string() +
+                                           " & pid=$!; until grep -q looping " + (dir / "err").string() +
+                                           " || ! kill -0 $pid 2>/dev/null; do sleep 0.05; done; kill -INT $pid; wait $pid)");
   EXPECT_EQ(r.exit_code, 130) << r.output;
-  EXPECT_EQ(r.output, "trackbench: interrupted (SIGINT) at t = 1 s; no outputs written\n");
+  EXPECT_EQ(read_text(dir / "err"), "loop_step: looping\ntrackbench: interrupted (SIGINT) at t = 1 s; no outputs written\n");
   EXPECT_EQ(files_in(dir / "out"), "");
 }
 
