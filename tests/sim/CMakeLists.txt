@@ -45,3 +45,7 @@ trackbench_test_built_files(limits_hold_tests TRACKBENCH_EXE trackbench)
 trackbench_add_test(nav2_controllers_cli_tests SOURCES nav2_controllers_cli_test.cpp LIBS trackbench_sim)
 add_dependencies(nav2_controllers_cli_tests trackbench)
 trackbench_test_built_files(nav2_controllers_cli_tests TRACKBENCH_EXE trackbench)
+# The predictive controllers (mpc_ltv, nmpc) through the program: their limits and their decay rate.
+trackbench_add_test(mpc_cli_tests SOURCES mpc_cli_test.cpp LIBS trackbench_sim)
+add_dependencies(mpc_cli_tests trackbench)
+trackbench_test_built_files(mpc_cli_tests TRACKBENCH_EXE trackbench)
