@@ -291,7 +291,8 @@ std::vector<MetricInfo> build_metric_table() {
   t.push_back({"physics_steps", "", "", K::kDescribed, nan(), "Bullet steps run (0 on the kinematic plant)"});
   t.push_back({"step_time_p50_s", "s", "run", K::kDescribed, nan(),
                "median wall-clock time of the controller's step (nearest rank, from a histogram of 1000 log bins per "
-               "decade: at most 0.24 % high): not deterministic (left out of trials.csv)"});
+               "decade: at most 0.24 % high; a plugin's or Python controller's includes the guard's thread hand-off): "
+               "not deterministic (left out of trials.csv)"});
   t.push_back({"step_time_p99_s", "s", "run", K::kDescribed, nan(),
                "the 99th percentile of the same (nearest rank): not deterministic"});
   t.push_back({"step_time_max_s", "s", "run", K::kDescribed, nan(), "the longest step: not deterministic"});
