@@ -17,7 +17,6 @@ trackbench_library(trackbench_sim sim
   scenario.cpp
   scenario_source.cpp
   robot_section.cpp
-  compute_delay_section.cpp
   metrics_section.cpp
   paper_reference.cpp
   scenario_schema.cpp

@@ -352,20 +352,11 @@ std::vector<SectionSpec> build_schema() {
                                      "30 rad/s when they give none (scenario.resolved.yaml says which)")
                        .greater_than(0)
                        .optional_key(),
-                   ParamSpec::string("compute_delay", "none",
-                                     "when the controller's command takes effect: none (at its tick, as if the "
-                                     "step took no time), fixed (compute_delay_s later: part-way through the "
-                                     "period, or in a later tick when longer; deterministic) or measured (the "
-                                     "step's own wall-clock time: realistic, not deterministic); docs/physics.md")
-                       .one_of({"none", "fixed", "measured"}),
-                   ParamSpec::number("compute_delay_s", std::nullopt, "s",
-                                     "the delay of compute_delay: fixed, at most 1 s")
-                       .at_least(0)
-                       .at_most(1)
-                       .optional_key(),
                },
                "", "", {}, {}, {}, {}});
-  s.back().keys.push_back(step_timeout_key());  // declared with its loader, sim/control_section.cpp
+  // Declared with their loaders, sim/control_section.cpp.
+  s.back().keys.push_back(step_timeout_key());
+  for (ParamSpec& k : compute_delay_keys()) s.back().keys.push_back(std::move(k));
 
   s.push_back({"initial_pose", "Pose of the axle midpoint at t = 0; the robot starts at rest on the ground.",
                {

@@ -20,6 +20,8 @@ namespace trackbench {
 void load_control_section(const ParamSet& control, const YAML::Node& root, const Source& src, Scenario& sc);
 // The declaration of control.step_timeout_s (the schema's control section lists it).
 ParamSpec step_timeout_key();
+// The declarations of control.compute_delay and control.compute_delay_s.
+std::vector<ParamSpec> compute_delay_keys();
 
 // `metrics:`. A window_start_s not given is the rule's (a quarter of duration_s; metrics.json
 // says which it was). `node` is the section's node (undefined when the file has none), for the

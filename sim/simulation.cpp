@@ -79,7 +79,14 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   first.reference = trajectory_->sample(0.0);
   first.preview = trajectory_->sample(controller_->preview_horizon_s());
   fill_horizon(first);
-  controller_->reset(first);
+  // A reset that fails ends the run at its first tick (status controller_error), as a step would.
+  try {
+    controller_->reset(first);
+  } catch (const std::exception& e) {
+    reset_failure_ = dynamic_cast<const ControllerFailure*>(&e)
+                         ? std::string(e.what())
+                         : "controller '" + scenario.controller.choice + "' failed in reset(): " + e.what();
+  }
   left_loop_->reset();
   right_loop_->reset();
 }
@@ -140,6 +147,7 @@ void Simulation::add_noise(Observation& obs) {
 
 TickRecord Simulation::tick() {
   if (done()) throw std::logic_error("Simulation::tick called after the last tick");
+  if (!reset_failure_.empty()) throw ControllerFailure(reset_failure_ + " at tick 0 (t = 0 s)");
   TickRecord rec;
   rec.k = k_;
   rec.t = time_s();
@@ -167,6 +175,11 @@ TickRecord Simulation::tick() {
     rec.step_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   } catch (const ControllerFailure& e) {
     throw ControllerFailure(std::string(e.what()) + " at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
+  } catch (const std::exception& e) {
+    // A built-in's design that fails on the way (lqr_tracking's or mpc_ltv's Riccati equation at a
+    // new reference speed) ends the run as a failed controller, not the program.
+    throw ControllerFailure("controller '" + scenario_.controller.choice + "' failed in step(): " + e.what() +
+                            " at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
   }
   if (const std::string bad = non_finite_command(cmd); !bad.empty())
     throw ControllerFailure("controller '" + scenario_.controller.choice + "' returned a non-finite command (" + bad +

@@ -8,6 +8,7 @@
 
 #include <deque>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "controllers/controller.h"
@@ -86,6 +87,7 @@ class Simulation {
     MotorInputs u;
   };
   std::deque<PendingInputs> pending_;
+  std::string reset_failure_;  // the controller's reset() threw: the first tick reports it
   MotorInputs in_effect_;
   std::int64_t k_ = 0;
 };

@@ -121,5 +121,30 @@ TEST(BadInput, AUrdfChainOfTenThousandLinksIsRefusedNotAStackOverflow) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// Found by the mutation test (tests/mutation) when the shipped scenarios grew: a duration shorter
+// than the default period named no line, as the file has no control.period_s.
+TEST(BadInput, ADurationShorterThanTheDefaultPeriodNamesTheDurationsLine) {
+  const auto r = run_file("tiny_duration", "name: t\nduration_s: 5e-324\n");
+  EXPECT_EQ(r.result.exit_code, 2) << r.result.output;
+  EXPECT_NE(r.result.output.find("s.yaml:2: control.period_s: longer than duration_s"), std::string::npos)
+      << r.result.output;
+  EXPECT_FALSE(fs::exists(r.out_dir));
+}
+
+// And a built-in controller whose design fails during the run (lqr_tracking's Riccati equation
+// with a weight of 1e26 has no converging solution) ended the program with exit 1: it is a
+// failed controller, exit 4, the outputs up to that tick, the controller and its reason named.
+TEST(BadInput, ABuiltInControllerWhoseDesignFailsInTheRunEndsTheRunNotTheProgram) {
+  const auto dir = fresh_dir("lqr_huge_q");
+  const auto r = run_cli("run " + testing::kScenarios + "paper/circle_lqr.yaml --quiet --out " + (dir / "out").string() +
+                         " --set 'controller.q=[0.98, 99999999999999999999999999, 0.98]' --set duration_s=0.3");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("controller 'lqr_tracking' failed in reset(): solve_dare"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("at tick 0 (t = 0 s)"), std::string::npos) << r.output;
+  const std::string metrics = testing::read_text(dir / "out" / "metrics.json");
+  EXPECT_NE(metrics.find("\"status\": \"controller_error\""), std::string::npos) << metrics;
+  for (const auto& e : fs::directory_iterator(dir / "out")) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+}
+
 }  // namespace
 }  // namespace trackbench
