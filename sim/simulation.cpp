@@ -1,5 +1,6 @@
 #include "sim/simulation.h"
 
+#include "plugins/guard.h"
 #include "sim/kinematic_plant.h"
 #include "sim/plant_effects.h"
 #include "sim/wheel_motors.h"
@@ -82,6 +83,10 @@ Simulation::Simulation(const Scenario& scenario, std::unique_ptr<Plant> plant, s
   // A reset that fails ends the run at its first tick (status controller_error), as a step would.
   try {
     controller_->reset(first);
+  } catch (const ControllerTimeout&) {
+    throw;
+  } catch (const ControllerInterrupted&) {
+    throw;
   } catch (const std::exception& e) {
     reset_failure_ = dynamic_cast<const ControllerFailure*>(&e)
                          ? std::string(e.what())
@@ -175,6 +180,10 @@ TickRecord Simulation::tick() {
     rec.step_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   } catch (const ControllerFailure& e) {
     throw ControllerFailure(std::string(e.what()) + " at tick " + std::to_string(k_) + " (t = " + format_value(rec.t) + " s)");
+  } catch (const ControllerTimeout&) {  // a guarded controller past its deadline: its own status
+    throw;
+  } catch (const ControllerInterrupted&) {  // the stop flag, while a guarded controller ran
+    throw;
   } catch (const std::exception& e) {
     // A built-in's design that fails on the way (lqr_tracking's or mpc_ltv's Riccati equation at a
     // new reference speed) ends the run as a failed controller, not the program.
