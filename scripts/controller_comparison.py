@@ -195,9 +195,11 @@ def write_page(args, runs):
         # A controller may track the position while facing backwards (driving in reverse): the
         # position metrics alone would call it the best. Say so wherever the heading error in the
         # window passes a quarter turn.
+        reversed_ = set()
         for e in entries:
             row = summary.get((e, "max_heading_error_rad"))
             if row is not None and number(row["max"]) > 1.5708:
+                reversed_.add(e)
                 w("Note: %s's heading error in the tracking window reaches %s rad (mean of the maxima %s rad):"
                   " beyond a quarter turn it is not facing the way the reference goes (at pi it drives"
                   " backwards), whatever its position errors say." % (e, fmt(number(row["max"])), fmt(number(row["mean"]))))
@@ -215,16 +217,24 @@ def write_page(args, runs):
                 heading, a, fmt(m1 * scale), unit, b, fmt(m2 * scale), unit,
                 verdict_text(row, flipped, a, b, scale, unit)))
             if metric == "rms_error_m":
-                headline.append((TITLES[name], a, b, verdict_text(row, flipped, a, b, scale, unit)))
+                winner = a + (" (faces backwards: see the note)" if a in reversed_ else "")
+                headline.append((TITLES[name], winner, b, verdict_text(row, flipped, a, b, scale, unit)))
         w("")
     bullet = runs / ("controllers_" + BULLET_EXPERIMENT + "_bullet")
     w("## Bullet confirmation: " + TITLES[BULLET_EXPERIMENT])
     w("")
     if (bullet / "summary.csv").exists():
-        kin = summary_table(runs / ("controllers_" + BULLET_EXPERIMENT))
         phy = summary_table(bullet)
         entries = entries_of(read_csv(bullet / "summary.csv"))
         n = max(int(number(phy.get((e, "rms_error_m"), {}).get("n", "0")) or 0) for e in entries)
+        # The kinematic screening over the same trials (trial t draws the same robot in both).
+        kin = {}
+        sums = {}
+        for r in read_csv(runs / ("controllers_" + BULLET_EXPERIMENT) / "trials.csv"):
+            if int(r["trial"]) < n and r["status"] == "completed":
+                sums.setdefault(r["entry"], []).append(number(r["rms_error_m"]))
+        for e, v in sums.items():
+            kin[(e, "rms_error_m")] = {"mean": str(sum(v) / len(v))}
         w("The same experiment with `plant.model: bullet`, %d trial%s (the first %d of the kinematic" % (n, "" if n == 1 else "s", n))
         w("screening's draws: trial t draws the same values whatever the number of trials). Rank by")
         w("rms position error on each plant; a controller whose rank moves is one the kinematic")
@@ -242,7 +252,7 @@ def write_page(args, runs):
             w("| %s | %s | %s | %s | %s | %s |" % (e, fmt(k * 1000), rank_k.get(e, "-"), fmt(p * 1000),
                                                    rank_p.get(e, "-"), phy.get((e, "rms_error_m"), {}).get("failed", "-")))
         w("")
-        w("(The kinematic column is over all of its trials, the Bullet one over its first %d.)" % n)
+        w("(Both columns over the same %d trials: the same drawn robots on each plant.)" % n)
     else:
         w("Not run (no %s)." % (bullet / "summary.csv"))
     w("")
