@@ -53,8 +53,9 @@ TEST(ControlPeriod, ADurationShorterThanOnePeriodIsRefusedAsAPeriodThatGivesNoTi
   const std::string path = write_text(dir / "short.yaml", "duration_s: 0.005\n");
   const auto r = run_cli("run " + path + " -q --out " + (dir / "run").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
+  // The file leaves control.period_s at its 10 ms default: the line is duration_s's.
   EXPECT_EQ(r.output,
-            path + ": control.period_s: longer than duration_s (0.005 s): the run would take no control tick\n");
+            path + ":1: control.period_s: longer than duration_s (0.005 s): the run would take no control tick\n");
   EXPECT_FALSE(fs::exists(dir / "run" / "metrics.json"));
 }
 
