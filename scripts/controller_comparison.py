@@ -113,6 +113,16 @@ def verdict_text(row, flipped, a, b, scale, unit):
         a, b, fmt(mean), unit, fmt(lo), fmt(hi), named, row["n"])
 
 
+def file_trials(name):
+    """experiment.trials of the shipped experiment file (0 when it cannot be read)."""
+    try:
+        import yaml
+        with open(ROOT / "scenarios" / "experiments" / "controllers" / (name + ".yaml")) as f:
+            return int(yaml.safe_load(f)["experiment"]["trials"])
+    except Exception:  # the page is still written, without the comparison with the file
+        return 0
+
+
 def step_times(folder):
     """{entry: metrics.json} of a compare folder (each controller's nominal run, one at a time)."""
     out = {}
@@ -161,6 +171,11 @@ def write_page(args, runs):
         w("%d trial%s per controller (`%s`). Mean over the trials [95 %% interval of the mean]; the" %
           (n_trials, "" if n_trials == 1 else "s", folder.name))
         w("best mean of each column in bold. `failed` counts runs that did not complete.")
+        asked = file_trials(name)
+        if asked and n_trials < asked:
+            w("")
+            w("**Fewer trials than the experiment asks for:** %d of the %d of `scenarios/experiments/controllers/%s.yaml`"
+              " (a shorter run, `--trials %s=%d`); the intervals are wider accordingly." % (n_trials, asked, name, name, n_trials))
         w("")
         head = ["controller"] + ["%s [%s]" % (h, u) for _, h, _, u in METRICS] + \
             ["step p50 / p99 / max [us]", "deadline misses", "failed"]
