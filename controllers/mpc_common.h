@@ -56,6 +56,27 @@ std::vector<Twist2> stage_feedforward(const std::vector<ReferenceSample>& refs);
 // Qf for the last stage's reference twist (v_r, omega_r) (throws RiccatiError if the DARE fails).
 Eigen::Matrix3d terminal_weight(const Weights& w, double v_r, double omega_r, double dt);
 
+// terminal_weight of the last stage's twist, solved again only when that twist changes (a DARE a
+// tick costs about 22 us; on a circle or a line the twist stays, on a figure eight it does not).
+class TerminalWeightCache {
+ public:
+  const Eigen::Matrix3d& get(const Weights& w, const Twist2& last, double dt) {
+    if (!valid_ || last.v != v_ || last.omega != omega_) {
+      Qf_ = terminal_weight(w, last.v, last.omega, dt);
+      v_ = last.v;
+      omega_ = last.omega;
+      valid_ = true;
+    }
+    return Qf_;
+  }
+  void clear() { valid_ = false; }
+
+ private:
+  Eigen::Matrix3d Qf_ = Eigen::Matrix3d::Identity();
+  double v_ = 0.0, omega_ = 0.0;
+  bool valid_ = false;
+};
+
 // |w_k| <= max_wheel_speed_radps on each wheel; |w_k - w_{k-1}| <= max_wheel_accel_radps2 dt, w_{-1}
 // the wheel speeds applied last tick. Infinite: no such constraint.
 struct Limits {

@@ -12,7 +12,7 @@ void MpcLtvController::reset(const Observation& first) {
   (void)first;
   have_plan_ = false;
   have_prev_ = false;
-  have_qf_ = false;
+  terminal_.clear();
   qp_failures_ = 0;
   qp_inexact_ = 0;
 }
@@ -33,13 +33,7 @@ Command MpcLtvController::step(const Observation& obs) {
     hp.w_bar[k] = hp.w_ref[k];
   }
   const Twist2& last = ff.back();
-  if (!have_qf_ || last.v != qf_v_ || last.omega != qf_omega_) {
-    Qf_ = mpc::terminal_weight(p_.weights, last.v, last.omega, dt);
-    qf_v_ = last.v;
-    qf_omega_ = last.omega;
-    have_qf_ = true;
-  }
-  hp.Qf = Qf_;
+  hp.Qf = terminal_.get(p_.weights, last, dt);
   hp.d0 = mpc::reference_frame_error(obs.pose, obs.reference.pose);
   // The input before this one: the last command, or at the first tick the measured wheel speeds.
   if (!have_prev_) w_prev_ = mpc::clip_speed({obs.wheel_speeds.left, obs.wheel_speeds.right}, p_.limits);

@@ -54,10 +54,7 @@ class MpcLtvController final : public Controller {
   bool have_plan_ = false;
   bool have_prev_ = false;
   Eigen::Vector2d w_prev_ = Eigen::Vector2d::Zero();
-  // The terminal weight's cache: recomputed when the last stage's twist changes.
-  Eigen::Matrix3d Qf_ = Eigen::Matrix3d::Identity();
-  double qf_v_ = 0.0, qf_omega_ = 0.0;
-  bool have_qf_ = false;
+  mpc::TerminalWeightCache terminal_;
   int qp_failures_ = 0;
   int qp_inexact_ = 0;
 };

@@ -45,7 +45,7 @@ void NmpcController::reset(const Observation& first) {
   (void)first;
   have_plan_ = false;
   have_prev_ = false;
-  have_qf_ = false;
+  terminal_.clear();
   qp_failures_ = 0;
   qp_inexact_ = 0;
   y_.resize(0);
@@ -95,13 +95,7 @@ double NmpcController::iterate(const Observation& obs) {
     hp.w_ref[k] = to_wheels_ * Eigen::Vector2d(ff[k].v, ff[k].omega);
   }
   const Twist2& last = ff.back();
-  if (!have_qf_ || last.v != qf_v_ || last.omega != qf_omega_) {
-    Qf_ = mpc::terminal_weight(p_.weights, last.v, last.omega, dt);
-    qf_v_ = last.v;
-    qf_omega_ = last.omega;
-    have_qf_ = true;
-  }
-  hp.Qf = Qf_;
+  hp.Qf = terminal_.get(p_.weights, last, dt);
   hp.d0 = nmpc_state_of(obs.pose) - xbar_[0];
   hp.d0(2) = wrap_angle(hp.d0(2));
   if (!have_prev_) w_prev_ = mpc::clip_speed({obs.wheel_speeds.left, obs.wheel_speeds.right}, p_.limits);
